@@ -1,0 +1,48 @@
+# Two commands do everything on a fresh machine: `make run` and `make test`.
+# Both are idempotent: the venv, the install and TeX Live are set up once.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.crosswind-installed
+OUT    ?= out
+TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra \
+                texlive-fonts-recommended latexmk poppler-utils
+
+.PHONY: run test setup tex bench lint clean
+
+run: setup
+	$(VENV)/bin/crosswind simulate --speed-kmh 300 --wind-angle-deg 90 --anc 0 --gust-ms 30 --out $(OUT)/simulate
+	@echo "Results: $(OUT)/simulate/time_series.csv and $(OUT)/simulate/time_series.png"
+
+test: setup
+	$(PY) -m pytest
+
+setup: $(STAMP) tex
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+$(STAMP): $(PY) setup.cfg pyproject.toml
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[dev]"
+	@touch $(STAMP)
+
+# TeX Live subset for the PDF reports (and poppler-utils for the report tests).
+tex:
+	@if command -v pdflatex >/dev/null 2>&1 && command -v pdftotext >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "Installing TeX Live subset with apt-get (once)..."; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(TEX_PACKAGES) >/dev/null; \
+	else \
+	  echo "pdflatex not found: reports will be written as .tex only. To get PDFs run:"; \
+	  echo "  sudo apt-get install $(TEX_PACKAGES)"; \
+	fi
+
+bench: setup
+	$(PY) benchmarks/b1_simulation.py
+
+lint: setup
+	$(VENV)/bin/ruff check .
+
+clean:
+	rm -rf $(OUT) .pytest_cache build dist *.egg-info

@@ -1,0 +1,53 @@
+"""The Python API behind the command line: load, simulate, read results."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from crosswind.symbolic import quasistatic
+from crosswind.symbolic.parameters import Environment, OperatingPoint, Vehicle
+from crosswind.symbolic.simulate import GustResult, SimulationSettings, Simulator
+from crosswind.symbolic.wind import ChineseHatGust
+
+from .loader import DEFAULT_VEHICLE, DEFAULT_WIND, load_vehicle, load_wind
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete vehicle with its wind model and assessment settings."""
+
+    vehicle: Vehicle
+    wind: ChineseHatGust
+    env: Environment
+    wind_points: int = 1
+    vehicle_file: str = str(DEFAULT_VEHICLE)
+    wind_file: str = str(DEFAULT_WIND)
+
+    def provenance(self) -> dict:
+        """Name -> provenance status summary of every data set used."""
+        return {
+            f"vehicle {self.vehicle.name}": self.vehicle.provenance.summary(),
+            f"coefficients {self.vehicle.aerodynamics.name}": self.vehicle.aerodynamics.provenance.summary(),
+            f"wind model {self.wind.name}": self.wind.provenance.summary(),
+        }
+
+    def simulator(self, backend: str = "compiled", **settings) -> Simulator:
+        return Simulator(self.vehicle, self.env, self.wind,
+                         SimulationSettings(backend=backend, wind_points=self.wind_points, **settings))
+
+
+def load_scenario(vehicle_file: str | Path | None = None, wind_file: str | Path | None = None) -> Scenario:
+    vehicle_file = Path(vehicle_file or DEFAULT_VEHICLE)
+    wind_file = Path(wind_file or DEFAULT_WIND)
+    wind, env, points = load_wind(wind_file)
+    return Scenario(load_vehicle(vehicle_file), wind, env, points, str(vehicle_file), str(wind_file))
+
+
+def simulate_point(scenario: Scenario, op: OperatingPoint, gust_peak_ms: float, backend: str = "compiled") -> GustResult:
+    return scenario.simulator(backend).simulate(op, gust_peak_ms)
+
+
+def quasi_static_point(scenario: Scenario, op: OperatingPoint, gust_peak_ms: float):
+    """Quasi-static three-mass estimate with the gust peak as a steady wind."""
+    return quasistatic.unloading(scenario.vehicle, scenario.env, op, gust_peak_ms)

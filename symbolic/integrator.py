@@ -1,0 +1,67 @@
+"""Fixed-step RK4 written as CasADi Functions and unrolled with ``mapaccum``.
+
+CasADi's own ``integrator`` plugins cannot be code-generated, so the step is
+explicit.  The wind enters as samples at the macro-step boundaries; the loads
+are computed there and interpolated linearly over the macro step (the gust
+varies on a scale of tenths of a second, the macro step is a few ms).
+A chunk of ``chunk_steps`` macro steps has a fixed size, so one compiled
+library serves every run length: long runs call it repeatedly.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from .conventions import AERO_LOADS
+from .vehicle import N_STATES, WHEEL_LOADS, ModelStructure
+
+
+def rk4_step(structure: ModelStructure, rhs: ca.Function) -> ca.Function:
+    """One RK4 step with loads L0 at the step start and L1 at its end."""
+    x = ca.MX.sym("x", N_STATES)
+    l0 = ca.MX.sym("l0", len(AERO_LOADS))
+    l1 = ca.MX.sym("l1", len(AERO_LOADS))
+    p = ca.MX.sym("p", rhs.size1_in(2))
+    h = structure.dt_s
+    lm = 0.5 * (l0 + l1)
+    k1 = rhs(x, l0, p)[0]
+    k2 = rhs(x + 0.5 * h * k1, lm, p)[0]
+    k3 = rhs(x + 0.5 * h * k2, lm, p)[0]
+    k4 = rhs(x + h * k3, l1, p)[0]
+    x_next = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("cw_rk4", [x, l0, l1, p], [x_next])
+
+
+def macro_step(structure: ModelStructure, rhs: ca.Function, aero: ca.Function) -> ca.Function:
+    """``substeps`` RK4 steps between two wind samples; returns the wheel loads at the end."""
+    step = rk4_step(structure, rhs)
+    x = ca.MX.sym("x", N_STATES)
+    u0 = ca.MX.sym("wind0_ms")
+    u1 = ca.MX.sym("wind1_ms")
+    p = ca.MX.sym("p", rhs.size1_in(2))
+    la = aero(u0, p)[0]
+    lb = aero(u1, p)[0]
+    n = structure.substeps
+    xi = x
+    for i in range(n):
+        xi = step(xi, la + (lb - la) * (i / n), la + (lb - la) * ((i + 1) / n), p)
+    wheel = rhs(xi, lb, p)[1]
+    return ca.Function("cw_macro", [x, u0, u1, p], [xi, wheel])
+
+
+def chunk(structure: ModelStructure, rhs: ca.Function, aero: ca.Function) -> ca.Function:
+    """``chunk_steps`` macro steps: (x0, wind starts, wind ends, p) -> (x_end, wheel loads, states)."""
+    macro = macro_step(structure, rhs, aero)
+    n = structure.chunk_steps
+    # mapaccum accumulates the first output; the wheel loads ride along as a second output
+    acc = macro.mapaccum("cw_accum", n, [0], [0])
+    x0 = ca.MX.sym("x0", N_STATES)
+    u0 = ca.MX.sym("wind_start_ms", 1, n)
+    u1 = ca.MX.sym("wind_end_ms", 1, n)
+    p = ca.MX.sym("p", rhs.size1_in(2))
+    xs, wheel = acc(x0, u0, u1, ca.repmat(p, 1, n))
+    return ca.Function("cw_chunk", [x0, u0, u1, p], [xs[:, -1], wheel, xs],
+                       ["x0", "wind_start_ms", "wind_end_ms", "p"], ["x_end", "wheel_loads", "states"])
+
+
+__all__ = ["rk4_step", "macro_step", "chunk", "WHEEL_LOADS"]

@@ -1,0 +1,104 @@
+"""The vehicle model as a ready-to-run object: symbolic functions, compiled code,
+and the mapping from typed parameter objects to the parameter vector."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .conventions import COEFFICIENTS
+from .integrator import chunk
+from .parameters import Environment, OperatingPoint, Vehicle, flatten
+from .track import track_case
+from .variables import Layout
+from .vehicle import ModelStructure, build_functions, input_layout, output_layout, parameter_layout, state_layout
+from .codegen import load_or_vm
+
+
+def structure_for(vehicle: Vehicle, **settings) -> ModelStructure:
+    return ModelStructure(n_beta=len(vehicle.aerodynamics.beta_deg), n_bump=len(vehicle.bump_stop.deflection_m), **settings)
+
+
+def parameter_values(vehicle: Vehicle, env: Environment, op: OperatingPoint) -> dict[str, object]:
+    """Every model parameter by name, from the typed objects (SI)."""
+    values: dict[str, object] = {}
+    for group in ("car_body", "bogie", "wheelset", "primary", "secondary", "contact", "bump_stop"):
+        for path, v in flatten(getattr(vehicle, group), f"{group}.").items():
+            values[path] = v
+    aero = vehicle.aerodynamics
+    values["aero.reference_area_m2"] = aero.reference_area_m2
+    values["aero.reference_length_m"] = aero.reference_length_m
+    values["aero.beta_deg"] = aero.beta_deg
+    for c in COEFFICIENTS:
+        values[f"aero.{c}"] = aero.curves[c]
+        values[f"aero_scale.{c}"] = vehicle.aero_scale.get(c, 1.0)
+    b0 = vehicle.wheelset.contact_half_distance_m
+    curvature, cant = track_case(op.speed_ms, op.anc_ms2, op.cant_m, b0, env.gravity_ms2)
+    values.update({
+        "env.air_density_kg_m3": env.air_density_kg_m3,
+        "env.gravity_ms2": env.gravity_ms2,
+        "op.speed_ms": op.speed_ms,
+        "op.wind_angle_rad": math.radians(op.wind_angle_deg),
+        "op.curvature_1_m": curvature,
+        "op.cant_angle_rad": cant,
+    })
+    return values
+
+
+@dataclass
+class VehicleModel:
+    """Symbolic functions of one model structure, and their evaluated form."""
+
+    structure: ModelStructure
+    backend: str = "compiled"
+    symbolic: dict = field(init=False)
+    functions: dict = field(init=False)
+    library: Path | None = field(init=False, default=None)
+
+    def __post_init__(self):
+        self.symbolic = build_functions(self.structure)
+        self.symbolic["chunk"] = chunk(self.structure, self.symbolic["rhs"], self.symbolic["aero"])
+        ordered = [self.symbolic[k] for k in ("rhs", "statics", "aero", "coefficients", "chunk")]
+        loaded, self.backend, self.library = load_or_vm(ordered, self.backend)
+        self.functions = {k: loaded[self.symbolic[k].name()] for k in ("rhs", "statics", "aero", "coefficients", "chunk")}
+
+    @property
+    def parameters(self) -> Layout:
+        return parameter_layout(self.structure)
+
+    @property
+    def states(self) -> Layout:
+        return state_layout()
+
+    @property
+    def inputs(self) -> Layout:
+        return input_layout()
+
+    @property
+    def outputs(self) -> Layout:
+        return output_layout()
+
+    def parameter_vector(self, vehicle: Vehicle, env: Environment, op: OperatingPoint) -> np.ndarray:
+        return self.parameters.pack(parameter_values(vehicle, env, op))
+
+    def n_instructions(self) -> int:
+        return int(self.symbolic["rhs"].n_instructions())
+
+
+@lru_cache(maxsize=8)
+def get_model(structure: ModelStructure, backend: str = "compiled") -> VehicleModel:
+    """One model object (and one compiled library) per structure and backend, per process."""
+    return VehicleModel(structure, backend)
+
+
+def evaluate(fn: ca.Function, *args):
+    """Call a CasADi Function and return numpy arrays."""
+    out = fn(*args)
+    if isinstance(out, (list, tuple)):
+        return [np.asarray(o) for o in out]
+    return np.asarray(out)

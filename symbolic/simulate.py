@@ -1,0 +1,148 @@
+"""One operating point, one gust: equilibrium start, compiled integration, assessment."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .assessment import governing, lowpass, unloading
+from .equilibrium import Equilibrium, solve_equilibrium
+from .model import VehicleModel, get_model, structure_for
+from .parameters import Environment, OperatingPoint, Vehicle
+from .wind import ChineseHatGust, WindModel, evaluation_offsets_m
+
+
+class OutOfRange(ValueError):
+    """An operating point outside what the model or its data cover."""
+
+
+MIN_SPEED_MS = 30.0  # vehicle.md §4: creep model specified for v >= 30 m/s
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    dt_s: float = 0.002
+    substeps: int = 5
+    chunk_steps: int = 100
+    load_iterations: int = 0
+    wind_points: int = 1
+    backend: str = "compiled"
+
+
+@dataclass(frozen=True, eq=False)
+class GustResult:
+    """The assessed response of one simulation. Arrays are per output sample."""
+
+    max_dq_q0: float
+    bogie: int
+    t_max_s: float
+    gust_peak_ms: float
+    mean_wind_ms: float
+    status: str  # ok | no-equilibrium | failed
+    backend: str
+    t_s: np.ndarray = field(repr=False)
+    wind_ms: np.ndarray = field(repr=False)
+    dq_q0: np.ndarray = field(repr=False)  # filtered, rows: front, rear bogie
+    dq_q0_raw: np.ndarray = field(repr=False)
+    wheel_loads_n: np.ndarray = field(repr=False)
+    states: np.ndarray | None = field(default=None, repr=False)
+
+    def summary(self) -> dict:
+        keep = ("max_dq_q0", "bogie", "t_max_s", "gust_peak_ms", "mean_wind_ms", "status", "backend")
+        return {k: v for k, v in asdict(self).items() if k in keep}
+
+
+def check_operating_point(vehicle: Vehicle, op: OperatingPoint) -> None:
+    for name, value in (("speed", op.speed_ms), ("wind angle", op.wind_angle_deg), ("a_nc", op.anc_ms2)):
+        if not math.isfinite(value):
+            raise OutOfRange(f"{name} must be a finite number, got {value}")
+    if op.speed_ms < MIN_SPEED_MS:
+        raise OutOfRange(f"speed {op.speed_kmh:.1f} km/h is below the model's range "
+                         f"(>= {MIN_SPEED_MS * 3.6:.0f} km/h: the creep model needs running speed)")
+    if not 0.0 <= op.wind_angle_deg <= 180.0:
+        raise OutOfRange(f"wind angle {op.wind_angle_deg:g} deg is outside 0-180 deg")
+
+
+class Simulator:
+    """Simulates one vehicle at given operating points (the model is built once)."""
+
+    def __init__(self, vehicle: Vehicle, env: Environment, wind: WindModel | None = None,
+                 settings: SimulationSettings = SimulationSettings(), model: VehicleModel | None = None):
+        self.vehicle, self.env = vehicle, env
+        self.wind = wind or ChineseHatGust()
+        self.settings = settings
+        structure = structure_for(vehicle, dt_s=settings.dt_s, substeps=settings.substeps,
+                                  chunk_steps=settings.chunk_steps, load_iterations=settings.load_iterations)
+        self.model = model or get_model(structure, settings.backend)
+        self.q0_n = vehicle.static_wheel_load_n
+        self.offsets_m = evaluation_offsets_m(vehicle.car_body.length_m, settings.wind_points)
+
+    # ------------------------------------------------------------------
+    def parameters(self, op: OperatingPoint) -> np.ndarray:
+        return self.model.parameter_vector(self.vehicle, self.env, op)
+
+    def yaw_angle_deg(self, op: OperatingPoint, wind_ms: float) -> float:
+        return float(self.model.functions["aero"](wind_ms, self.parameters(op))[1])
+
+    def _check_table(self, op: OperatingPoint, gust_peak_ms: float, p) -> None:
+        beta_max = max(float(self.model.functions["aero"](w, p)[1]) for w in (gust_peak_ms, self.wind.mean_wind_ms(gust_peak_ms)))
+        top = self.vehicle.aerodynamics.beta_deg[-1]
+        if beta_max > top + 1e-9:
+            raise OutOfRange(f"yaw angle {beta_max:.1f} deg exceeds the coefficient table "
+                             f"'{self.vehicle.aerodynamics.name}' (up to {top:g} deg)")
+
+    def equilibrium(self, op: OperatingPoint, wind_ms: float) -> Equilibrium:
+        check_operating_point(self.vehicle, op)
+        return solve_equilibrium(self.model, self.parameters(op), wind_ms, self.q0_n)
+
+    def steady_unloading(self, op: OperatingPoint, wind_ms: float) -> tuple[np.ndarray, Equilibrium]:
+        """ΔQ/Q0 per bogie (front, rear) and vehicle average, at the equilibrium under a steady wind."""
+        eq = self.equilibrium(op, wind_ms)
+        per_bogie = unloading(eq.wheel_loads_n[:, None], self.q0_n).ravel()
+        return np.array([per_bogie[0], per_bogie[1], per_bogie.mean()]), eq
+
+    def simulate(self, op: OperatingPoint, gust_peak_ms: float, keep_states: bool = False,
+                 equilibrium: Equilibrium | None = None, duration_s: float | None = None) -> GustResult:
+        check_operating_point(self.vehicle, op)
+        if not (math.isfinite(gust_peak_ms) and gust_peak_ms >= 0):
+            raise OutOfRange(f"gust peak must be a finite non-negative speed, got {gust_peak_ms}")
+        p = self.parameters(op)
+        self._check_table(op, gust_peak_ms, p)
+        mean = self.wind.mean_wind_ms(gust_peak_ms)
+        eq = equilibrium or solve_equilibrium(self.model, p, mean, self.q0_n)
+        backend = self.model.backend
+        if eq.status != "ok":
+            empty = np.zeros((2, 0))
+            return GustResult(1.0 if eq.status == "no-equilibrium" else math.nan, 0, math.nan, gust_peak_ms, mean,
+                              eq.status, backend, np.zeros(0), np.zeros(0), empty, empty, np.zeros((8, 0)))
+        h = self.model.structure.macro_dt_s
+        n_chunk = self.model.structure.chunk_steps
+        duration = duration_s or self.wind.duration_s(gust_peak_ms, op.speed_ms, self.vehicle.car_body.length_m)
+        n_steps = int(math.ceil(duration / h))
+        n_calls = int(math.ceil(n_steps / n_chunk))
+        t = np.arange(n_calls * n_chunk + 1) * h
+        wind = self.wind.history_ms(gust_peak_ms, op.speed_ms, t, self.offsets_m)
+        x = eq.state
+        chunk = self.model.functions["chunk"]
+        loads = [eq.wheel_loads_n[:, None]]
+        states = [x[:, None]] if keep_states else None
+        for c in range(n_calls):
+            sl = slice(c * n_chunk, (c + 1) * n_chunk)
+            x_end, q_hist, x_hist = chunk(x, wind[sl][None, :], wind[sl.start + 1:sl.stop + 1][None, :], p)
+            x = np.asarray(x_end).ravel()
+            loads.append(np.asarray(q_hist))
+            if keep_states:
+                states.append(np.asarray(x_hist))
+            if not np.all(np.isfinite(x)):
+                break
+        wheel = np.hstack(loads)[:, : n_steps + 1]
+        t, wind = t[: wheel.shape[1]], wind[: wheel.shape[1]]
+        raw = unloading(wheel, self.q0_n)
+        if not np.all(np.isfinite(raw)):
+            return GustResult(math.nan, 0, math.nan, gust_peak_ms, mean, "failed", backend, t, wind, raw, raw, wheel)
+        filtered = lowpass(raw, 1.0 / h, self.env.filter_hz, self.env.filter_order)
+        peak, bogie, t_max = governing(filtered, t)
+        return GustResult(peak, bogie, t_max, gust_peak_ms, mean, "ok", backend, t, wind, filtered, raw, wheel,
+                          np.hstack(states)[:, : n_steps + 1] if keep_states else None)

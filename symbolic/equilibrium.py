@@ -33,7 +33,7 @@ class Equilibrium:
         return np.concatenate([self.q, np.zeros(N_DOF)])
 
 
-def _newton(statics, q, loads, p, max_iter=40):
+def newton_static(statics, q, loads, p, max_iter=40):
     for it in range(max_iter):
         acc, jac, _ = (np.asarray(o) for o in statics(q, loads, p))
         acc = acc.ravel()
@@ -84,7 +84,7 @@ def solve_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n:
     ok = True
     while ok and w < wind_ms:
         w_next = min(wind_ms, w + step)
-        q_try, ok_try, it = _newton(statics, q, np.asarray(aero(w_next, p)[0]).ravel(), p)
+        q_try, ok_try, it = newton_static(statics, q, np.asarray(aero(w_next, p)[0]).ravel(), p)
         total_iter += it
         if ok_try:
             q, w = q_try, w_next
@@ -96,14 +96,14 @@ def solve_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n:
     loads = np.asarray(aero(wind_ms, p)[0]).ravel()
     method = "newton-continuation"
     if not ok or wind_ms == 0.0:
-        q_n, ok, it = _newton(statics, q, loads, p)
+        q_n, ok, it = newton_static(statics, q, loads, p)
         total_iter += it
         q = q_n
     if not ok:
         method = "pseudo-transient"
         q_pt = _pseudo_transient(model, q, wind_ms, p)
         if q_pt is not None:
-            q, ok, it = _newton(statics, q_pt, loads, p)
+            q, ok, it = newton_static(statics, q_pt, loads, p)
             total_iter += it
     wheel = np.asarray(statics(q, loads, p)[2]).ravel()
     if not ok or not np.all(np.isfinite(wheel)):

@@ -20,6 +20,10 @@ from .vehicle import ModelStructure, build_functions, input_layout, output_layou
 from .codegen import load_or_vm
 
 
+#: the functions each compiled library holds
+FUNCTIONS = ("rhs", "rhs_jac", "statics", "aero", "coefficients", "chunk")
+
+
 def structure_for(vehicle: Vehicle, **settings) -> ModelStructure:
     return ModelStructure(n_beta=len(vehicle.aerodynamics.beta_deg), n_bump=len(vehicle.bump_stop.deflection_m), **settings)
 
@@ -63,9 +67,9 @@ class VehicleModel:
     def __post_init__(self):
         self.symbolic = build_functions(self.structure)
         self.symbolic["chunk"] = chunk(self.structure, self.symbolic["rhs"], self.symbolic["aero"])
-        ordered = [self.symbolic[k] for k in ("rhs", "statics", "aero", "coefficients", "chunk")]
+        ordered = [self.symbolic[k] for k in FUNCTIONS]
         loaded, self.backend, self.library = load_or_vm(ordered, self.backend)
-        self.functions = {k: loaded[self.symbolic[k].name()] for k in ("rhs", "statics", "aero", "coefficients", "chunk")}
+        self.functions = {k: loaded[self.symbolic[k].name()] for k in FUNCTIONS}
 
     @property
     def parameters(self) -> Layout:

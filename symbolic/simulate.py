@@ -118,19 +118,37 @@ class Simulator:
             return GustResult(1.0 if eq.status == "no-equilibrium" else math.nan, 0, math.nan, gust_peak_ms, mean,
                               eq.status, backend, np.zeros(0), np.zeros(0), empty, empty, np.zeros((8, 0)))
         h = self.model.structure.macro_dt_s
-        n_chunk = self.model.structure.chunk_steps
         duration = duration_s or self.wind.duration_s(gust_peak_ms, op.speed_ms, self.vehicle.car_body.length_m)
         n_steps = int(math.ceil(duration / h))
-        n_calls = int(math.ceil(n_steps / n_chunk))
-        t = np.arange(n_calls * n_chunk + 1) * h
+        t = np.arange(n_steps + 1) * h
         wind = self.wind.history_ms(gust_peak_ms, op.speed_ms, t, self.offsets_m)
-        x = eq.state
+        wheel, states = self.integrate(p, eq.state, wind, eq.wheel_loads_n, keep_states)
+        t, wind = t[: wheel.shape[1]], wind[: wheel.shape[1]]
+        raw = unloading(wheel, self.q0_n)
+        if not np.all(np.isfinite(raw)):
+            return GustResult(math.nan, 0, math.nan, gust_peak_ms, mean, "failed", backend, t, wind, raw, raw, wheel)
+        filtered = lowpass(raw, 1.0 / h, self.env.filter_hz, self.env.filter_order)
+        peak, bogie, t_max = governing(filtered, t)
+        return GustResult(peak, bogie, t_max, gust_peak_ms, mean, "ok", backend, t, wind, filtered, raw, wheel, states)
+
+    def integrate(self, p: np.ndarray, x0: np.ndarray, wind_ms: np.ndarray, wheel_loads0_n: np.ndarray,
+                  keep_states: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+        """Integrate from x0 through wind samples at the macro-step boundaries.
+
+        Returns the wheel loads at every sample (8 × len(wind_ms)) and, when
+        asked, the states; stops early (shorter arrays) if the state blows up.
+        """
+        n_chunk = self.model.structure.chunk_steps
+        n_steps = len(wind_ms) - 1
+        n_calls = int(math.ceil(n_steps / n_chunk))
+        padded = np.concatenate([wind_ms, np.full(n_calls * n_chunk + 1 - len(wind_ms), wind_ms[-1])])
         chunk = self.model.functions["chunk"]
-        loads = [eq.wheel_loads_n[:, None]]
-        states = [x[:, None]] if keep_states else None
+        x = np.asarray(x0, dtype=float)
+        loads = [np.asarray(wheel_loads0_n, dtype=float)[:, None]]
+        states = [x[:, None]]
         for c in range(n_calls):
             sl = slice(c * n_chunk, (c + 1) * n_chunk)
-            x_end, q_hist, x_hist = chunk(x, wind[sl][None, :], wind[sl.start + 1:sl.stop + 1][None, :], p)
+            x_end, q_hist, x_hist = chunk(x, padded[sl][None, :], padded[sl.start + 1:sl.stop + 1][None, :], p)
             x = np.asarray(x_end).ravel()
             loads.append(np.asarray(q_hist))
             if keep_states:
@@ -138,11 +156,4 @@ class Simulator:
             if not np.all(np.isfinite(x)):
                 break
         wheel = np.hstack(loads)[:, : n_steps + 1]
-        t, wind = t[: wheel.shape[1]], wind[: wheel.shape[1]]
-        raw = unloading(wheel, self.q0_n)
-        if not np.all(np.isfinite(raw)):
-            return GustResult(math.nan, 0, math.nan, gust_peak_ms, mean, "failed", backend, t, wind, raw, raw, wheel)
-        filtered = lowpass(raw, 1.0 / h, self.env.filter_hz, self.env.filter_order)
-        peak, bogie, t_max = governing(filtered, t)
-        return GustResult(peak, bogie, t_max, gust_peak_ms, mean, "ok", backend, t, wind, filtered, raw, wheel,
-                          np.hstack(states)[:, : n_steps + 1] if keep_states else None)
+        return wheel, (np.hstack(states)[:, : n_steps + 1] if keep_states else None)

@@ -388,6 +388,7 @@ def build_functions(structure: ModelStructure) -> dict[str, ca.Function]:
     beta = ca.SX.sym("beta_deg")
     xdot, wheel = equations(structure, x, loads, p)
     rhs = ca.Function("cw_rhs", [x, loads, p], [xdot, wheel], ["x", "loads", "p"], ["xdot", "wheel_loads"])
+    rhs_jac = ca.Function("cw_rhs_jac", [x, loads, p], [ca.jacobian(xdot, x)], ["x", "loads", "p"], ["dxdot_dx"])
     q = x[:N_DOF]
     x_static = ca.vertcat(q, ca.SX.zeros(N_DOF))
     acc, wheel_s = rhs(x_static, loads, p)
@@ -400,4 +401,4 @@ def build_functions(structure: ModelStructure) -> dict[str, ca.Function]:
     from .aero import coefficient_curves
 
     coeffs = ca.Function("cw_coefficients", [beta, p], [coefficient_curves(beta, view)], ["beta_deg", "p"], ["c"])
-    return {"rhs": rhs, "statics": statics, "aero": aero, "coefficients": coeffs}
+    return {"rhs": rhs, "rhs_jac": rhs_jac, "statics": statics, "aero": aero, "coefficients": coeffs}

@@ -54,6 +54,8 @@ class ChineseHatGust:
     def lead_distance_m(self, gust_peak_ms: float) -> float:
         """Distance from the car's middle to the gust centre at t = 0."""
         ubar = self.mean_wind_ms(gust_peak_ms)
+        if ubar <= 0.0:
+            return 0.0
         excess = (gust_peak_ms - ubar) / (self.start_fraction * ubar)
         return self.decay_length_m(gust_peak_ms) * math.log(max(excess, 1.0))
 
@@ -67,6 +69,8 @@ class ChineseHatGust:
 
     def history_ms(self, gust_peak_ms: float, speed_ms: float, t_s: np.ndarray, offsets_m: np.ndarray) -> np.ndarray:
         """Wind seen by the car, averaged over points at ``offsets_m`` from its middle."""
+        if gust_peak_ms <= 0.0:  # no wind at all
+            return np.zeros(len(t_s))
         s0 = -self.lead_distance_m(gust_peak_ms)
         s = s0 + speed_ms * np.asarray(t_s)[:, None] + np.asarray(offsets_m)[None, :]
         return self.wind_at_ms(gust_peak_ms, s).mean(axis=1)

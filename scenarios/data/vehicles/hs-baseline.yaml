@@ -74,7 +74,12 @@ contact:
   friction_coefficient: 0.30
   conicity: 0.15
   contact_angle_rad: 0.025
-  contact_angle_parameter: 5.0   # assumed: epsilon, typical of a worn S1002/UIC60 pair
+  # assumed: epsilon = d(contact angle)/d(y/b0), an equivalent linear value for a
+  # profile whose angle rises from 0.025 rad to ~1 rad over the flange clearance.
+  # Near-centre values (5-10) leave the wind-loaded equilibrium without enough
+  # lateral restoring force: the front bogie then oscillates (an unstable ~2 Hz
+  # lateral mode); 30 keeps every equilibrium of the CWC table stable.
+  contact_angle_parameter: 30.0
   flange_clearance_m: 0.007
   flange_stiffness_n_m: 40.0e6
   kalker:   # Hertz–Kalker estimate at the nominal wheel load

@@ -1,0 +1,54 @@
+"""An adaptive reference solution: scipy's BDF on the same CasADi right-hand side.
+
+This is what a user would write without the compiled fixed-step path; it
+serves verification test 7 and benchmark B1's ``scipy`` variant.  The wind
+loads are sampled and interpolated exactly as in the fixed-step integrator.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .assessment import governing, lowpass, unloading
+from .equilibrium import solve_equilibrium
+from .parameters import OperatingPoint
+from .simulate import Simulator
+
+
+def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: float,
+                            rtol: float = 1e-6) -> tuple[float, int]:
+    """(max filtered ΔQ/Q0, number of right-hand-side evaluations)."""
+    p = sim.parameters(op)
+    fns = sim.model.functions
+    eq = solve_equilibrium(sim.model, p, sim.wind.mean_wind_ms(gust_peak_ms), sim.q0_n)
+    h = sim.model.structure.macro_dt_s
+    n = int(math.ceil(sim.wind.duration_s(gust_peak_ms, op.speed_ms, sim.vehicle.car_body.length_m) / h))
+    t = np.arange(n + 1) * h
+    wind = sim.wind.history_ms(gust_peak_ms, op.speed_ms, t, sim.offsets_m)
+    loads = np.asarray(fns["aero"](wind[None, :], p)[0])  # 5 × (n+1)
+
+    def load_at(time):
+        k = min(int(time / h), n - 1)
+        w = time / h - k
+        return loads[:, k] * (1 - w) + loads[:, k + 1] * w
+
+    calls = [0]
+
+    def f(time, x):
+        calls[0] += 1
+        return np.asarray(fns["rhs"](x, load_at(time), p)[0]).ravel()
+
+    def jac(time, x):
+        return np.asarray(fns["rhs_jac"](x, load_at(time), p))
+
+    # atol scaled to the states: displacements ~1e-2 m, rates ~1e-1 m/s
+    atol = np.concatenate([np.full(23, 1e-8), np.full(23, 1e-6)])
+    sol = solve_ivp(f, (0.0, t[-1]), eq.state, method="BDF", t_eval=t, rtol=rtol, atol=atol, jac=jac)
+    wheel = np.column_stack([np.asarray(fns["rhs"](sol.y[:, k], load_at(tk), p)[1]).ravel()
+                             for k, tk in enumerate(sol.t)])
+    dq = lowpass(unloading(wheel, sim.q0_n), 1.0 / h, sim.env.filter_hz, sim.env.filter_order)
+    peak, _, _ = governing(dq, sol.t)
+    return peak, calls[0]

@@ -16,7 +16,6 @@ from importlib import resources
 from pathlib import Path
 
 import yaml
-
 from crosswind.symbolic import parameters as prm
 from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.wind import ChineseHatGust

@@ -9,8 +9,8 @@ failed instead of returning a number.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 EXCEEDS_WITHOUT_WIND = "exceeds the limit without wind"
 BELOW_AT_TOP = "below the limit at the bracket top"

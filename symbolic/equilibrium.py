@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assessment import unloading
-from .vehicle import N_DOF, N_STATES
+from .vehicle import N_DOF, N_STATES, dof_inertia
 
 TOL_ACC = 1e-8  # residual accelerations [m/s², rad/s²]
 
@@ -33,10 +33,18 @@ class Equilibrium:
         return np.concatenate([self.q, np.zeros(N_DOF)])
 
 
-def newton_static(statics, q, loads, p, max_iter=40):
+def newton_static(statics, q, loads, p, max_iter=40, weights=None):
+    """Damped Newton on the static accelerations; (q, converged, iterations).
+
+    The line search measures residual *forces* (accelerations times the
+    coordinate's mass or inertia, ``weights``): accelerations alone mix a
+    light wheelset's yaw with the car body's sway and make the search
+    backtrack needlessly.
+    """
+    w = np.ones(len(q)) if weights is None else np.asarray(weights)
+    acc, jac, _ = (np.asarray(o) for o in statics(q, loads, p))
+    acc = acc.ravel()
     for it in range(max_iter):
-        acc, jac, _ = (np.asarray(o) for o in statics(q, loads, p))
-        acc = acc.ravel()
         res = np.max(np.abs(acc))
         if not np.isfinite(res):
             return q, False, it
@@ -46,15 +54,16 @@ def newton_static(statics, q, loads, p, max_iter=40):
             dq = np.linalg.solve(jac, -acc)
         except np.linalg.LinAlgError:
             return q, False, it
+        norm0 = np.linalg.norm(w * acc)
         step = 1.0
-        for _ in range(12):  # backtracking on the residual norm
+        for _ in range(12):  # backtracking; an accepted trial's Jacobian serves the next step
             trial = q + step * dq
-            acc_t = np.asarray(statics(trial, loads, p)[0]).ravel()
-            if np.all(np.isfinite(acc_t)) and np.linalg.norm(acc_t) < (1 - 1e-4 * step) * np.linalg.norm(acc):
+            acc_t, jac_t, _ = (np.asarray(o) for o in statics(trial, loads, p))
+            acc_t = acc_t.ravel()
+            if np.all(np.isfinite(acc_t)) and np.linalg.norm(w * acc_t) < (1 - 1e-4 * step) * norm0:
                 break
             step *= 0.5
-        q = trial
-    acc = np.asarray(statics(q, loads, p)[0]).ravel()
+        q, acc, jac = trial, acc_t, jac_t
     return q, bool(np.max(np.abs(acc)) < TOL_ACC), max_iter
 
 
@@ -63,9 +72,9 @@ def _pseudo_transient(model, q, wind_ms, p, seconds=20.0):
     fn = model.functions["chunk"]
     n = model.structure.chunk_steps
     x = np.concatenate([q, np.zeros(N_DOF)])
-    u = np.full((1, n), wind_ms)
+    u = np.full((1, n + 1), wind_ms)
     for _ in range(int(np.ceil(seconds / (n * model.structure.macro_dt_s)))):
-        x = np.asarray(fn(x, u, u, p)[0]).ravel()
+        x = np.asarray(fn(x, u, p)[0]).ravel()
         if not np.all(np.isfinite(x)):
             return None
         if np.max(np.abs(x[N_DOF:])) < 1e-6:
@@ -77,14 +86,24 @@ def solve_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n:
                       q_start: np.ndarray | None = None, wind_start_ms: float = 0.0) -> Equilibrium:
     statics = model.functions["statics"]
     aero = model.functions["aero"]
+    weights = dof_inertia(model.structure, p)
+
+    def newton(q, loads):
+        return newton_static(statics, q, loads, p, weights=weights)
+
     q = np.zeros(N_DOF) if q_start is None else np.asarray(q_start, dtype=float)
-    total_iter = 0
-    # continuation in wind speed; halve the step where Newton fails
-    w, step = wind_start_ms, max(wind_ms - wind_start_ms, 0.0) / 3.0
+    # straight to the target wind first (cheap when warm-started); continuation
+    # in wind speed, halving the step where Newton fails, only when that fails
+    q_direct, ok, total_iter = newton(q, np.asarray(aero(wind_ms, p)[0]).ravel())
+    if ok:
+        q, w = q_direct, wind_ms
+    else:
+        w = wind_start_ms
+    step = max(wind_ms - w, 0.0) / 3.0
     ok = True
     while ok and w < wind_ms:
         w_next = min(wind_ms, w + step)
-        q_try, ok_try, it = newton_static(statics, q, np.asarray(aero(w_next, p)[0]).ravel(), p)
+        q_try, ok_try, it = newton(q, np.asarray(aero(w_next, p)[0]).ravel())
         total_iter += it
         if ok_try:
             q, w = q_try, w_next
@@ -94,16 +113,16 @@ def solve_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n:
         else:
             ok = False
     loads = np.asarray(aero(wind_ms, p)[0]).ravel()
-    method = "newton-continuation"
+    method = "newton"
     if not ok or wind_ms == 0.0:
-        q_n, ok, it = newton_static(statics, q, loads, p)
+        q_n, ok, it = newton(q, loads)
         total_iter += it
         q = q_n
     if not ok:
         method = "pseudo-transient"
         q_pt = _pseudo_transient(model, q, wind_ms, p)
         if q_pt is not None:
-            q, ok, it = newton_static(statics, q_pt, loads, p)
+            q, ok, it = newton(q_pt, loads)
             total_iter += it
     wheel = np.asarray(statics(q, loads, p)[2]).ravel()
     if not ok or not np.all(np.isfinite(wheel)):

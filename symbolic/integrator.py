@@ -32,36 +32,38 @@ def rk4_step(structure: ModelStructure, rhs: ca.Function) -> ca.Function:
     return ca.Function("cw_rk4", [x, l0, l1, p], [x_next])
 
 
-def macro_step(structure: ModelStructure, rhs: ca.Function, aero: ca.Function) -> ca.Function:
-    """``substeps`` RK4 steps between two wind samples; returns the wheel loads at the end."""
+def macro_step(structure: ModelStructure, rhs: ca.Function) -> ca.Function:
+    """``substeps`` RK4 steps between two load samples; returns the wheel loads at the end."""
     step = rk4_step(structure, rhs)
     x = ca.MX.sym("x", N_STATES)
-    u0 = ca.MX.sym("wind0_ms")
-    u1 = ca.MX.sym("wind1_ms")
+    la = ca.MX.sym("loads0", len(AERO_LOADS))
+    lb = ca.MX.sym("loads1", len(AERO_LOADS))
     p = ca.MX.sym("p", rhs.size1_in(2))
-    la = aero(u0, p)[0]
-    lb = aero(u1, p)[0]
     n = structure.substeps
     xi = x
     for i in range(n):
         xi = step(xi, la + (lb - la) * (i / n), la + (lb - la) * ((i + 1) / n), p)
     wheel = rhs(xi, lb, p)[1]
-    return ca.Function("cw_macro", [x, u0, u1, p], [xi, wheel])
+    return ca.Function("cw_macro", [x, la, lb, p], [xi, wheel])
 
 
 def chunk(structure: ModelStructure, rhs: ca.Function, aero: ca.Function) -> ca.Function:
-    """``chunk_steps`` macro steps: (x0, wind starts, wind ends, p) -> (x_end, wheel loads, states)."""
-    macro = macro_step(structure, rhs, aero)
+    """``chunk_steps`` macro steps: (x0, wind at the n+1 sample times, p) -> (x_end, wheel loads, states).
+
+    The loads of each wind sample are computed once (``map``) and shared by
+    the two macro steps that meet there.
+    """
+    macro = macro_step(structure, rhs)
     n = structure.chunk_steps
     # mapaccum accumulates the first output; the wheel loads ride along as a second output
     acc = macro.mapaccum("cw_accum", n, [0], [0])
     x0 = ca.MX.sym("x0", N_STATES)
-    u0 = ca.MX.sym("wind_start_ms", 1, n)
-    u1 = ca.MX.sym("wind_end_ms", 1, n)
+    wind = ca.MX.sym("wind_ms", 1, n + 1)
     p = ca.MX.sym("p", rhs.size1_in(2))
-    xs, wheel = acc(x0, u0, u1, ca.repmat(p, 1, n))
-    return ca.Function("cw_chunk", [x0, u0, u1, p], [xs[:, -1], wheel, xs],
-                       ["x0", "wind_start_ms", "wind_end_ms", "p"], ["x_end", "wheel_loads", "states"])
+    loads = aero.map(n + 1)(wind, ca.repmat(p, 1, n + 1))[0]
+    xs, wheel = acc(x0, loads[:, :n], loads[:, 1:], ca.repmat(p, 1, n))
+    return ca.Function("cw_chunk", [x0, wind, p], [xs[:, -1], wheel, xs],
+                       ["x0", "wind_ms", "p"], ["x_end", "wheel_loads", "states"])
 
 
 __all__ = ["rk4_step", "macro_step", "chunk", "WHEEL_LOADS"]

@@ -11,14 +11,13 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from .codegen import load_or_vm
 from .conventions import COEFFICIENTS
 from .integrator import chunk
 from .parameters import Environment, OperatingPoint, Vehicle, flatten
 from .track import track_case
 from .variables import Layout
 from .vehicle import ModelStructure, build_functions, input_layout, output_layout, parameter_layout, state_layout
-from .codegen import load_or_vm
-
 
 #: the functions each compiled library holds
 FUNCTIONS = ("rhs", "rhs_jac", "statics", "aero", "coefficients", "chunk")

@@ -23,8 +23,8 @@ MIN_SPEED_MS = 30.0  # vehicle.md §4: creep model specified for v >= 30 m/s
 
 @dataclass(frozen=True)
 class SimulationSettings:
-    dt_s: float = 0.002
-    substeps: int = 5
+    dt_s: float = 0.005
+    substeps: int = 2
     chunk_steps: int = 100
     load_iterations: int = 0
     wind_points: int = 1
@@ -78,10 +78,15 @@ class Simulator:
         self.model = model or get_model(structure, settings.backend)
         self.q0_n = vehicle.static_wheel_load_n
         self.offsets_m = evaluation_offsets_m(vehicle.car_body.length_m, settings.wind_points)
+        self._parameters: dict[OperatingPoint, np.ndarray] = {}
 
     # ------------------------------------------------------------------
     def parameters(self, op: OperatingPoint) -> np.ndarray:
-        return self.model.parameter_vector(self.vehicle, self.env, op)
+        p = self._parameters.get(op)
+        if p is None:  # packing walks the dataclasses: do it once per point
+            p = self._parameters[op] = self.model.parameter_vector(self.vehicle, self.env, op)
+            p.flags.writeable = False
+        return p
 
     def yaw_angle_deg(self, op: OperatingPoint, wind_ms: float) -> float:
         return float(self.model.functions["aero"](wind_ms, self.parameters(op))[1])
@@ -148,7 +153,7 @@ class Simulator:
         states = [x[:, None]]
         for c in range(n_calls):
             sl = slice(c * n_chunk, (c + 1) * n_chunk)
-            x_end, q_hist, x_hist = chunk(x, padded[sl][None, :], padded[sl.start + 1:sl.stop + 1][None, :], p)
+            x_end, q_hist, x_hist = chunk(x, padded[sl.start:sl.stop + 1][None, :], p)
             x = np.asarray(x_end).ravel()
             loads.append(np.asarray(q_hist))
             if keep_states:

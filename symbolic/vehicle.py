@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import typing
 from dataclasses import dataclass, fields, is_dataclass
+from functools import lru_cache
 
 import casadi as ca
 
@@ -74,8 +75,8 @@ class ModelStructure:
 
     n_beta: int = 15
     n_bump: int = 7
-    dt_s: float = 0.002
-    substeps: int = 5
+    dt_s: float = 0.005
+    substeps: int = 2
     chunk_steps: int = 100
     load_iterations: int = 0
 
@@ -87,7 +88,9 @@ class ModelStructure:
         return f"b{self.n_beta}_k{self.n_bump}_dt{self.dt_s:g}_s{self.substeps}_c{self.chunk_steps}_i{self.load_iterations}"
 
 
+@lru_cache(maxsize=32)
 def parameter_layout(structure: ModelStructure) -> Layout:
+    """Every parameter of the model, in vector order (cached: it depends on the structure only)."""
     variables = []
     for group, cls in _VEHICLE_GROUPS.items():
         for name in _scalar_fields(cls, f"{group}."):
@@ -127,6 +130,20 @@ def input_layout() -> Layout:
 
 def output_layout() -> Layout:
     return Layout([Variable(n, "output", "N", "vertical wheel load") for n in WHEEL_LOADS])
+
+
+def dof_inertia(structure: ModelStructure, p_values) -> list[float]:
+    """Mass or inertia of every coordinate (kg, kg·m²), from a numeric parameter vector."""
+    values = parameter_layout(structure).unpack(p_values)
+    out = []
+    for body, dofs in BODIES:
+        group = body.rstrip("1234")
+        for dof in dofs:
+            if dof in ("y", "z"):
+                out.append(values[f"{group}.mass_kg"])
+            else:
+                out.append(values[f"{group}.{dof}_inertia_kgm2"])
+    return out
 
 
 # ---------------------------------------------------------------- kinematics

@@ -6,7 +6,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-
 from crosswind.symbolic import OperatingPoint, SimulationSettings, Simulator
 from crosswind.symbolic import quasistatic as qs
 from crosswind.symbolic.cwc import critical_gust

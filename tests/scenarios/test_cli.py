@@ -1,0 +1,93 @@
+"""The command line: summary, JSON keys, files, exit codes."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+from crosswind.scenarios.cli import main
+
+POINT = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--anc", "0", "--gust-ms", "30"]
+JSON_KEYS = {"max_dq_q0", "bogie", "t_max_s", "mean_wind_ms", "gust_peak_ms", "speed_kmh", "wind_angle_deg",
+             "anc", "model", "backend", "provenance"}
+
+
+def _last_json(text: str) -> dict:
+    return json.loads(text.strip().splitlines()[-1])
+
+
+def test_simulate_json_and_files(tmp_path, capsys):
+    assert main(["simulate", *POINT, "--out", str(tmp_path), "--json"]) == 0
+    out = capsys.readouterr().out
+    result = _last_json(out)
+    assert JSON_KEYS <= set(result)
+    assert 0.5 < result["max_dq_q0"] < 1.0
+    assert result["bogie"] in (1, 2) and result["backend"] == "compiled"
+    assert result["mean_wind_ms"] == pytest.approx(30 / 1.3)
+    assert result["provenance"]["coefficients hs-generic-leading-car"] == "illustrative"
+    assert "max ΔQ/Q0" in out and "illustrative" in out and "reconstructed" in out
+    csv = (tmp_path / "time_series.csv").read_text().splitlines()
+    assert csv[0].startswith("t_s,wind_ms,dq_q0_front,dq_q0_rear")
+    assert len(csv) > 300  # 10 ms samples over ~4 s
+    assert (tmp_path / "time_series.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_quasi_static_model(capsys):
+    assert main(["simulate", *POINT, "--model", "quasi-static", "--json"]) == 0
+    result = _last_json(capsys.readouterr().out)
+    assert result["model"] == "quasi-static" and JSON_KEYS <= set(result)
+
+
+def test_vm_backend_agrees(capsys):
+    assert main(["simulate", *POINT, "--json"]) == 0
+    compiled = _last_json(capsys.readouterr().out)
+    assert main(["simulate", *POINT, "--backend", "vm", "--json"]) == 0
+    vm = _last_json(capsys.readouterr().out)
+    assert vm["backend"] == "vm"
+    assert abs(vm["max_dq_q0"] - compiled["max_dq_q0"]) < 1e-10
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--speed-kmh", "-10", "--wind-angle-deg", "90", "--gust-ms", "30"], "must not be negative"),
+    (["--speed-kmh", "50", "--wind-angle-deg", "90", "--gust-ms", "30"], "below the model's range"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "200", "--gust-ms", "30"], "0-180"),
+    (["--speed-kmh", "inf", "--wind-angle-deg", "90", "--gust-ms", "30"], "finite"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "nan", "--gust-ms", "30"], "finite"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "-1"], "must not be negative"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "90"], "required"),
+])
+def test_invalid_arguments_exit_2_with_one_line(args, words, capsys):
+    with pytest.raises(SystemExit) if "required" in words or "finite" in words else _no_exit() as ctx:
+        code = main(["simulate", *args])
+    code = ctx.value.code if ctx is not None and hasattr(ctx, "value") else code
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and words in err
+
+
+class _no_exit:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_bad_vehicle_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: broken\ncar_body: {mass_kg: -1}\n")
+    assert main(["simulate", str(bad), *POINT]) == 2
+    err = capsys.readouterr().err
+    assert "bad.yaml" in err and "expected" in err and len(err.strip().splitlines()) == 1
+
+
+def test_console_script_help_and_exit_code():
+    exe = shutil.which("crosswind") or str(__import__("pathlib").Path(sys.executable).parent / "crosswind")
+    help_text = subprocess.run([exe, "simulate", "--help"], capture_output=True, text=True)
+    assert help_text.returncode == 0 and "--gust-ms" in help_text.stdout and "illustrative" in help_text.stdout
+    bad = subprocess.run([exe, "simulate", "--speed-kmh", "300", "--wind-angle-deg", "95.5", "--gust-ms", "x"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "expected a number" in bad.stderr

@@ -119,7 +119,7 @@ def parameter_layout(structure: ModelStructure) -> Layout:
 
 def state_layout() -> Layout:
     pos = [Variable(c, "state", _DOF_UNITS[c.split(".")[1]]) for c in COORDINATES]
-    vel = [Variable(f"der({c})", "state", _DOF_UNITS[c.split(".")[1]] + "/s") for c in COORDINATES]
+    vel = [Variable(f"{c}_dot", "state", _DOF_UNITS[c.split(".")[1]] + "/s", f"rate of {c}") for c in COORDINATES]
     return Layout(pos + vel)
 
 

@@ -10,9 +10,9 @@ TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra
 
 .PHONY: run test setup tex bench lint clean
 
+# the main job: CWCs of the embedded baseline over all 77 points, figures and the PDF report
 run: setup
-	$(VENV)/bin/crosswind simulate --speed-kmh 300 --wind-angle-deg 90 --anc 0 --gust-ms 30 --out $(OUT)/simulate
-	@echo "Results: $(OUT)/simulate/time_series.csv and $(OUT)/simulate/time_series.png"
+	$(VENV)/bin/crosswind cwc --out $(OUT)/cwc-baseline
 
 test: setup
 	$(PY) -m pytest

@@ -37,3 +37,93 @@ def gust_response(t_s: np.ndarray, wind_ms: np.ndarray, dq_q0: np.ndarray, limit
     ax_q.grid(alpha=0.3)
     ax_q.legend(loc="lower right", fontsize=8)
     return _save(fig, path)
+
+
+def _condition_title(anc: float, angle: float) -> str:
+    track = "straight track" if anc == 0 else f"curve, a_nc = {anc:g} m/s²"
+    return f"β_w = {angle:g}°, {track}"
+
+
+def _required_bands(rows: list[dict]) -> list[tuple[float, float]]:
+    """Speed ranges of consecutive required (*) points, padded to half a step."""
+    speeds = sorted(r["speed_kmh"] for r in rows)
+    starred = {r["speed_kmh"] for r in rows if str(r["mark"]).endswith("*")}
+    bands, start, prev = [], None, None
+    for s in speeds:
+        if s in starred:
+            start = s if start is None else start
+            prev = s
+        elif start is not None:
+            bands.append((start, prev))
+            start = None
+    if start is not None:
+        bands.append((start, prev))
+    return [(a - 5.0, b + 5.0) for a, b in bands]
+
+
+def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Path:
+    """Six panels, one per condition: each series' CWC against the RCWC.
+
+    ``series`` maps a label to result rows (anc, wind_angle_deg, speed_kmh,
+    mark, cwc_ms, rcwc_ms).  Squares mark calibration points, circles
+    validation points; grey bands cover the speeds the standard requires.
+    """
+    first = next(iter(series.values()))
+    conditions = list(dict.fromkeys((r["anc"], r["wind_angle_deg"]) for r in first))
+    ncols = 3
+    nrows = max(1, -(-len(conditions) // ncols))
+    fig = Figure(figsize=(13, 4.2 * nrows))
+    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
+    colors = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
+    for ax, cond in zip(axes, conditions):
+        rows = sorted((r for r in first if (r["anc"], r["wind_angle_deg"]) == cond), key=lambda r: r["speed_kmh"])
+        for lo, hi in _required_bands(rows):
+            ax.axvspan(lo, hi, color="0.85", zorder=0)
+        ax.plot([r["speed_kmh"] for r in rows], [r["rcwc_ms"] for r in rows], "k--", lw=1.3, label="RCWC (target)")
+        for (label, data), color in zip(series.items(), colors):
+            pts = sorted((r for r in data if (r["anc"], r["wind_angle_deg"]) == cond and r["cwc_ms"] is not None),
+                         key=lambda r: r["speed_kmh"])
+            ax.plot([r["speed_kmh"] for r in pts], [r["cwc_ms"] for r in pts], "-", color=color, lw=1.2, label=label)
+            for marker, calib in (("s", True), ("o", False)):
+                sel = [r for r in pts if str(r["mark"]).startswith("C") == calib]
+                ax.plot([r["speed_kmh"] for r in sel], [r["cwc_ms"] for r in sel], marker, color=color, ms=5,
+                        mfc=color if calib else "white", ls="none")
+        ax.set_title(_condition_title(*cond), fontsize=10)
+        ax.set_xlabel("train speed [km/h]")
+        ax.set_ylabel("critical gust peak [m/s]")
+        ax.grid(alpha=0.3)
+    for ax in axes[len(conditions):]:
+        ax.set_visible(False)
+    handles, labels = axes[0].get_legend_handles_labels()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles += [Line2D([], [], marker="s", color="0.3", ls="none", label="calibration point"),
+                Line2D([], [], marker="o", mfc="white", color="0.3", ls="none", label="validation point"),
+                Patch(color="0.85", label="required by the standard")]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9, frameon=False)
+    if title:
+        fig.suptitle(title)
+    fig.subplots_adjust(bottom=0.1 if nrows > 1 else 0.2, hspace=0.35, wspace=0.25)
+    return _save(fig, path)
+
+
+def coefficient_curves(beta_deg, curves: dict[str, dict[str, list]], path: Path, table: dict | None = None,
+                       title: str = "") -> Path:
+    """The six coefficients over yaw angle; ``curves`` maps a label to {name: values on beta_deg}."""
+    names = ("C_Fx", "C_Fy", "C_Fz", "C_Mx", "C_My", "C_Mz")
+    fig = Figure(figsize=(12, 6.5))
+    axes = fig.subplots(2, 3).ravel()
+    for ax, name in zip(axes, names):
+        for label, values in curves.items():
+            ax.plot(beta_deg, values[name], label=label)
+        if table is not None:
+            ax.plot(table["beta_deg"], table[name], "k.", ms=5, label="table points")
+        ax.set_title(name)
+        ax.set_xlabel("yaw angle β [deg]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)

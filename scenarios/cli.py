@@ -72,6 +72,24 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", type=Path, help="directory for the time series (CSV) and plot (PNG)")
     sim.add_argument("--json", action="store_true", help="last stdout line: one JSON object with the result")
     sim.set_defaults(func=cmd_simulate)
+
+    cwc = sub.add_parser("cwc", help="characteristic wind curves over the operating-point table, with a PDF report",
+                         description=("Compute the CWC (critical gust peak at which the windward bogie reaches the "
+                                      "unloading limit) at every point of the run's grid, compare with the target "
+                                      "set, and write cwc.csv, figures and a LaTeX/PDF report. Points are written "
+                                      "as they finish; --resume continues a killed run. The default run uses the "
+                                      "embedded baseline against the illustrative target set tsi-hs-illustrative "
+                                      "(NOT the TSI values). " + PROVENANCE_NOTE))
+    cwc.add_argument("run", nargs="?", help="run YAML (default: embedded cwc-baseline)")
+    cwc.add_argument("--out", type=Path, help="output directory (default: the run file's outputs.directory)")
+    cwc.add_argument("--points", choices=("all", "calibration", "required"), default="all",
+                     help="all 77 points, the 16 calibration points (C) or the required ones (*)")
+    cwc.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    cwc.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
+    cwc.add_argument("--resume", action="store_true", help="keep the points already in the results file")
+    cwc.add_argument("--no-report", action="store_true", help="skip the LaTeX/PDF report")
+    cwc.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")
+    cwc.set_defaults(func=cmd_cwc)
     return parser
 
 
@@ -128,6 +146,51 @@ def cmd_simulate(args) -> int:
             summary["files"] = _write_time_series(result, args, limit, gust_response)
     _print_summary(summary, args.json)
     return EXIT_OK if summary["status"] in ("ok", "no-equilibrium") else EXIT_FAILED
+
+
+def cmd_cwc(args) -> int:
+    from .cwc_run import run_cwc
+    from .executors import make_executor
+    from .runfile import DEFAULT_RUN, load_run
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, found {args.workers}")
+    run = load_run(args.run or DEFAULT_RUN)
+    out = args.out or run.output_dir
+    executor = make_executor(args.workers, args.dask)
+    try:
+        result = run_cwc(run, out, args.points, executor, args.resume, progress=sys.stderr.isatty() and not args.json,
+                         report=False if args.no_report else None)
+    finally:
+        executor.close()
+    s = result.summary()
+    print(f"crosswind cwc — run '{run.name}': {s['points']} points ({s['computed']} computed, "
+          f"{s['points'] - s['computed']} resumed), {s['failed']} without a CWC, {s['simulations']} simulations, "
+          f"{s['wall_s']:.1f} s on {getattr(executor, 'name', 'serial')}")
+    required = [p for p in result.points if p.mark.endswith("*")]
+    passing = sum(p.margin_ms is not None and p.margin_ms >= 0 for p in required)
+    print(f"  required points passing (CWC >= RCWC): {passing} of {len(required)}")
+    for p in result.points:
+        if p.status != "ok":
+            print(f"  no CWC at a_nc {p.anc:g}, β_w {p.wind_angle_deg:g}°, {p.speed_kmh:g} km/h: {p.status}")
+    print(f"  results: {s['results']}")
+    for name, path in s["figures"].items():
+        print(f"  figure ({name}): {path}")
+    if s["report"]:
+        print(f"  report: {s['report']}")
+    elif s["tex"]:
+        print(f"  report: no PDF ({s['report_reason']}); LaTeX source: {s['tex']}")
+    print("  targets: " + _targets_note(run))
+    if args.json:
+        print(json.dumps(s, default=_json_default))
+    return EXIT_OK if s["failed"] == 0 else EXIT_FAILED
+
+
+def _targets_note(run) -> str:
+    from .loader import load_grid, load_targets
+
+    t = load_targets(run.targets, load_grid(run.grid))
+    return f"{t.name} ({t.provenance.status})"
 
 
 def _write_time_series(result, args, limit, plot) -> dict:

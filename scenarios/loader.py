@@ -261,3 +261,83 @@ def load_wind(path=DEFAULT_WIND) -> tuple[ChineseHatGust, prm.Environment, int]:
     env = prm.Environment(air_density_kg_m3=num("air_density_kg_m3", 1.225), default_cant_m=num("default_cant_m", 0.15, "non-negative"),
                           unloading_limit=limit, filter_hz=cutoff, filter_order=order)
     return gust, env, points
+
+
+# ------------------------------------------------------------------ grid, targets, run files
+_MARKS = ("C", "V", "C*", "V*")
+
+
+def _condition(entry, file, field) -> tuple[float, float]:
+    if not isinstance(entry, dict):
+        raise ScenarioError(file, field, "a mapping with anc_ms2 and wind_angle_deg", entry)
+    anc = number(entry.get("anc_ms2"), file, f"{field}.anc_ms2", "m/s2", "non-negative")
+    angle = number(entry.get("wind_angle_deg"), file, f"{field}.wind_angle_deg", "deg")
+    if not 0 <= angle <= 180:
+        raise ScenarioError(file, f"{field}.wind_angle_deg", "an angle within 0-180 degrees", angle)
+    return anc, angle
+
+
+def _speed_table(table, file, field, value_check) -> dict[float, object]:
+    if not isinstance(table, dict) or not table:
+        raise ScenarioError(file, field, "a mapping speed_kmh -> value", table)
+    out = {}
+    for speed, value in table.items():
+        s = number(speed, file, f"{field} (speed key)", "km/h", "positive")
+        out[s] = value_check(value, f"{field}.{speed:g}" if isinstance(speed, (int, float)) else f"{field}.{speed}")
+    return dict(sorted(out.items()))
+
+
+def load_grid(path):
+    from crosswind.symbolic.grid import Grid, GridPoint
+
+    path = Path(path)
+    data = read_yaml(path)
+    check_keys(data, ("name", "provenance", "conditions"), path, "")
+    conditions = data.get("conditions")
+    if not isinstance(conditions, list) or not conditions:
+        raise ScenarioError(path, "conditions", "a list of conditions", conditions)
+
+    def mark(value, field):
+        if value not in _MARKS:
+            raise ScenarioError(path, field, f"a mark {', '.join(_MARKS)}", value)
+        return value
+
+    points, seen = [], set()
+    for i, entry in enumerate(conditions):
+        field = f"conditions[{i}]"
+        anc, angle = _condition(entry, path, field)
+        check_keys(entry, ("anc_ms2", "wind_angle_deg", "marks"), path, field + ".")
+        if (anc, angle) in seen:
+            raise ScenarioError(path, field, "each condition once", f"a_nc {anc:g}, wind angle {angle:g} again")
+        seen.add((anc, angle))
+        for speed, m in _speed_table(entry.get("marks"), path, f"{field}.marks", mark).items():
+            if speed < 108:
+                raise ScenarioError(path, f"{field}.marks.{speed:g}", "speeds of at least 108 km/h (model range)", speed)
+            points.append(GridPoint(anc, angle, speed, m))
+    return Grid(_name(data, path), tuple(points), provenance(data, path))
+
+
+def load_targets(path, grid):
+    from crosswind.symbolic.grid import TargetSet
+
+    path = Path(path)
+    data = read_yaml(path)
+    check_keys(data, ("name", "provenance", "curves"), path, "")
+    curves = data.get("curves")
+    if not isinstance(curves, list) or not curves:
+        raise ScenarioError(path, "curves", "a list of target curves", curves)
+    values = {}
+    for i, entry in enumerate(curves):
+        field = f"curves[{i}]"
+        anc, angle = _condition(entry, path, field)
+        check_keys(entry, ("anc_ms2", "wind_angle_deg", "gust_ms"), path, field + ".")
+        table = _speed_table(entry.get("gust_ms"), path, f"{field}.gust_ms",
+                             lambda v, f: number(v, path, f, "m/s", "positive"))
+        for speed, gust in table.items():
+            values[(anc, angle, speed)] = gust
+    for p in grid.points:
+        if p.key not in values:
+            raise ScenarioError(path, "curves", f"a target for every grid point of '{grid.name}'",
+                                f"none for a_nc {p.anc_ms2:g} m/s2, wind angle {p.wind_angle_deg:g} deg, "
+                                f"{p.speed_kmh:g} km/h")
+    return TargetSet(_name(data, path), values, provenance(data, path))

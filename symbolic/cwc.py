@@ -74,11 +74,12 @@ def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, 
         # not yet bracketed: secant on the last two points, else a power-law step
         if len(history) >= 2 and history[-1][1] != history[-2][1] and not math.isnan(history[-2][1]):
             (u1, y1), (u2, y2) = history[-2], history[-1]
-            step = (limit - y2) * (u2 - u1) / (y2 - y1)
+            # 10 % long: land just past the root so the next bracket is tight
+            step = 1.1 * (limit - y2) * (u2 - u1) / (y2 - y1)
         else:
             y = fu + limit
-            step = u * ((limit / y) ** 0.6 - 1.0) if y > 0 else u
-        step = math.copysign(min(max(abs(step), 2 * tol_ms), 0.3 * max(u, 5.0)), step if step else (1 if fu < 0 else -1))
+            step = u * ((limit / y) ** 0.7 - 1.0) if y > 0 else u  # ΔQ/Q0 grows like û^1.4 near the limit
+        step = math.copysign(min(max(abs(step), tol_ms), 0.3 * max(u, 5.0)), step if step else (1 if fu < 0 else -1))
         if fu < 0 and step < 0 or fu >= 0 and step > 0:  # monotone response: move towards the limit
             step = -step
         u_next = u + step

@@ -88,6 +88,14 @@ class Simulator:
             p.flags.writeable = False
         return p
 
+    def coefficient_curves(self, beta_deg: np.ndarray) -> dict[str, np.ndarray]:
+        """The model's own (scaled, smoothed) coefficient curves at ``beta_deg``."""
+        from .conventions import COEFFICIENTS
+
+        p = self.parameters(OperatingPoint(MIN_SPEED_MS, 90.0))
+        values = np.asarray(self.model.functions["coefficients"](np.asarray(beta_deg, dtype=float)[None, :], p))
+        return {c: values[i] for i, c in enumerate(COEFFICIENTS)}
+
     def yaw_angle_deg(self, op: OperatingPoint, wind_ms: float) -> float:
         return float(self.model.functions["aero"](wind_ms, self.parameters(op))[1])
 

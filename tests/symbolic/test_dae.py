@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-
 from crosswind.symbolic.dae import to_dae_builder
 from crosswind.symbolic.vehicle import N_STATES
 

@@ -40,6 +40,7 @@ tex:
 
 bench: setup
 	$(PY) benchmarks/b1_simulation.py
+	$(PY) benchmarks/b2_cwc_table.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

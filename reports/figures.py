@@ -127,3 +127,47 @@ def coefficient_curves(beta_deg, curves: dict[str, dict[str, list]], path: Path,
         fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def mu_star_bars(rows: list[dict], retained: list[str], path: Path, title: str = "") -> Path:
+    """Morris μ* per variable, ranked, with its bootstrap confidence; retained ones coloured."""
+    fig = Figure(figsize=(10, 0.2 * len(rows) + 1.2))
+    ax = fig.subplots()
+    names = [r["name"] for r in rows][::-1]
+    values = [r["mu_star"] for r in rows][::-1]
+    conf = [r["mu_star_conf"] for r in rows][::-1]
+    colors = ["tab:blue" if n in retained else "0.7" for n in names]
+    ax.barh(names, values, xerr=conf, color=colors, error_kw={"lw": 0.8})
+    ax.set_xscale("log")
+    ax.set_xlabel("μ* (mean |elementary effect| on max ΔQ/Q0, unit-cube step)")
+    from matplotlib.patches import Patch
+
+    ax.legend(handles=[Patch(color="tab:blue", label="retained"), Patch(color="0.7", label="fixed at nominal")],
+              loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3, axis="x")
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def convergence(j_values: list, path: Path, n_initial: int, title: str = "") -> Path:
+    """Objective of every evaluation and the best so far, on a log scale."""
+    fig = Figure(figsize=(8, 4.5))
+    ax = fig.subplots()
+    idx = np.arange(1, len(j_values) + 1)
+    j = np.array([np.nan if v is None else v for v in j_values], dtype=float)
+    best = np.fmin.accumulate(np.where(np.isfinite(j), j, np.inf))
+    ax.semilogy(idx[np.isfinite(j)], j[np.isfinite(j)], ".", color="0.6", label="evaluation")
+    failed = idx[~np.isfinite(j)]
+    if len(failed):
+        ax.plot(failed, np.full(len(failed), np.nanmax(j) if np.isfinite(j).any() else 1.0), "rx", label="failed")
+    ax.semilogy(idx, best, "-", color="tab:blue", lw=2, label="best so far")
+    ax.axvline(n_initial + 0.5, color="k", ls=":", lw=1, label="end of initial design")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("objective J")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return _save(fig, path)

@@ -108,6 +108,10 @@ def build(report: Report, directory: Path, stem: str = "report") -> ReportFiles:
     """Write ``stem.tex`` in ``directory`` (beside its figures) and compile it to PDF."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
+    for _, blocks in report.sections:  # the .tex and its figures stay together
+        for block in blocks:
+            if isinstance(block, tuple) and Path(block[0]).resolve().parent != directory.resolve():
+                shutil.copy2(block[0], directory / Path(block[0]).name)
     tex_path = directory / f"{stem}.tex"
     tex_path.write_text(render(report))
     pdflatex = shutil.which("pdflatex")

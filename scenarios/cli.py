@@ -90,6 +90,41 @@ def build_parser() -> argparse.ArgumentParser:
     cwc.add_argument("--no-report", action="store_true", help="skip the LaTeX/PDF report")
     cwc.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")
     cwc.set_defaults(func=cmd_cwc)
+
+    def calibration_args(p):
+        p.add_argument("calibration", nargs="?", help="calibration YAML (default: embedded interoperable.yaml)")
+        p.add_argument("--out", type=Path, default=Path("out/calibration"),
+                       help="output directory (default: out/calibration)")
+        p.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+        p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
+        p.add_argument("--seed", type=int, default=None, help="random seed (default: the calibration file's)")
+        p.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")
+
+    scr = sub.add_parser("screen", help="Morris screening of the candidate calibration variables",
+                         description=("Morris one-at-a-time screening (SALib) of the calibration file's candidate "
+                                      "variables on its representative condition, driven by the target gust. Ranks "
+                                      "mu*, mu, sigma and writes the retained set for stage 1. " + PROVENANCE_NOTE))
+    calibration_args(scr)
+    scr.add_argument("--trajectories", type=int, default=None, help="Morris trajectories r (default: the file's)")
+    scr.add_argument("--model", choices=("mbd", "quasi-static"), default="mbd",
+                     help="model screened (default: mbd; quasi-static for an instant check)")
+    scr.set_defaults(func=cmd_screen)
+
+    cal = sub.add_parser("calibrate", help="calibrate the interoperable vehicle (stage 1: Bayesian optimisation)",
+                         description=("Stage 1: Bayesian optimisation (GPy) of the retained variables so that max "
+                                      "ΔQ/Q0 at the 16 calibration points, driven by their target gusts, sits at the "
+                                      "limit or just above it. Every evaluation is appended to evaluations.jsonl; "
+                                      "--resume continues a killed run. Writes the best vehicle as a complete YAML "
+                                      "file and a run file for 'crosswind cwc'. " + PROVENANCE_NOTE))
+    calibration_args(cal)
+    cal.add_argument("--stage", type=int, choices=(1,), required=True, help="calibration stage (1)")
+    cal.add_argument("--budget", type=int, default=None, help="objective evaluations (default: the file's, 150)")
+    cal.add_argument("--batch", type=int, choices=(1, 2), default=None, help="points per BO step (default: the file's)")
+    cal.add_argument("--resume", action="store_true", help="continue from the evaluation log")
+    cal.add_argument("--screening", type=Path, default=None,
+                     help="retained.yaml of the screening (default: OUT/screening/retained.yaml)")
+    cal.add_argument("--no-report", action="store_true", help="skip the LaTeX/PDF report")
+    cal.set_defaults(func=cmd_calibrate)
     return parser
 
 
@@ -150,14 +185,11 @@ def cmd_simulate(args) -> int:
 
 def cmd_cwc(args) -> int:
     from .cwc_run import run_cwc
-    from .executors import make_executor
     from .runfile import DEFAULT_RUN, load_run
 
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be at least 1, found {args.workers}")
     run = load_run(args.run or DEFAULT_RUN)
     out = args.out or run.output_dir
-    executor = make_executor(args.workers, args.dask)
+    executor = _executor(args)
     try:
         result = run_cwc(run, out, args.points, executor, args.resume, progress=sys.stderr.isatty() and not args.json,
                          report=False if args.no_report else None)
@@ -184,6 +216,70 @@ def cmd_cwc(args) -> int:
     if args.json:
         print(json.dumps(s, default=_json_default))
     return EXIT_OK if s["failed"] == 0 else EXIT_FAILED
+
+
+def _executor(args):
+    from .executors import make_executor
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, found {args.workers}")
+    return make_executor(args.workers, args.dask)
+
+
+def cmd_screen(args) -> int:
+    from .calibrate_run import run_screening
+    from .calibration import DEFAULT_CALIBRATION, load_calibration
+
+    if args.trajectories is not None and args.trajectories < 2:
+        raise UsageError(f"--trajectories must be at least 2, found {args.trajectories}")
+    spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
+    executor = _executor(args)
+    try:
+        run = run_screening(spec, args.out / "screening", executor, args.trajectories, args.seed, args.model)
+    finally:
+        executor.close()
+    s = run.summary()
+    print(f"crosswind screen — {spec.name}: Morris, r = {s['trajectories']}, seed {s['seed']}, {args.model} model, "
+          f"{s['simulations']} simulations ({s['no_equilibrium']} without equilibrium, valued 1.0), {s['wall_s']:.1f} s")
+    for r in run.result.rows():
+        mark = "retained" if r["name"] in run.retained else "fixed"
+        print(f"  {r['rank']:2d} {r['name']:8s} mu* {r['mu_star']:.4g}  mu {r['mu']:+.4g}  sigma {r['sigma']:.4g}  {mark}")
+    for kind, path in s["files"].items():
+        print(f"  {kind}: {path}")
+    if args.json:
+        print(json.dumps(s, default=_json_default))
+    return EXIT_OK
+
+
+def cmd_calibrate(args) -> int:
+    from .calibrate_run import run_stage1
+    from .calibration import DEFAULT_CALIBRATION, load_calibration
+
+    if args.budget is not None and args.budget < 2:
+        raise UsageError(f"--budget must be at least 2, found {args.budget}")
+    spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
+    executor = _executor(args)
+    try:
+        run = run_stage1(spec, args.out / "stage1", executor, args.screening or args.out / "screening" / "retained.yaml",
+                         args.budget, args.batch, args.seed, args.resume, progress=sys.stderr.isatty() and not args.json,
+                         report=not args.no_report)
+    finally:
+        executor.close()
+    s = run.summary()
+    print(f"crosswind calibrate --stage 1 — {spec.name}: {s['evaluations']} evaluations ({s['failed']} failed), "
+          f"best J = {s['best_J']:.4g} (evaluation {s['best_index'] + 1}), {s['simulations']} simulations, "
+          f"{s['wall_s']:.1f} s")
+    print("  y_k at the best point: " + " ".join("--" if y is None else f"{y:.3f}" for y in s["y"]))
+    for p in s["cwc_calibration_points"]:
+        margin = "--" if p["margin_ms"] is None else f"{p['margin_ms']:+.2f}"
+        print(f"  CWC a_nc {p['anc']:g} β_w {p['wind_angle_deg']:g}° {p['speed_kmh']:g} km/h: "
+              f"{'--' if p['cwc_ms'] is None else format(p['cwc_ms'], '.2f')} m/s vs RCWC {p['rcwc_ms']:.2f} ({margin})")
+    for kind in ("log", "vehicle", "run"):
+        print(f"  {kind}: {s[kind]}")
+    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + ')'}")
+    if args.json:
+        print(json.dumps(s, default=_json_default))
+    return EXIT_OK
 
 
 def _targets_note(run) -> str:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
-import pickle
 import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -12,7 +10,7 @@ from . import quasistatic
 from .cwc import critical_gust
 from .grid import GridPoint, TargetSet
 from .parameters import Environment, Vehicle
-from .simulate import SimulationSettings, Simulator
+from .simulate import SimulationSettings, cached_simulator
 from .wind import ChineseHatGust
 
 
@@ -26,9 +24,6 @@ class CwcJob:
     settings: SimulationSettings = SimulationSettings()
     tolerance_ms: float = 0.05
     bracket_top_ms: float = 80.0
-
-    def key(self) -> str:
-        return hashlib.sha256(pickle.dumps(self)).hexdigest()
 
 
 @dataclass(frozen=True)
@@ -63,18 +58,6 @@ class CwcPoint:
 COLUMNS = ("anc", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations", "bogie",
            "status", "wall_s")
 
-_SIMULATORS: dict[str, Simulator] = {}
-
-
-def simulator_for(job: CwcJob) -> Simulator:
-    """One simulator per job and process (workers keep theirs between points)."""
-    key = job.key()
-    sim = _SIMULATORS.get(key)
-    if sim is None:
-        sim = _SIMULATORS[key] = Simulator(job.vehicle, job.env, job.wind, job.settings)
-    return sim
-
-
 def quasi_static_guess_ms(job: CwcJob, point: GridPoint) -> float:
     """Critical gust of the quasi-static model with the gust peak as a steady wind."""
     op = point.operating_point(job.env.default_cant_m)
@@ -85,7 +68,8 @@ def quasi_static_guess_ms(job: CwcJob, point: GridPoint) -> float:
 def solve_point(task: PointTask) -> CwcPoint:
     """The CWC of one grid point (runs in a worker)."""
     t0 = time.perf_counter()
-    sim = simulator_for(task.job)
+    job = task.job
+    sim = cached_simulator(job.vehicle, job.env, job.wind, job.settings)
     op = task.point.operating_point(task.job.env.default_cant_m)
 
     def response(u):

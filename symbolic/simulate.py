@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import pickle
+from collections import OrderedDict
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -170,3 +173,26 @@ class Simulator:
                 break
         wheel = np.hstack(loads)[:, : n_steps + 1]
         return wheel, (np.hstack(states)[:, : n_steps + 1] if keep_states else None)
+
+
+_SIMULATORS: OrderedDict[str, Simulator] = OrderedDict()
+_MAX_CACHED = 64
+
+
+def cached_simulator(vehicle: Vehicle, env: Environment, wind: WindModel,
+                     settings: SimulationSettings = SimulationSettings()) -> Simulator:
+    """One simulator per (vehicle, env, wind, settings) and process, least recently used dropped.
+
+    Workers receive plain parameter objects; building a Simulator is cheap (the
+    compiled model is shared per structure), but reusing it keeps the packed
+    parameter vectors and the library handle.
+    """
+    key = hashlib.sha256(pickle.dumps((vehicle, env, wind, settings))).hexdigest()
+    sim = _SIMULATORS.get(key)
+    if sim is None:
+        sim = _SIMULATORS[key] = Simulator(vehicle, env, wind, settings)
+        while len(_SIMULATORS) > _MAX_CACHED:
+            _SIMULATORS.popitem(last=False)
+    else:
+        _SIMULATORS.move_to_end(key)
+    return sim

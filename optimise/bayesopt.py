@@ -1,0 +1,281 @@
+"""Bayesian optimisation on the unit cube with GPy (calibration.md §3).
+
+Built for long, interruptible runs:
+
+* the append-only log (JSON lines, one evaluation each, written the moment it
+  finishes) is the source of truth: ``resume`` rebuilds the state from it and
+  loses at most the evaluations in flight;
+* the schedule is fixed: an initial feasible Latin hypercube, then batches of
+  ``batch`` points.  Batch b is a deterministic function of the seed and the
+  evaluations of batches before b (its own generator ``default_rng([seed, b])``
+  also seeds GPy's restarts), so a resumed run proposes exactly what an
+  uninterrupted one would;
+* failed evaluations (NaN objective) are logged, left out of the GP, and their
+  neighbourhood is discouraged in the acquisition;
+* duplicates are dropped before fitting (and counted), so the GP never sees a
+  degenerate design silently.
+
+The GP models log J: J is positive and spans orders of magnitude, and its
+logarithm is far smoother near the optimum, where the search matters.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.stats import norm
+
+
+@dataclass(frozen=True)
+class BOSettings:
+    budget: int = 150
+    initial_points: int | None = None  # None: 2·d + 1
+    batch: int = 1
+    seed: int = 7
+    acquisition: str = "ei"  # ei | lcb
+    lcb_kappa: float = 2.0
+    log_objective: bool = True
+    restarts: int = 3
+    acq_starts: int = 8
+    acq_candidates: int = 2000
+    failure_radius: float = 0.05  # unit-cube radius discouraged around a failed point
+
+    def n_initial(self, dim: int) -> int:
+        return self.initial_points or 2 * dim + 1
+
+    def batches(self, dim: int) -> list[tuple[int, int]]:
+        """(start, size) of every batch of the schedule."""
+        n0 = min(self.n_initial(dim), self.budget)
+        out, start = [(0, n0)], n0
+        while start < self.budget:
+            size = min(self.batch, self.budget - start)
+            out.append((start, size))
+            start += size
+        return out
+
+
+class EvaluationLog:
+    """Append-only JSON-lines log; a half-written last line (a kill) is ignored."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+
+    def read(self) -> list[dict]:
+        if not self.path.exists():
+            return []
+        entries = []
+        for line in self.path.read_text().splitlines(keepends=True):
+            if not line.endswith("\n"):
+                break
+            try:
+                entries.append(json.loads(line))
+            except json.JSONDecodeError:
+                break
+        return sorted(entries, key=lambda e: e["index"])
+
+    def reset(self, keep: list[dict]) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_suffix(".tmp")
+        tmp.write_text("".join(json.dumps(e) + "\n" for e in keep))
+        os.replace(tmp, self.path)
+
+    def append(self, entry: dict) -> None:
+        with self.path.open("a") as fh:
+            fh.write(json.dumps(entry) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+
+
+@dataclass
+class BOResult:
+    entries: list[dict]
+    dropped_duplicates: int = 0
+    wall_s: float = 0.0
+
+    @property
+    def ok(self) -> list[dict]:
+        return [e for e in self.entries if e["status"] == "ok" and e["J"] is not None]
+
+    @property
+    def failed(self) -> int:
+        return sum(e["status"] != "ok" for e in self.entries)
+
+    @property
+    def best(self) -> dict | None:
+        ok = self.ok
+        return min(ok, key=lambda e: e["J"]) if ok else None
+
+    def best_so_far(self) -> list[float]:
+        best, out = math.inf, []
+        for e in self.entries:
+            if e["status"] == "ok" and e["J"] is not None:
+                best = min(best, e["J"])
+            out.append(best)
+        return out
+
+
+# ---------------------------------------------------------------- the surrogate
+@dataclass
+class Surrogate:
+    model: object
+    y_mean: float
+    y_std: float
+    failed: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))
+
+    def predict(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        mu, var = self.model.predict(np.atleast_2d(x))
+        return mu.ravel(), np.sqrt(np.maximum(var.ravel(), 1e-18))
+
+
+def _transform(j: np.ndarray, log: bool) -> np.ndarray:
+    return np.log(np.maximum(j, 1e-12)) if log else j
+
+
+def unique_rows(x: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Indices of the first occurrence of each distinct row."""
+    keep: list[int] = []
+    for i, row in enumerate(x):
+        if all(np.max(np.abs(row - x[k])) > tol for k in keep):
+            keep.append(i)
+    return np.array(keep, dtype=int)
+
+
+def fit_surrogate(x: np.ndarray, j: np.ndarray, settings: BOSettings, rng: np.random.Generator,
+                  failed: np.ndarray | None = None) -> tuple[Surrogate, int]:
+    """GPy GP (Matérn 5/2, ARD) on the (standardised, optionally log) objective; (surrogate, duplicates dropped)."""
+    import GPy
+
+    keep = unique_rows(x)
+    dropped = len(x) - len(keep)
+    x, y = x[keep], _transform(j[keep], settings.log_objective)
+    mean, std = float(np.mean(y)), float(np.std(y))
+    std = std if std > 1e-12 else 1.0  # a constant objective: the GP must not divide by zero
+    ys = ((y - mean) / std)[:, None]
+    kernel = GPy.kern.Matern52(x.shape[1], ARD=True, lengthscale=0.3)
+    model = GPy.models.GPRegression(x, ys, kernel, noise_var=1e-3)
+    model.kern.lengthscale.constrain_bounded(1e-2, 1e2, warning=False)
+    model.kern.variance.constrain_bounded(1e-3, 1e2, warning=False)
+    model.Gaussian_noise.variance.constrain_bounded(1e-6, 0.5, warning=False)
+    np.random.seed(int(rng.integers(2**31 - 1)))  # GPy's restarts draw from numpy's global generator
+    with warnings.catch_warnings():
+        # restarts from random hyperparameters overflow now and then; robust=True discards those
+        warnings.simplefilter("ignore")
+        model.optimize_restarts(num_restarts=settings.restarts, verbose=False, robust=True, messages=False)
+    return Surrogate(model, mean, std, np.zeros((0, x.shape[1])) if failed is None else failed), dropped
+
+
+# ---------------------------------------------------------------- acquisition
+def acquisition(s: Surrogate, x: np.ndarray, best: float, settings: BOSettings) -> np.ndarray:
+    """Larger is better. EI on the standardised objective, or minus LCB."""
+    mu, sigma = s.predict(x)
+    if settings.acquisition == "lcb":
+        value = -(mu - settings.lcb_kappa * sigma)
+    else:
+        z = (best - mu) / sigma
+        value = (best - mu) * norm.cdf(z) + sigma * norm.pdf(z)
+    if len(s.failed):
+        d2 = ((np.atleast_2d(x)[:, None, :] - s.failed[None, :, :]) ** 2).sum(-1)
+        factor = np.prod(1.0 - np.exp(-d2 / (2 * settings.failure_radius**2)), axis=1)
+        value = value * factor if settings.acquisition == "ei" else value - 10.0 * (1.0 - factor)
+    return value
+
+
+def maximise_acquisition(s: Surrogate, best: float, settings: BOSettings, feasible: Callable,
+                         violation: Callable, rng: np.random.Generator, avoid: np.ndarray) -> np.ndarray:
+    """Multi-start L-BFGS-B inside the box; infeasible results are discarded."""
+    dim = avoid.shape[1]
+    cand = rng.random((settings.acq_candidates, dim))
+    cand = cand[[feasible(c) for c in cand]]
+    values = acquisition(s, cand, best, settings)
+    starts = cand[np.argsort(-values)[: settings.acq_starts]]
+
+    def objective(x):
+        # a steep penalty outside the frequency band keeps the search inside it
+        return -float(acquisition(s, x[None, :], best, settings)[0]) + 1e3 * violation(x) ** 2
+
+    results = []
+    for x0 in starts:
+        r = minimize(objective, x0, method="L-BFGS-B", bounds=[(0.0, 1.0)] * dim, options={"maxiter": 60})
+        results.append((r.fun, np.clip(r.x, 0.0, 1.0)))
+    results += [(-v, c) for v, c in zip(values, cand)]
+    for _, x in sorted(results, key=lambda t: t[0]):
+        if feasible(x) and (len(avoid) == 0 or np.min(np.max(np.abs(avoid - x), axis=1)) > 1e-6):
+            return x
+    raise RuntimeError("no feasible, new point found by the acquisition search")
+
+
+def propose_batch(entries: list[dict], size: int, dim: int, settings: BOSettings, rng: np.random.Generator,
+                  feasible: Callable, violation: Callable) -> tuple[list[np.ndarray], int]:
+    """Next ``size`` points from the evaluations so far (constant liar for size > 1)."""
+    ok = [e for e in entries if e["status"] == "ok" and e["J"] is not None]
+    failed = np.array([e["x_unit"] for e in entries if e["status"] != "ok"]).reshape(-1, dim)
+    x = np.array([e["x_unit"] for e in ok])
+    j = np.array([e["J"] for e in ok])
+    all_x = np.array([e["x_unit"] for e in entries]).reshape(-1, dim)
+    if len(ok) < 2:  # nothing to model yet: more space filling
+        from scipy.stats import qmc
+
+        pts = [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(50 * size) if feasible(p)]
+        return pts[:size], 0
+    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed)
+    best = float(np.min(surrogate.model.Y))
+    out: list[np.ndarray] = []
+    for _ in range(size):
+        new = maximise_acquisition(surrogate, best, settings, feasible, violation, rng,
+                                   np.vstack([all_x, *out]) if out else all_x)
+        out.append(new)
+        if len(out) < size:  # constant liar: pretend the new point returned the best value so far
+            model = surrogate.model
+            model.set_XY(np.vstack([model.X, new]), np.vstack([model.Y, [[best]]]))
+    return out, dropped
+
+
+# ---------------------------------------------------------------- the loop
+def run(objective: Callable[[list[np.ndarray]], list[tuple[float, dict]]], dim: int, settings: BOSettings,
+        log: EvaluationLog, feasible: Callable, violation: Callable = lambda x: 0.0, resume: bool = False,
+        progress: Callable[[int, int], None] | None = None) -> BOResult:
+    """Minimise ``objective`` (a batch function: points -> [(J or NaN, extra fields)]) over the unit cube."""
+    t0 = time.perf_counter()
+    entries = log.read() if resume else []
+    log.reset(entries)  # also drops a half-written line
+    done = {e["index"] for e in entries}
+    dropped = 0
+    for b, (start, size) in enumerate(settings.batches(dim)):
+        indices = list(range(start, start + size))
+        if all(i in done for i in indices):
+            continue
+        rng = np.random.default_rng([settings.seed, b])
+        history = [e for e in entries if e["index"] < start]
+        if b == 0:
+            from scipy.stats import qmc
+
+            pts = []
+            while len(pts) < size:
+                pts += [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(2 * size) if feasible(p)]
+            points, source = pts[:size], "initial"
+        else:
+            points, d = propose_batch(history, size, dim, settings, rng, feasible, violation)
+            dropped += d
+            source = settings.acquisition
+        todo = [(i, p) for i, p in zip(indices, points) if i not in done]
+        results = objective([p for _, p in todo])
+        for (i, p), (j, extra) in zip(todo, results):
+            entry = {"index": i, "batch": b, "source": source, "x_unit": [float(v) for v in p],
+                     "J": None if not np.isfinite(j) else float(j), "status": "ok" if np.isfinite(j) else "failed",
+                     **extra}
+            log.append(entry)
+            entries.append(entry)
+            done.add(i)
+        entries.sort(key=lambda e: e["index"])
+        if progress:
+            progress(len(entries), settings.budget)
+    return BOResult(entries, dropped, time.perf_counter() - t0)

@@ -74,9 +74,9 @@ class Evaluation:
 
 class Evaluator:
     def __init__(self, space: DesignSpace, env: Environment, wind: ChineseHatGust, points: list[ResponsePoint],
-                 executor, settings: SimulationSettings = SimulationSettings(), model: str = "mbd"):
+                 executor, settings: SimulationSettings | None = None, model: str = "mbd"):
         self.space, self.env, self.wind, self.points = space, env, wind, list(points)
-        self.executor, self.settings, self.model = executor, settings, model
+        self.executor, self.settings, self.model = executor, settings or SimulationSettings(), model
         self.simulations = 0
 
     def evaluate(self, units: list) -> list[Evaluation]:

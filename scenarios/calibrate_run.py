@@ -235,7 +235,8 @@ def _report(spec: CalibrationSpec, run: Stage1Run) -> Report:
     sections = []
     screening_csv = retained_dir / "morris.csv"
     if screening_csv.exists():
-        rows = list(csv.DictReader(screening_csv.open()))
+        with screening_csv.open(newline="") as fh:
+            rows = list(csv.DictReader(fh))
         blocks = [Table("Morris screening, ranked by μ* (Table 3 layout)", ["rank", "variable", "μ*", "μ", "σ",
                                                                            "retained"],
                         [[r["rank"], r["name"], r["mu_star"], r["mu"], r["sigma"], r["retained"]] for r in rows],

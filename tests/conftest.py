@@ -28,3 +28,10 @@ def sim(scenario):
 @pytest.fixture(scope="session")
 def op300():
     return OperatingPoint.from_kmh(300, 90)
+
+
+@pytest.fixture(scope="session")
+def calibration():
+    from crosswind.scenarios.calibration import load_calibration
+
+    return load_calibration()

@@ -1,0 +1,112 @@
+"""The BO loop: finds a known minimum, survives failures, and resumes exactly after a SIGKILL."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+from crosswind.optimise.bayesopt import BOSettings, EvaluationLog, fit_surrogate, run, unique_rows
+
+
+def branin(u):
+    x1, x2 = 15 * u[0] - 5, 15 * u[1]
+    return (x2 - 5.1 / (4 * math.pi**2) * x1**2 + 5 / math.pi * x1 - 6) ** 2 + 10 * (1 - 1 / (8 * math.pi)) * math.cos(x1) + 10
+
+
+BRANIN_MIN = 0.397887
+
+
+@pytest.mark.parametrize("batch", [1, 2])
+def test_finds_the_branin_minimum_within_budget(tmp_path, batch):
+    result = run(lambda pts: [(branin(p), {}) for p in pts], 2, BOSettings(budget=30, batch=batch, seed=3),
+                 EvaluationLog(tmp_path / "log.jsonl"), lambda x: True)
+    assert len(result.entries) == 30
+    assert result.best["J"] < BRANIN_MIN + 0.05
+
+
+def test_a_failing_region_does_not_stop_the_run(tmp_path):
+    def objective(pts):
+        return [(float("nan") if p[0] > 0.6 else branin(p), {}) for p in pts]
+
+    result = run(objective, 2, BOSettings(budget=24, seed=1), EvaluationLog(tmp_path / "log.jsonl"), lambda x: True)
+    assert len(result.entries) == 24
+    assert result.failed > 0
+    assert all(e["J"] is None for e in result.entries if e["status"] == "failed")
+    assert result.best["x_unit"][0] <= 0.6 and result.best["J"] < 2.0  # the minimum near (0.12, 0.82) is found
+    log = [json.loads(line) for line in (tmp_path / "log.jsonl").read_text().splitlines()]
+    assert len(log) == 24 and sum(e["status"] == "failed" for e in log) == result.failed
+
+
+def test_proposals_respect_the_feasible_region(tmp_path):
+    def feasible(x):
+        return x[0] + x[1] <= 1.0
+
+    def violation(x):
+        return max(0.0, x[0] + x[1] - 1.0)
+
+    result = run(lambda pts: [(float((p[0] - 0.7) ** 2 + (p[1] - 0.7) ** 2), {}) for p in pts], 2,
+                 BOSettings(budget=16, seed=2), EvaluationLog(tmp_path / "log.jsonl"), feasible, violation)
+    assert all(feasible(np.array(e["x_unit"])) for e in result.entries)
+    assert result.best["J"] < 0.1  # the constrained optimum (0.5, 0.5) has J = 0.08
+
+
+def test_duplicates_are_dropped_before_fitting():
+    x = np.array([[0.1, 0.2], [0.5, 0.5], [0.1, 0.2], [0.9, 0.1]])
+    assert list(unique_rows(x)) == [0, 1, 3]
+    _, dropped = fit_surrogate(x, np.array([1.0, 2.0, 1.0, 3.0]), BOSettings(), np.random.default_rng(0))
+    assert dropped == 1
+
+
+SCRIPT = textwrap.dedent("""
+    import math, sys, time
+    from pathlib import Path
+    from crosswind.optimise.bayesopt import BOSettings, EvaluationLog, run
+
+    def branin(u):
+        x1, x2 = 15 * u[0] - 5, 15 * u[1]
+        return (x2 - 5.1 / (4 * math.pi**2) * x1**2 + 5 / math.pi * x1 - 6) ** 2 + 10 * (1 - 1 / (8 * math.pi)) * math.cos(x1) + 10
+
+    def objective(points):
+        out = []
+        for p in points:
+            time.sleep(float(sys.argv[3]))
+            out.append((branin(p), {}))
+        return out
+
+    run(objective, 2, BOSettings(budget=14, batch=2, seed=5, initial_points=5), EvaluationLog(Path(sys.argv[1])),
+        lambda x: True, resume=sys.argv[2] == "resume")
+""")
+
+
+def _essential(path):
+    return [(e["index"], e["batch"], e["source"], e["x_unit"], e["J"], e["status"])
+            for e in EvaluationLog(path).read()]
+
+
+def test_killed_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
+    script = tmp_path / "bo.py"
+    script.write_text(SCRIPT)
+    whole = tmp_path / "whole.jsonl"
+    subprocess.run([sys.executable, str(script), str(whole), "fresh", "0"], check=True, timeout=300)
+    killed = tmp_path / "killed.jsonl"
+    proc = subprocess.Popen([sys.executable, str(script), str(killed), "fresh", "0.2"])
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if killed.exists() and len(killed.read_text().splitlines()) >= 7:
+            break
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    k = len(EvaluationLog(killed).read())
+    assert 7 <= k < 14
+    subprocess.run([sys.executable, str(script), str(killed), "resume", "0"], check=True, timeout=300)
+    assert _essential(killed) == _essential(whole)

@@ -1,0 +1,69 @@
+"""Design space: bounds from the rules of data.md §2, the unit-cube mapping, the frequency band."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from crosswind.optimise.screening import feasible_trajectories
+from crosswind.optimise.space import bounce_frequency_hz
+
+
+def test_24_candidates_with_their_bound_rules(calibration):
+    space = calibration.space
+    assert space.dim == 24
+    v = {d.name: d for d in space.variables}
+    for c in ("C_Fx", "C_Fy", "C_Fz", "C_Mx", "C_My", "C_Mz"):
+        assert (v[c].lower, v[c].nominal, v[c].upper) == pytest.approx((0.6, 1.0, 1.4))
+    assert (v["delta_b"].lower, v["delta_b"].upper) == pytest.approx((0.75, 1.25))
+    assert (v["M_c"].lower, v["M_c"].upper) == pytest.approx((0.85 * 54840, 1.15 * 54840))
+    assert (v["h_c"].lower, v["h_c"].upper) == pytest.approx((1.5, 1.75))
+    assert (v["k_v2"].lower, v["k_v2"].upper) == pytest.approx((700000, 2452000))
+    assert (v["I_yb"].lower, v["I_yb"].upper) == pytest.approx((1449, 5168))  # nominal on a fleet bound
+    assert v["h_b"].upper == v["h_b"].nominal == 0.65  # one-sided interval
+    assert v["M_c"].field == "car_body.mass_kg" and v["C_Mx"].field == "aero_scale.C_Mx"
+
+
+def test_unit_cube_round_trip_and_vehicle(calibration):
+    space = calibration.space
+    rng = np.random.default_rng(0)
+    for u in rng.random((20, space.dim)):
+        assert np.allclose(space.to_unit(space.to_physical(u)), u, atol=1e-14)
+    assert np.allclose(space.to_physical(space.nominal_unit()), [d.nominal for d in space.variables])
+    u = rng.random(space.dim)
+    values = space.named_values(u)
+    vehicle = space.vehicle(u)
+    assert vehicle.car_body.mass_kg == pytest.approx(values["M_c"])
+    assert vehicle.secondary.vertical_stiffness_per_bogie_n_m == pytest.approx(values["k_v2"])
+    assert vehicle.aero_scale["C_Mx"] == pytest.approx(values["C_Mx"])
+    assert vehicle.bump_stop.scale == pytest.approx(values["delta_b"])
+    assert vehicle.wheelset == calibration.space.baseline.wheelset  # untouched groups stay
+
+
+def test_subspace_keeps_the_others_at_nominal(calibration):
+    sub = calibration.space.with_active(["C_Mx", "M_c"])
+    assert sub.dim == 2 and sub.active == ("C_Mx", "M_c")
+    v = sub.vehicle(np.array([1.0, 0.0]))
+    assert v.aero_scale["C_Mx"] == pytest.approx(1.4) and v.car_body.mass_kg == pytest.approx(46614)
+    assert v.bogie.mass_kg == 3150 and v.aero_scale["C_Fz"] == 1.0
+    with pytest.raises(ValueError, match="unknown"):
+        calibration.space.with_active(["nope"])
+
+
+def test_frequency_band_is_a_real_constraint_and_samplers_respect_it(calibration):
+    space = calibration.space
+    assert space.frequency_hz(space.nominal_unit()) == pytest.approx(calibration.space.baseline.bounce_frequency_hz())
+    assert space.frequency_hz(space.nominal_unit()) == pytest.approx(bounce_frequency_hz({
+        "primary.vertical_stiffness_per_bogie_n_m": 9.68e6, "secondary.vertical_stiffness_per_bogie_n_m": 1.79e6,
+        "car_body.mass_kg": 54840}))
+    # soft springs on a heavy body: below 0.75 Hz, so some corners are infeasible
+    corner = space.to_unit([d.nominal for d in space.variables])
+    i = {d.name: k for k, d in enumerate(space.variables)}
+    corner[i["k_v1"]], corner[i["k_v2"]], corner[i["M_c"]] = 0.0, 0.0, 1.0
+    assert not space.feasible(corner) and space.violation(corner) > 0
+    rng = np.random.default_rng(1)
+    raw = rng.random((2000, space.dim))
+    assert 0 < sum(not space.feasible(u) for u in raw) < 2000  # the band cuts the box
+    samples = space.feasible_samples(200, np.random.default_rng(2))
+    assert all(space.feasible(u) for u in samples)
+    x = feasible_trajectories(space, trajectories=10, levels=4, seed=3)
+    assert x.shape == (10 * 25, 24) and all(space.feasible(u) for u in x)

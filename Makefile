@@ -41,6 +41,7 @@ tex:
 bench: setup
 	$(PY) benchmarks/b1_simulation.py
 	$(PY) benchmarks/b2_cwc_table.py
+	$(PY) benchmarks/b3_calibration.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -126,14 +126,56 @@ class BOResult:
 # ---------------------------------------------------------------- the surrogate
 @dataclass
 class Surrogate:
+    """A fitted GPy GP, evaluated in closed form (Matérn 5/2, ARD) for speed.
+
+    GPy fits the hyperparameters; prediction and its gradient use the
+    posterior's Woodbury terms directly (``μ = k(x)ᵀα``, ``v = σ² − k(x)ᵀ W k(x)``),
+    which is what the acquisition search calls thousands of times.
+    """
+
     model: object
     y_mean: float
     y_std: float
     failed: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))
 
+    def __post_init__(self):
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Re-read the posterior (after fitting or after set_XY)."""
+        kern = self.model.kern
+        self._x = np.asarray(self.model.X)
+        self._ell = np.asarray(kern.lengthscale, dtype=float) * np.ones(self._x.shape[1])
+        self._var = float(np.asarray(kern.variance).ravel()[0])
+        self._alpha = np.asarray(self.model.posterior.woodbury_vector).ravel()
+        self._winv = np.asarray(self.model.posterior.woodbury_inv)[:, :, 0] \
+            if np.ndim(self.model.posterior.woodbury_inv) == 3 else np.asarray(self.model.posterior.woodbury_inv)
+
+    def _kernel(self, x: np.ndarray):
+        diff = (x[:, None, :] - self._x[None, :, :]) / self._ell  # (m, n, d)
+        r = np.sqrt(np.maximum((diff**2).sum(-1), 0.0))
+        s5r = math.sqrt(5.0) * r
+        e = np.exp(-s5r)
+        k = self._var * (1.0 + s5r + 5.0 * r * r / 3.0) * e
+        dk = -(5.0 / 3.0) * self._var * ((1.0 + s5r) * e)[:, :, None] * diff / self._ell  # dk/dx
+        return k, dk
+
     def predict(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        mu, var = self.model.predict(np.atleast_2d(x))
-        return mu.ravel(), np.sqrt(np.maximum(var.ravel(), 1e-18))
+        mu, var, _, _ = self.predict_with_gradient(x, gradient=False)
+        return mu, np.sqrt(np.maximum(var, 1e-18))
+
+    def predict_with_gradient(self, x: np.ndarray, gradient: bool = True):
+        """(μ, variance, dμ/dx, dvariance/dx) of the latent function on the standardised scale."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        k, dk = self._kernel(x)
+        wk = k @ self._winv
+        mu = k @ self._alpha
+        var = np.maximum(self._var - np.einsum("mn,mn->m", wk, k), 1e-18)
+        if not gradient:
+            return mu, var, None, None
+        dmu = np.einsum("mnd,n->md", dk, self._alpha)
+        dvar = -2.0 * np.einsum("mnd,mn->md", dk, wk)
+        return mu, var, dmu, dvar
 
 
 def _transform(j: np.ndarray, log: bool) -> np.ndarray:
@@ -169,24 +211,47 @@ def fit_surrogate(x: np.ndarray, j: np.ndarray, settings: BOSettings, rng: np.ra
     with warnings.catch_warnings():
         # restarts from random hyperparameters overflow now and then; robust=True discards those
         warnings.simplefilter("ignore")
-        model.optimize_restarts(num_restarts=settings.restarts, verbose=False, robust=True, messages=False)
+        model.optimize_restarts(num_restarts=settings.restarts, verbose=False, robust=True, messages=False,
+                                max_iters=300)
     return Surrogate(model, mean, std, np.zeros((0, x.shape[1])) if failed is None else failed), dropped
 
 
 # ---------------------------------------------------------------- acquisition
-def acquisition(s: Surrogate, x: np.ndarray, best: float, settings: BOSettings) -> np.ndarray:
-    """Larger is better. EI on the standardised objective, or minus LCB."""
-    mu, sigma = s.predict(x)
+def acquisition(s: Surrogate, x: np.ndarray, best: float, settings: BOSettings,
+                with_gradient: bool = False):
+    """Larger is better: EI on the standardised objective, or minus LCB; damped near failed points.
+
+    With ``with_gradient`` also returns d(acquisition)/dx from GPy's predictive gradients.
+    """
+    x = np.atleast_2d(x)
+    mu, var, dmu_dx, dvar_dx = s.predict_with_gradient(x, with_gradient)
+    sigma = np.sqrt(var)
     if settings.acquisition == "lcb":
         value = -(mu - settings.lcb_kappa * sigma)
+        d_mu, d_sigma = -np.ones_like(mu), settings.lcb_kappa * np.ones_like(mu)
     else:
         z = (best - mu) / sigma
         value = (best - mu) * norm.cdf(z) + sigma * norm.pdf(z)
+        d_mu, d_sigma = -norm.cdf(z), norm.pdf(z)
+    grad = None
+    if with_gradient:
+        grad = d_mu[:, None] * dmu_dx + d_sigma[:, None] * dvar_dx / (2.0 * sigma[:, None])
     if len(s.failed):
-        d2 = ((np.atleast_2d(x)[:, None, :] - s.failed[None, :, :]) ** 2).sum(-1)
-        factor = np.prod(1.0 - np.exp(-d2 / (2 * settings.failure_radius**2)), axis=1)
-        value = value * factor if settings.acquisition == "ei" else value - 10.0 * (1.0 - factor)
-    return value
+        r2 = settings.failure_radius**2
+        diff = x[:, None, :] - s.failed[None, :, :]
+        e = np.exp(-(diff**2).sum(-1) / (2 * r2))
+        keep = np.maximum(1.0 - e, 1e-300)
+        factor = np.prod(keep, axis=1)
+        d_factor = factor[:, None] * np.einsum("nf,nfd->nd", e / keep, diff) / r2 if with_gradient else None
+        if settings.acquisition == "ei":
+            if with_gradient:
+                grad = grad * factor[:, None] + value[:, None] * d_factor
+            value = value * factor
+        else:
+            if with_gradient:
+                grad = grad + 10.0 * d_factor
+            value = value - 10.0 * (1.0 - factor)
+    return (value, grad) if with_gradient else value
 
 
 def maximise_acquisition(s: Surrogate, best: float, settings: BOSettings, feasible: Callable,
@@ -199,12 +264,19 @@ def maximise_acquisition(s: Surrogate, best: float, settings: BOSettings, feasib
     starts = cand[np.argsort(-values)[: settings.acq_starts]]
 
     def objective(x):
-        # a steep penalty outside the frequency band keeps the search inside it
-        return -float(acquisition(s, x[None, :], best, settings)[0]) + 1e3 * violation(x) ** 2
+        value, grad = acquisition(s, x[None, :], best, settings, with_gradient=True)
+        f, g = -float(value[0]), -grad[0]
+        v = violation(x)
+        if v > 0:  # a steep penalty outside the frequency band keeps the search inside it
+            h = 1e-6
+            dv = np.array([(violation(x + h * e) - v) / h for e in np.eye(dim)])
+            f, g = f + 1e3 * v * v, g + 2e3 * v * dv
+        return f, g
 
     results = []
     for x0 in starts:
-        r = minimize(objective, x0, method="L-BFGS-B", bounds=[(0.0, 1.0)] * dim, options={"maxiter": 60})
+        r = minimize(objective, x0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * dim,
+                     options={"maxiter": 60})
         results.append((r.fun, np.clip(r.x, 0.0, 1.0)))
     results += [(-v, c) for v, c in zip(values, cand)]
     for _, x in sorted(results, key=lambda t: t[0]):
@@ -236,6 +308,7 @@ def propose_batch(entries: list[dict], size: int, dim: int, settings: BOSettings
         if len(out) < size:  # constant liar: pretend the new point returned the best value so far
             model = surrogate.model
             model.set_XY(np.vstack([model.X, new]), np.vstack([model.Y, [[best]]]))
+            surrogate.refresh()
     return out, dropped
 
 

@@ -132,14 +132,3 @@ class DesignSpace:
     def nominal_unit(self) -> np.ndarray:
         return self.to_unit([v.nominal for v in self.active_variables])
 
-    def feasible_samples(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """n feasible points of a Latin hypercube (rejection, in rounds, reproducible for a given rng)."""
-        from scipy.stats import qmc
-
-        out: list[np.ndarray] = []
-        for _ in range(50):
-            lhs = qmc.LatinHypercube(d=self.dim, rng=rng).random(max(2 * n, 8))
-            out += [x for x in lhs if self.feasible(x)]
-            if len(out) >= n:
-                return np.array(out[:n])
-        raise RuntimeError("could not find feasible points: is the frequency band reachable inside the bounds?")

@@ -79,7 +79,8 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Pa
         rows = sorted((r for r in first if (r["anc"], r["wind_angle_deg"]) == cond), key=lambda r: r["speed_kmh"])
         for lo, hi in _required_bands(rows):
             ax.axvspan(lo, hi, color="0.85", zorder=0)
-        ax.plot([r["speed_kmh"] for r in rows], [r["rcwc_ms"] for r in rows], "k--", lw=1.3, label="RCWC (target)")
+        ax.plot([r["speed_kmh"] for r in rows], [r["rcwc_ms"] for r in rows], "k--", marker="_", ms=14, mew=1.5,
+                lw=1.3, label="RCWC (target)")
         for (label, data), color in zip(series.items(), colors):
             pts = sorted((r for r in data if (r["anc"], r["wind_angle_deg"]) == cond and r["cwc_ms"] is not None),
                          key=lambda r: r["speed_kmh"])
@@ -88,6 +89,13 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Pa
                 sel = [r for r in pts if str(r["mark"]).startswith("C") == calib]
                 ax.plot([r["speed_kmh"] for r in sel], [r["cwc_ms"] for r in sel], marker, color=color, ms=5,
                         mfc=color if calib else "white", ls="none")
+        lo, hi = ax.get_ylim()
+        if hi - lo < 2.0:  # one or two points: keep a readable span around them
+            mid = 0.5 * (lo + hi)
+            ax.set_ylim(mid - 1.0, mid + 1.0)
+        speeds = [r["speed_kmh"] for r in rows]
+        if max(speeds) - min(speeds) < 20.0:
+            ax.set_xlim(min(speeds) - 20.0, max(speeds) + 20.0)
         ax.set_title(_condition_title(*cond), fontsize=10)
         ax.set_xlabel("train speed [km/h]")
         ax.set_ylabel("critical gust peak [m/s]")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,7 +11,7 @@ from crosswind.symbolic.parameters import Environment, OperatingPoint, Vehicle
 from crosswind.symbolic.simulate import GustResult, SimulationSettings, Simulator
 from crosswind.symbolic.wind import ChineseHatGust
 
-from .loader import DEFAULT_VEHICLE, DEFAULT_WIND, load_vehicle, load_wind
+from .loader import DEFAULT_VEHICLE, DEFAULT_WIND, load_coefficients, load_vehicle, load_wind
 
 
 @dataclass(frozen=True)
@@ -37,11 +38,16 @@ class Scenario:
                          SimulationSettings(backend=backend, wind_points=self.wind_points, **settings))
 
 
-def load_scenario(vehicle_file: str | Path | None = None, wind_file: str | Path | None = None) -> Scenario:
+def load_scenario(vehicle_file: str | Path | None = None, wind_file: str | Path | None = None,
+                  coefficients_file: str | Path | None = None) -> Scenario:
+    """Vehicle and wind model from files; ``coefficients_file`` replaces the vehicle's own table."""
     vehicle_file = Path(vehicle_file or DEFAULT_VEHICLE)
     wind_file = Path(wind_file or DEFAULT_WIND)
     wind, env, points = load_wind(wind_file)
-    return Scenario(load_vehicle(vehicle_file), wind, env, points, str(vehicle_file), str(wind_file))
+    vehicle = load_vehicle(vehicle_file)
+    if coefficients_file is not None:
+        vehicle = dataclasses.replace(vehicle, aerodynamics=load_coefficients(coefficients_file))
+    return Scenario(vehicle, wind, env, points, str(vehicle_file), str(wind_file))
 
 
 def simulate_point(scenario: Scenario, op: OperatingPoint, gust_peak_ms: float, backend: str = "compiled") -> GustResult:

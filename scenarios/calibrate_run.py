@@ -82,7 +82,9 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor, trajectories: 
         "calibration": str(spec.file), "retained": retained,
         "fixed": [n for n in result.names if n not in retained],
         "ranking": result.ranking(), "trajectories": trajectories, "levels": sc.levels, "seed": seed,
-        "model": model, "date": datetime.datetime.now().isoformat(timespec="seconds")}, sort_keys=False))
+        "model": model, "simulations": evaluator.simulations,
+        "no_equilibrium": sum(s == "no-equilibrium" for s in result.statuses),
+        "date": datetime.datetime.now().isoformat(timespec="seconds")}, sort_keys=False))
     table_path = out_dir / "morris-table.tex"
     table_path.write_text(screening_table_tex(rows, retained))
     bars = figures.mu_star_bars(rows, retained, out_dir / "mu_star.png",
@@ -237,7 +239,13 @@ def _report(spec: CalibrationSpec, run: Stage1Run) -> Report:
     if screening_csv.exists():
         with screening_csv.open(newline="") as fh:
             rows = list(csv.DictReader(fh))
-        blocks = [Table("Morris screening, ranked by μ* (Table 3 layout)", ["rank", "variable", "μ*", "μ", "σ",
+        info = yaml.safe_load((retained_dir / "retained.yaml").read_text()) or {}
+        blocks = [f"Morris one-at-a-time screening with r = {info.get('trajectories')} trajectories "
+                  f"({info.get('simulations')} simulations, {info.get('no_equilibrium', 0)} of them without "
+                  f"equilibrium under the mean wind, valued 1.0), seed {info.get('seed')}, on "
+                  f"{spec.screening.point.speed_kmh:g} km/h, β_w {spec.screening.point.wind_angle_deg:g}°, "
+                  f"a_nc {spec.screening.point.anc_ms2:g} at its target gust {spec.screening_target_ms:g} m/s.",
+                  Table("Morris screening, ranked by μ* (Table 3 layout)", ["rank", "variable", "μ*", "μ", "σ",
                                                                            "retained"],
                         [[r["rank"], r["name"], r["mu_star"], r["mu"], r["sigma"], r["retained"]] for r in rows],
                         "rlrrrl")]

@@ -63,7 +63,7 @@ def load_calibration(path=DEFAULT_CALIBRATION) -> CalibrationSpec:
     if not run_path.is_file():
         raise ScenarioError(path, "run", "an existing run file", f"{run_ref} (looked for {run_path})")
     run = load_run(run_path)
-    scenario = load_scenario(run.vehicle, run.wind)
+    scenario = load_scenario(run.vehicle, run.wind, run.coefficients)
     vehicle = scenario.vehicle
 
     raw = data.get("variables")

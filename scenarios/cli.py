@@ -46,8 +46,6 @@ def build_parser() -> argparse.ArgumentParser:
         "Railway crosswind safety workbench: wheel unloading of a vehicle running through the "
         "standard gust, characteristic wind curves (CWCs) and the interoperable reference vehicle. "
         + PROVENANCE_NOTE))
-    from crosswind.symbolic import __name__ as _  # noqa: F401  (import check)
-
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 

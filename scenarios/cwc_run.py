@@ -60,7 +60,7 @@ def run_cwc(run: RunSpec, out_dir: Path, which: str = "all", executor=None, resu
     from .executors import SerialExecutor
 
     t0 = time.perf_counter()
-    scenario = load_scenario(run.vehicle, run.wind)
+    scenario = load_scenario(run.vehicle, run.wind, run.coefficients)
     grid = load_grid(run.grid)
     targets = load_targets(run.targets, grid)
     points = list(grid.select(which))

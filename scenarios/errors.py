@@ -12,5 +12,6 @@ class ScenarioError(Exception):
 
 
 def _show(value) -> str:
-    text = repr(value) if not isinstance(value, str) or value.startswith("<") else repr(value)
+    # texts are shown as written (they describe what was found); values as Python shows them
+    text = value if isinstance(value, str) else repr(value)
     return text if len(text) <= 80 else text[:77] + "..."

@@ -19,6 +19,7 @@ class RunSpec:
     wind: Path
     grid: Path
     targets: Path
+    coefficients: Path | None = None  # overrides the table the vehicle file names
     tolerance_ms: float = 0.05
     bracket_top_ms: float = 80.0
     output_dir: Path = Path("out/cwc")
@@ -38,7 +39,7 @@ def _path(data, key, base: Path, file) -> Path:
 def load_run(path=DEFAULT_RUN) -> RunSpec:
     path = Path(path).resolve()
     data = read_yaml(path)
-    check_keys(data, ("name", "vehicle", "wind", "grid", "targets", "search", "outputs"), path, "")
+    check_keys(data, ("name", "vehicle", "coefficients", "wind", "grid", "targets", "search", "outputs"), path, "")
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
         raise ScenarioError(path, "name", "a non-empty name", name)
@@ -60,6 +61,7 @@ def load_run(path=DEFAULT_RUN) -> RunSpec:
     return RunSpec(
         name=name, file=path, vehicle=_path(data, "vehicle", base, path), wind=_path(data, "wind", base, path),
         grid=_path(data, "grid", base, path), targets=_path(data, "targets", base, path),
+        coefficients=_path(data, "coefficients", base, path) if data.get("coefficients") is not None else None,
         tolerance_ms=number(search.get("tolerance_ms", 0.05), path, "search.tolerance_ms", "m/s", "positive"),
         bracket_top_ms=number(search.get("bracket_top_ms", 80.0), path, "search.bracket_top_ms", "m/s", "positive"),
         output_dir=Path(directory), report=report)

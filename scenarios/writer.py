@@ -50,6 +50,7 @@ def write_vehicle(path: Path, vehicle: Vehicle, provenance: Provenance, coeffici
 def write_run(path: Path, name: str, vehicle: Path, wind: Path, grid: Path, targets: Path, output_dir: str,
               tolerance_ms: float = 0.05, bracket_top_ms: float = 80.0) -> Path:
     path = Path(path)
+    # no coefficients override: the calibrated vehicle carries its own (scaled) table
     doc = {"name": name, "vehicle": str(Path(vehicle).resolve()), "wind": str(Path(wind).resolve()),
            "grid": str(Path(grid).resolve()), "targets": str(Path(targets).resolve()),
            "search": {"tolerance_ms": tolerance_ms, "bracket_top_ms": bracket_top_ms},

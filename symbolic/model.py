@@ -8,7 +8,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
 from .codegen import load_or_vm
@@ -98,10 +97,3 @@ def get_model(structure: ModelStructure, backend: str = "compiled") -> VehicleMo
     """One model object (and one compiled library) per structure and backend, per process."""
     return VehicleModel(structure, backend)
 
-
-def evaluate(fn: ca.Function, *args):
-    """Call a CasADi Function and return numpy arrays."""
-    out = fn(*args)
-    if isinstance(out, (list, tuple)):
-        return [np.asarray(o) for o in out]
-    return np.asarray(out)

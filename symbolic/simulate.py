@@ -99,9 +99,6 @@ class Simulator:
         values = np.asarray(self.model.functions["coefficients"](np.asarray(beta_deg, dtype=float)[None, :], p))
         return {c: values[i] for i, c in enumerate(COEFFICIENTS)}
 
-    def yaw_angle_deg(self, op: OperatingPoint, wind_ms: float) -> float:
-        return float(self.model.functions["aero"](wind_ms, self.parameters(op))[1])
-
     def _check_table(self, op: OperatingPoint, gust_peak_ms: float, p) -> None:
         beta_max = max(float(self.model.functions["aero"](w, p)[1]) for w in (gust_peak_ms, self.wind.mean_wind_ms(gust_peak_ms)))
         top = self.vehicle.aerodynamics.beta_deg[-1]

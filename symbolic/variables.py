@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
 # longest suffix first, so "_nm_rad" wins over "_rad"
@@ -103,7 +102,3 @@ class View:
     def vector(self, name: str) -> list:
         s = self.layout.offsets[name]
         return [self.symbol[i] for i in range(s.start, s.stop)]
-
-
-def sx_symbol(layout: Layout, name: str):
-    return ca.SX.sym(name, layout.size)

@@ -230,7 +230,7 @@ def _bump_stop_law(P):
 
 
 # ---------------------------------------------------------------- contact
-def _rail_forces(P, y, yd, psi, psid, loads, a_z_unused=None):
+def _rail_forces(P, y, yd, psi, psid, loads):
     """Lateral rail force on a wheelset, its yaw moment, for wheel loads (N_a, N_b)."""
     v = P["op.speed_ms"]
     r0 = P["wheelset.rolling_radius_m"]

@@ -1,7 +1,8 @@
 # CWC assessment of the embedded baseline against the illustrative targets.
 # Paths are relative to this file.
 name: cwc-baseline
-vehicle: ../data/vehicles/hs-baseline.yaml      # names its coefficient table
+vehicle: ../data/vehicles/hs-baseline.yaml
+coefficients: ../data/coefficients/hs-generic-leading-car.yaml   # optional: overrides the vehicle's own table
 wind: ../data/wind/en14067-6-reconstructed.yaml
 grid: ../data/grids/en14067-6-non-tilting.yaml
 targets: ../data/targets/tsi-hs-illustrative.yaml

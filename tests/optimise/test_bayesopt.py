@@ -110,3 +110,35 @@ def test_killed_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
     assert 7 <= k < 14
     subprocess.run([sys.executable, str(script), str(killed), "resume", "0"], check=True, timeout=300)
     assert _essential(killed) == _essential(whole)
+
+
+@pytest.mark.parametrize("kind", ["ei", "lcb"])
+def test_acquisition_gradient_matches_finite_differences(kind):
+    from crosswind.optimise.bayesopt import acquisition
+
+    rng = np.random.default_rng(4)
+    x = rng.random((12, 3))
+    j = np.array([branin(p[:2]) + p[2] for p in x])
+    settings = BOSettings(acquisition=kind)
+    s, _ = fit_surrogate(x, j, settings, rng, failed=rng.random((2, 3)))
+    best = float(np.min(s.model.Y))
+    for p in rng.random((5, 3)):
+        value, grad = acquisition(s, p[None, :], best, settings, with_gradient=True)
+        h = 1e-6
+        fd = [(acquisition(s, (p + h * e)[None, :], best, settings)[0] - value[0]) / h for e in np.eye(3)]
+        assert np.allclose(grad[0], fd, rtol=1e-3, atol=1e-6)
+
+
+def test_closed_form_prediction_matches_gpy():
+    rng = np.random.default_rng(9)
+    x = rng.random((25, 4))
+    j = np.array([branin(p[:2]) * (1 + p[2]) + p[3] for p in x])
+    s, _ = fit_surrogate(x, j, BOSettings(), rng)
+    xq = rng.random((7, 4))
+    mu, var, dmu, dvar = s.predict_with_gradient(xq)
+    mu_gpy, var_gpy = s.model.predict_noiseless(xq)
+    dmu_gpy, dvar_gpy = s.model.predictive_gradients(xq)
+    assert np.allclose(mu, mu_gpy.ravel(), rtol=1e-8, atol=1e-10)
+    assert np.allclose(var, var_gpy.ravel(), rtol=1e-6, atol=1e-10)
+    assert np.allclose(dmu, dmu_gpy[:, :, 0], rtol=1e-6, atol=1e-8)
+    assert np.allclose(dvar, dvar_gpy, rtol=1e-5, atol=1e-8)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from crosswind.optimise.bayesopt import BOSettings, EvaluationLog, run
 from crosswind.optimise.screening import feasible_trajectories
 from crosswind.optimise.space import bounce_frequency_hz
 
@@ -63,7 +64,21 @@ def test_frequency_band_is_a_real_constraint_and_samplers_respect_it(calibration
     rng = np.random.default_rng(1)
     raw = rng.random((2000, space.dim))
     assert 0 < sum(not space.feasible(u) for u in raw) < 2000  # the band cuts the box
-    samples = space.feasible_samples(200, np.random.default_rng(2))
-    assert all(space.feasible(u) for u in samples)
     x = feasible_trajectories(space, trajectories=10, levels=4, seed=3)
     assert x.shape == (10 * 25, 24) and all(space.feasible(u) for u in x)
+
+
+def test_bo_samples_and_proposals_stay_in_the_band(calibration, tmp_path):
+    """The initial design and every proposal, on the real constraint, pushed towards the corner that breaks it."""
+    space = calibration.space.with_active(["M_c", "k_v1", "k_v2", "C_Mx"])
+
+    def soft_heavy(points):  # minimum at heavy body, soft springs: outside the band
+        return [(float(1 - p[0] + p[1] + p[2] + 0.1 * p[3]), {}) for p in points]
+
+    result = run(soft_heavy, space.dim, BOSettings(budget=16, initial_points=8, seed=4),
+                 EvaluationLog(tmp_path / "log.jsonl"), space.feasible, space.violation)
+    assert len(result.entries) == 16
+    assert all(space.feasible(np.array(e["x_unit"])) for e in result.entries)
+    lo = calibration.space.frequency_band_hz[0]
+    best_hz = space.frequency_hz(np.array(result.best["x_unit"]))
+    assert lo <= best_hz < 1.0  # pushed from 1.18 Hz towards the band's edge, never past it

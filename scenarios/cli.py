@@ -12,6 +12,7 @@ import json
 import math
 import sys
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,20 @@ PROVENANCE_NOTE = ("Data marked illustrative, assumed or reconstructed (the defa
 
 class UsageError(Exception):
     pass
+
+
+def at_least(minimum: int):
+    """argparse type: a whole number >= minimum."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected at least {minimum}, found {value}")
+        return value
+
+    return parse
 
 
 def finite_float(text: str) -> float:
@@ -82,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     cwc.add_argument("--out", type=Path, help="output directory (default: the run file's outputs.directory)")
     cwc.add_argument("--points", choices=("all", "calibration", "required"), default="all",
                      help="all 77 points, the 16 calibration points (C) or the required ones (*)")
-    cwc.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    cwc.add_argument("--workers", type=at_least(1), default=None, help="local worker processes (default: all cores)")
     cwc.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
     cwc.add_argument("--resume", action="store_true", help="keep the points already in the results file")
     cwc.add_argument("--no-report", action="store_true", help="skip the LaTeX/PDF report")
@@ -93,7 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("calibration", nargs="?", help="calibration YAML (default: embedded interoperable.yaml)")
         p.add_argument("--out", type=Path, default=Path("out/calibration"),
                        help="output directory (default: out/calibration)")
-        p.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+        p.add_argument("--workers", type=at_least(1), default=None, help="local worker processes (default: all cores)")
         p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
         p.add_argument("--seed", type=int, default=None, help="random seed (default: the calibration file's)")
         p.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")
@@ -103,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
                                       "variables on its representative condition, driven by the target gust. Ranks "
                                       "mu*, mu, sigma and writes the retained set for stage 1. " + PROVENANCE_NOTE))
     calibration_args(scr)
-    scr.add_argument("--trajectories", type=int, default=None, help="Morris trajectories r (default: the file's)")
+    scr.add_argument("--trajectories", type=at_least(2), default=None, help="Morris trajectories r (default: the file's)")
     scr.add_argument("--model", choices=("mbd", "quasi-static"), default="mbd",
                      help="model screened (default: mbd; quasi-static for an instant check)")
     scr.set_defaults(func=cmd_screen)
@@ -116,7 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
                                       "file and a run file for 'crosswind cwc'. " + PROVENANCE_NOTE))
     calibration_args(cal)
     cal.add_argument("--stage", type=int, choices=(1,), required=True, help="calibration stage (1)")
-    cal.add_argument("--budget", type=int, default=None, help="objective evaluations (default: the file's, 150)")
+    cal.add_argument("--budget", type=at_least(2), default=None, help="objective evaluations (default: the file's, 150)")
     cal.add_argument("--batch", type=int, choices=(1, 2), default=None, help="points per BO step (default: the file's)")
     cal.add_argument("--resume", action="store_true", help="continue from the evaluation log")
     cal.add_argument("--screening", type=Path, default=None,
@@ -187,16 +202,14 @@ def cmd_cwc(args) -> int:
 
     run = load_run(args.run or DEFAULT_RUN)
     out = args.out or run.output_dir
-    executor = _executor(args)
-    try:
+    with _executor(args) as executor:
         result = run_cwc(run, out, args.points, executor, args.resume, progress=sys.stderr.isatty() and not args.json,
                          report=False if args.no_report else None)
-    finally:
-        executor.close()
+        executor_name = getattr(executor, "name", "serial")
     s = result.summary()
     print(f"crosswind cwc — run '{run.name}': {s['points']} points ({s['computed']} computed, "
           f"{s['points'] - s['computed']} resumed), {s['failed']} without a CWC, {s['simulations']} simulations, "
-          f"{s['wall_s']:.1f} s on {getattr(executor, 'name', 'serial')}")
+          f"{s['wall_s']:.1f} s on {executor_name}")
     required = [p for p in result.points if p.mark.endswith("*")]
     passing = sum(p.margin_ms is not None and p.margin_ms >= 0 for p in required)
     print(f"  required points passing (CWC >= RCWC): {passing} of {len(required)}")
@@ -216,26 +229,25 @@ def cmd_cwc(args) -> int:
     return EXIT_OK if s["failed"] == 0 else EXIT_FAILED
 
 
+@contextmanager
 def _executor(args):
+    """The executor the arguments ask for, closed when the command is done."""
     from .executors import make_executor
 
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be at least 1, found {args.workers}")
-    return make_executor(args.workers, args.dask)
+    executor = make_executor(args.workers, args.dask)
+    try:
+        yield executor
+    finally:
+        executor.close()
 
 
 def cmd_screen(args) -> int:
     from .calibrate_run import run_screening
     from .calibration import DEFAULT_CALIBRATION, load_calibration
 
-    if args.trajectories is not None and args.trajectories < 2:
-        raise UsageError(f"--trajectories must be at least 2, found {args.trajectories}")
     spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
-    executor = _executor(args)
-    try:
+    with _executor(args) as executor:
         run = run_screening(spec, args.out / "screening", executor, args.trajectories, args.seed, args.model)
-    finally:
-        executor.close()
     s = run.summary()
     print(f"crosswind screen — {spec.name}: Morris, r = {s['trajectories']}, seed {s['seed']}, {args.model} model, "
           f"{s['simulations']} simulations ({s['no_equilibrium']} without equilibrium, valued 1.0), {s['wall_s']:.1f} s")
@@ -253,16 +265,11 @@ def cmd_calibrate(args) -> int:
     from .calibrate_run import run_stage1
     from .calibration import DEFAULT_CALIBRATION, load_calibration
 
-    if args.budget is not None and args.budget < 2:
-        raise UsageError(f"--budget must be at least 2, found {args.budget}")
     spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
-    executor = _executor(args)
-    try:
+    with _executor(args) as executor:
         run = run_stage1(spec, args.out / "stage1", executor, args.screening or args.out / "screening" / "retained.yaml",
                          args.budget, args.batch, args.seed, args.resume, progress=sys.stderr.isatty() and not args.json,
                          report=not args.no_report)
-    finally:
-        executor.close()
     s = run.summary()
     print(f"crosswind calibrate --stage 1 — {spec.name}: {s['evaluations']} evaluations ({s['failed']} failed), "
           f"best J = {s['best_J']:.4g} (evaluation {s['best_index'] + 1}), {s['simulations']} simulations, "

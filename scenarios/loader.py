@@ -277,6 +277,18 @@ def _condition(entry, file, field) -> tuple[float, float]:
     return anc, angle
 
 
+def _condition_entries(data: dict, key: str, file, allowed: tuple):
+    """(field path, entry, a_nc, wind angle) of each condition of a grid or target file."""
+    entries = data.get(key)
+    if not isinstance(entries, list) or not entries:
+        raise ScenarioError(file, key, f"a list of {key}", entries)
+    for i, entry in enumerate(entries):
+        field = f"{key}[{i}]"
+        anc, angle = _condition(entry, file, field)
+        check_keys(entry, allowed, file, field + ".")
+        yield field, entry, anc, angle
+
+
 def _speed_table(table, file, field, value_check) -> dict[float, object]:
     if not isinstance(table, dict) or not table:
         raise ScenarioError(file, field, "a mapping speed_kmh -> value", table)
@@ -293,9 +305,6 @@ def load_grid(path):
     path = Path(path)
     data = read_yaml(path)
     check_keys(data, ("name", "provenance", "conditions"), path, "")
-    conditions = data.get("conditions")
-    if not isinstance(conditions, list) or not conditions:
-        raise ScenarioError(path, "conditions", "a list of conditions", conditions)
 
     def mark(value, field):
         if value not in _MARKS:
@@ -303,10 +312,7 @@ def load_grid(path):
         return value
 
     points, seen = [], set()
-    for i, entry in enumerate(conditions):
-        field = f"conditions[{i}]"
-        anc, angle = _condition(entry, path, field)
-        check_keys(entry, ("anc_ms2", "wind_angle_deg", "marks"), path, field + ".")
+    for field, entry, anc, angle in _condition_entries(data, "conditions", path, ("anc_ms2", "wind_angle_deg", "marks")):
         if (anc, angle) in seen:
             raise ScenarioError(path, field, "each condition once", f"a_nc {anc:g}, wind angle {angle:g} again")
         seen.add((anc, angle))
@@ -323,14 +329,8 @@ def load_targets(path, grid):
     path = Path(path)
     data = read_yaml(path)
     check_keys(data, ("name", "provenance", "curves"), path, "")
-    curves = data.get("curves")
-    if not isinstance(curves, list) or not curves:
-        raise ScenarioError(path, "curves", "a list of target curves", curves)
     values = {}
-    for i, entry in enumerate(curves):
-        field = f"curves[{i}]"
-        anc, angle = _condition(entry, path, field)
-        check_keys(entry, ("anc_ms2", "wind_angle_deg", "gust_ms"), path, field + ".")
+    for field, entry, anc, angle in _condition_entries(data, "curves", path, ("anc_ms2", "wind_angle_deg", "gust_ms")):
         table = _speed_table(entry.get("gust_ms"), path, f"{field}.gust_ms",
                              lambda v, f: number(v, path, f, "m/s", "positive"))
         for speed, gust in table.items():

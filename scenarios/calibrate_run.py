@@ -247,7 +247,8 @@ def _report(spec: CalibrationSpec, run: Stage1Run) -> Report:
                   f"a_nc {spec.screening.point.anc_ms2:g} at its target gust {spec.screening_target_ms:g} m/s.",
                   Table("Morris screening, ranked by μ* (Table 3 layout)", ["rank", "variable", "μ*", "μ", "σ",
                                                                            "retained"],
-                        [[r["rank"], r["name"], r["mu_star"], r["mu"], r["sigma"], r["retained"]] for r in rows],
+                        [[r["rank"], r["name"], r["mu_star"], r["mu"], r["sigma"],
+                          "yes" if r["retained"] == "True" else "no"] for r in rows],
                         "rlrrrl")]
         if (retained_dir / "mu_star.png").exists():
             blocks.append((retained_dir / "mu_star.png", "Morris μ* per candidate variable."))

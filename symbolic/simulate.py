@@ -117,14 +117,15 @@ class Simulator:
         return np.array([per_bogie[0], per_bogie[1], per_bogie.mean()]), eq
 
     def simulate(self, op: OperatingPoint, gust_peak_ms: float, keep_states: bool = False,
-                 equilibrium: Equilibrium | None = None, duration_s: float | None = None) -> GustResult:
+                 duration_s: float | None = None) -> GustResult:
+        """Equilibrium under the mean wind, then the gust; ``duration_s`` overrides the wind model's run length."""
         check_operating_point(self.vehicle, op)
         if not (math.isfinite(gust_peak_ms) and gust_peak_ms >= 0):
             raise OutOfRange(f"gust peak must be a finite non-negative speed, got {gust_peak_ms}")
         p = self.parameters(op)
         self._check_table(op, gust_peak_ms, p)
         mean = self.wind.mean_wind_ms(gust_peak_ms)
-        eq = equilibrium or solve_equilibrium(self.model, p, mean, self.q0_n)
+        eq = solve_equilibrium(self.model, p, mean, self.q0_n)
         backend = self.model.backend
         if eq.status != "ok":
             empty = np.zeros((2, 0))

@@ -7,8 +7,6 @@ loads are sampled and interpolated exactly as in the fixed-step integrator.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -25,14 +23,14 @@ def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: fl
     fns = sim.model.functions
     eq = solve_equilibrium(sim.model, p, sim.wind.mean_wind_ms(gust_peak_ms), sim.q0_n)
     h = sim.model.structure.macro_dt_s
-    n = int(math.ceil(sim.wind.duration_s(gust_peak_ms, op.speed_ms, sim.vehicle.car_body.length_m) / h))
-    t = np.arange(n + 1) * h
+    t = sim.time_grid_s(op, gust_peak_ms)  # the same samples as the fixed-step run
+    n = len(t) - 1
     wind = sim.wind.history_ms(gust_peak_ms, op.speed_ms, t, sim.offsets_m)
     loads = np.asarray(fns["aero"](wind[None, :], p)[0])  # 5 × (n+1)
 
     def load_at(time):
-        k = min(int(time / h), n - 1)
-        w = time / h - k
+        k = min(max(int((time - t[0]) / h), 0), n - 1)
+        w = (time - t[0]) / h - k
         return loads[:, k] * (1 - w) + loads[:, k + 1] * w
 
     calls = [0]
@@ -46,7 +44,7 @@ def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: fl
 
     # atol scaled to the states: displacements ~1e-2 m, rates ~1e-1 m/s
     atol = np.concatenate([np.full(23, 1e-8), np.full(23, 1e-6)])
-    sol = solve_ivp(f, (0.0, t[-1]), eq.state, method="BDF", t_eval=t, rtol=rtol, atol=atol, jac=jac)
+    sol = solve_ivp(f, (t[0], t[-1]), eq.state, method="BDF", t_eval=t, rtol=rtol, atol=atol, jac=jac)
     wheel = np.column_stack([np.asarray(fns["rhs"](sol.y[:, k], load_at(tk), p)[1]).ravel()
                              for k, tk in enumerate(sol.t)])
     dq = lowpass(unloading(wheel, sim.q0_n), 1.0 / h, sim.env.filter_hz, sim.env.filter_order)

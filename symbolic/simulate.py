@@ -132,9 +132,7 @@ class Simulator:
             return GustResult(1.0 if eq.status == "no-equilibrium" else math.nan, 0, math.nan, gust_peak_ms, mean,
                               eq.status, backend, np.zeros(0), np.zeros(0), empty, empty, np.zeros((8, 0)))
         h = self.model.structure.macro_dt_s
-        duration = duration_s or self.wind.duration_s(gust_peak_ms, op.speed_ms, self.vehicle.car_body.length_m)
-        n_steps = int(math.ceil(duration / h))
-        t = np.arange(n_steps + 1) * h
+        t = self.time_grid_s(op, gust_peak_ms, duration_s)
         wind = self.wind.history_ms(gust_peak_ms, op.speed_ms, t, self.offsets_m)
         wheel, states = self.integrate(p, eq.state, wind, eq.wheel_loads_n, keep_states)
         t, wind = t[: wheel.shape[1]], wind[: wheel.shape[1]]
@@ -144,6 +142,20 @@ class Simulator:
         filtered = lowpass(raw, 1.0 / h, self.env.filter_hz, self.env.filter_order)
         peak, bogie, t_max = governing(filtered, t)
         return GustResult(peak, bogie, t_max, gust_peak_ms, mean, "ok", backend, t, wind, filtered, raw, wheel, states)
+
+    def time_grid_s(self, op: OperatingPoint, gust_peak_ms: float, duration_s: float | None = None) -> np.ndarray:
+        """Sample times of a gust run: a sample falls exactly on the gust peak.
+
+        The gust is a cusp; a grid that straddles it would shave up to one
+        step's worth off the peak forcing (~0.06 m/s at 10 ms and 300 km/h,
+        as much as the CWC tolerance).  The grid therefore starts up to one
+        step before t = 0, still at the mean wind.
+        """
+        h = self.model.structure.macro_dt_s
+        duration = duration_s or self.wind.duration_s(gust_peak_ms, op.speed_ms, self.vehicle.car_body.length_m)
+        t_peak = self.wind.peak_time_s(gust_peak_ms, op.speed_ms) if gust_peak_ms > 0 else 0.0
+        t0 = t_peak - math.ceil(t_peak / h - 1e-9) * h
+        return t0 + np.arange(int(math.ceil((duration - t0) / h)) + 1) * h
 
     def integrate(self, p: np.ndarray, x0: np.ndarray, wind_ms: np.ndarray, wheel_loads0_n: np.ndarray,
                   keep_states: bool = False) -> tuple[np.ndarray, np.ndarray | None]:

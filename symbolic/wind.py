@@ -23,6 +23,8 @@ class WindModel(Protocol):
 
     def duration_s(self, gust_peak_ms: float, speed_ms: float, car_length_m: float) -> float: ...
 
+    def peak_time_s(self, gust_peak_ms: float, speed_ms: float) -> float: ...
+
     def history_ms(self, gust_peak_ms: float, speed_ms: float, t_s: np.ndarray, offsets_m: np.ndarray) -> np.ndarray: ...
 
 
@@ -61,6 +63,10 @@ class ChineseHatGust:
 
     def duration_s(self, gust_peak_ms: float, speed_ms: float, car_length_m: float) -> float:
         return (self.lead_distance_m(gust_peak_ms) + 0.5 * car_length_m) / speed_ms + self.tail_s
+
+    def peak_time_s(self, gust_peak_ms: float, speed_ms: float) -> float:
+        """When the car's middle passes the gust centre."""
+        return self.lead_distance_m(gust_peak_ms) / speed_ms
 
     def wind_at_ms(self, gust_peak_ms: float, distance_to_centre_m: np.ndarray) -> np.ndarray:
         ubar = self.mean_wind_ms(gust_peak_ms)

@@ -258,7 +258,15 @@ def maximise_acquisition(s: Surrogate, best: float, settings: BOSettings, feasib
                          violation: Callable, rng: np.random.Generator, avoid: np.ndarray) -> np.ndarray:
     """Multi-start L-BFGS-B inside the box; infeasible results are discarded."""
     dim = avoid.shape[1]
-    cand = rng.random((settings.acq_candidates, dim))
+    # global candidates, and local ones around the best points: in many dimensions random
+    # points almost never fall near the incumbent, where the improvement usually is
+    n_local = settings.acq_candidates // 4
+    order = np.argsort(np.asarray(s.model.Y).ravel())[:3]
+    centres = np.asarray(s.model.X)[order]
+    scales = np.array([0.02, 0.05, 0.15])
+    local = centres[rng.integers(len(centres), size=n_local)] + \
+        scales[rng.integers(3, size=n_local)][:, None] * rng.standard_normal((n_local, dim))
+    cand = np.vstack([rng.random((settings.acq_candidates, dim)), np.clip(local, 0.0, 1.0)])
     cand = cand[[feasible(c) for c in cand]]
     values = acquisition(s, cand, best, settings)
     starts = cand[np.argsort(-values)[: settings.acq_starts]]
@@ -315,8 +323,11 @@ def propose_batch(entries: list[dict], size: int, dim: int, settings: BOSettings
 # ---------------------------------------------------------------- the loop
 def run(objective: Callable[[list[np.ndarray]], list[tuple[float, dict]]], dim: int, settings: BOSettings,
         log: EvaluationLog, feasible: Callable, violation: Callable = lambda x: 0.0, resume: bool = False,
-        progress: Callable[[int, int], None] | None = None) -> BOResult:
-    """Minimise ``objective`` (a batch function: points -> [(J or NaN, extra fields)]) over the unit cube."""
+        progress: Callable[[int, int], None] | None = None, first_point: np.ndarray | None = None) -> BOResult:
+    """Minimise ``objective`` (a batch function: points -> [(J or NaN, extra fields)]) over the unit cube.
+
+    ``first_point`` (a known, feasible point such as the baseline) opens the initial design.
+    """
     t0 = time.perf_counter()
     entries = log.read() if resume else []
     log.reset(entries)  # also drops a half-written line
@@ -331,7 +342,7 @@ def run(objective: Callable[[list[np.ndarray]], list[tuple[float, dict]]], dim: 
         if b == 0:
             from scipy.stats import qmc
 
-            pts = []
+            pts = [np.asarray(first_point, dtype=float)] if first_point is not None and feasible(first_point) else []
             while len(pts) < size:
                 pts += [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(2 * size) if feasible(p)]
             points, source = pts[:size], "initial"

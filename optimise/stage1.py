@@ -57,6 +57,7 @@ def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings
                 "x": space.named_values(u), "frequency_hz": space.frequency_hz(u), "wall_s": ev.wall_s}))
         return out
 
+    # the baseline opens the initial design: it is feasible and usually not far off
     result = run(objective, space.dim, settings.bo, EvaluationLog(log_path), space.feasible, space.violation,
-                 resume, progress)
+                 resume, progress, first_point=space.nominal_unit())
     return Stage1Result(space, result, settings)

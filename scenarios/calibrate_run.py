@@ -26,6 +26,7 @@ from crosswind.symbolic.simulate import SimulationSettings
 from .calibration import CalibrationSpec
 from .cwc_run import git_revision, provenance_rows, versions
 from .errors import ScenarioError
+from .results import check_resume, fingerprint
 from .writer import write_run, write_vehicle
 
 
@@ -158,6 +159,9 @@ def run_stage1(spec: CalibrationSpec, out_dir: Path, executor, retained_file: Pa
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     log_path = out_dir / "evaluations.jsonl"
+    # the schedule does not depend on the budget: resuming with a larger one continues the run
+    key_settings = dataclasses.replace(settings, bo=dataclasses.replace(bo, budget=0))
+    check_resume(log_path, fingerprint(space, evaluator.points, evaluator.settings, key_settings), resume)
     bar = _bar(bo.budget, progress)
     try:
         result = calibrate(space, evaluator, settings, log_path, resume,

@@ -344,6 +344,7 @@ def main(argv: list[str] | None = None) -> int:
     from crosswind.symbolic.simulate import OutOfRange
 
     from .errors import ScenarioError
+    from .results import ResumeMismatch
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -351,7 +352,7 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             return args.func(args)
-    except (UsageError, OutOfRange) as exc:
+    except (UsageError, OutOfRange, ResumeMismatch) as exc:
         print(f"crosswind {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except ScenarioError as exc:

@@ -21,7 +21,7 @@ from crosswind.symbolic.variables import unit_of
 
 from .api import Scenario, load_scenario
 from .loader import load_grid, load_targets
-from .results import ResultsWriter, read_results
+from .results import ResultsWriter, check_resume, fingerprint, read_results
 from .runfile import RunSpec
 
 
@@ -66,11 +66,12 @@ def run_cwc(run: RunSpec, out_dir: Path, which: str = "all", executor=None, resu
     points = list(grid.select(which))
     out_dir = Path(out_dir)
     csv_path = out_dir / "cwc.csv"
+    job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, SimulationSettings(wind_points=scenario.wind_points),
+                 run.tolerance_ms, run.bracket_top_ms)
+    check_resume(csv_path, fingerprint(job, targets.gust_ms), resume)
     known = read_results(csv_path) if resume else {}
     known = {k: v for k, v in known.items() if k in {p.key for p in points}}
     writer = ResultsWriter(csv_path, known)
-    job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, SimulationSettings(wind_points=scenario.wind_points),
-                 run.tolerance_ms, run.bracket_top_ms)
     executor = executor or SerialExecutor()
     computed = 0
     with _progress(len(points) - len(known), progress) as bar:

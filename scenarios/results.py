@@ -8,8 +8,10 @@ dropped) and the run goes on from there.
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 import os
+import pickle
 from pathlib import Path
 
 from crosswind.symbolic.cwc_table import COLUMNS, CwcPoint
@@ -35,6 +37,26 @@ def _parse(row: dict) -> CwcPoint | None:
                         wall_s=float(row.get("wall_s") or 0.0))
     except (KeyError, TypeError, ValueError):
         return None
+
+
+class ResumeMismatch(ValueError):
+    """Results on disk that were computed from other inputs than the run being resumed."""
+
+
+def fingerprint(*inputs) -> str:
+    return hashlib.sha256(pickle.dumps(inputs)).hexdigest()
+
+
+def check_resume(results: Path, key: str, resume: bool) -> None:
+    """Refuse to resume results computed for other inputs; record the key of this run."""
+    key_file = Path(results).with_suffix(".key")
+    if resume and Path(results).exists():
+        found = key_file.read_text().strip() if key_file.exists() else None
+        if found != key:
+            raise ResumeMismatch(f"cannot resume {results}: it was computed for another vehicle, wind model, "
+                                 "target set or setting; run without --resume or choose another --out")
+    key_file.parent.mkdir(parents=True, exist_ok=True)
+    key_file.write_text(key + "\n")
 
 
 def read_results(path: Path) -> dict[tuple, CwcPoint]:

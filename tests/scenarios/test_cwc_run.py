@@ -141,6 +141,18 @@ def test_resume_after_a_kill(tmp_path):
         assert after[p.key].cwc_ms == pytest.approx(p.cwc_ms, abs=0.05)  # guesses differ, tolerance holds
 
 
+def test_resume_refuses_results_of_other_inputs(tmp_path, capsys):
+    run = _run_file(tmp_path, [{"anc_ms2": 0.0, "wind_angle_deg": 60, "marks": {300: "C*"}}], "first")
+    out = tmp_path / "shared-out"
+    assert main(["cwc", str(run), "--out", str(out), "--workers", "1", "--no-report"]) == 0
+    other = yaml.safe_load(run.read_text())
+    other["search"] = {"tolerance_ms": 0.2}
+    run.write_text(yaml.safe_dump(other))
+    capsys.readouterr()
+    assert main(["cwc", str(run), "--out", str(out), "--workers", "1", "--no-report", "--resume"]) == 2
+    assert "cannot resume" in capsys.readouterr().err
+
+
 def test_cli_cwc_json(tmp_path, capsys):
     run = _run_file(tmp_path, [{"anc_ms2": 0.0, "wind_angle_deg": 60, "marks": {300: "C*"}}], "cli")
     assert main(["cwc", str(run), "--out", str(tmp_path / "o"), "--workers", "1", "--no-report", "--json"]) == 0

@@ -56,6 +56,11 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
+def executor_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=at_least(1), default=None, help="local worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crosswind", description=(
         "Railway crosswind safety workbench: wheel unloading of a vehicle running through the "
@@ -97,8 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     cwc.add_argument("--out", type=Path, help="output directory (default: the run file's outputs.directory)")
     cwc.add_argument("--points", choices=("all", "calibration", "required"), default="all",
                      help="all 77 points, the 16 calibration points (C) or the required ones (*)")
-    cwc.add_argument("--workers", type=at_least(1), default=None, help="local worker processes (default: all cores)")
-    cwc.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
+    executor_args(cwc)
     cwc.add_argument("--resume", action="store_true", help="keep the points already in the results file")
     cwc.add_argument("--no-report", action="store_true", help="skip the LaTeX/PDF report")
     cwc.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")
@@ -108,8 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("calibration", nargs="?", help="calibration YAML (default: embedded interoperable.yaml)")
         p.add_argument("--out", type=Path, default=Path("out/calibration"),
                        help="output directory (default: out/calibration)")
-        p.add_argument("--workers", type=at_least(1), default=None, help="local worker processes (default: all cores)")
-        p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead")
+        executor_args(p)
         p.add_argument("--seed", type=int, default=None, help="random seed (default: the calibration file's)")
         p.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")
 

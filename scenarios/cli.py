@@ -215,7 +215,9 @@ def cmd_cwc(args) -> int:
           f"{s['wall_s']:.1f} s on {executor_name}")
     required = [p for p in result.points if p.mark.endswith("*")]
     passing = sum(p.margin_ms is not None and p.margin_ms >= 0 for p in required)
-    print(f"  required points passing (CWC >= RCWC): {passing} of {len(required)}")
+    below = sum(p.margin_ms is not None and p.margin_ms < 0 for p in required)
+    print(f"  required points with CWC >= RCWC: {passing} of {len(required)} (a real vehicle complies where it is "
+          f"at or above); below the RCWC: {below} (the interoperable reference vehicle's side)")
     for p in result.points:
         if p.status != "ok":
             print(f"  no CWC at a_nc {p.anc:g}, β_w {p.wind_angle_deg:g}°, {p.speed_kmh:g} km/h: {p.status}")

@@ -228,7 +228,7 @@ def cmd_cwc(args) -> int:
         print(f"  report: {s['report']}")
     elif s["tex"]:
         print(f"  report: no PDF ({s['report_reason']}); LaTeX source: {s['tex']}")
-    print("  targets: " + _targets_note(run))
+    print(f"  targets: {s['targets']}")
     if args.json:
         print(json.dumps(s, default=_json_default))
     return EXIT_OK if s["failed"] == 0 else EXIT_FAILED
@@ -290,13 +290,6 @@ def cmd_calibrate(args) -> int:
     if args.json:
         print(json.dumps(s, default=_json_default))
     return EXIT_OK
-
-
-def _targets_note(run) -> str:
-    from .loader import load_grid, load_targets
-
-    t = load_targets(run.targets, load_grid(run.grid))
-    return f"{t.name} ({t.provenance.status})"
 
 
 def _write_time_series(result, args, limit, plot) -> dict:

@@ -34,6 +34,7 @@ class CwcRun:
     wall_s: float
     simulations: int
     computed: int  # points computed in this invocation (the others were resumed)
+    targets: str = ""  # "name (provenance status)" of the target set
 
     @property
     def failed(self) -> int:
@@ -42,6 +43,7 @@ class CwcRun:
     def summary(self) -> dict:
         return {"points": len(self.points), "failed": self.failed, "simulations": self.simulations,
                 "computed": self.computed, "wall_s": round(self.wall_s, 3), "results": str(self.csv),
+                "targets": self.targets,
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,
                 "report_reason": None if self.report is None else self.report.reason,
                 "tex": str(self.report.tex) if self.report else None,
@@ -82,7 +84,8 @@ def run_cwc(run: RunSpec, out_dir: Path, which: str = "all", executor=None, resu
     ordered = writer.finish([p.key for p in points])
     wall = time.perf_counter() - t0
     figs = _figures(scenario, ordered, out_dir)
-    result = CwcRun(ordered, csv_path, figs, None, wall, sum(p.simulations for p in ordered), computed)
+    result = CwcRun(ordered, csv_path, figs, None, wall, sum(p.simulations for p in ordered), computed,
+                    f"{targets.name} ({targets.provenance.status})")
     if run.report if report is None else report:
         result = dataclasses.replace(result, report=build(
             _report(run, scenario, grid, targets, result, which, executor), out_dir, "cwc-report"))

@@ -21,18 +21,17 @@ logarithm is far smoother near the optimum, where the search matters.
 
 from __future__ import annotations
 
-import json
 import math
-import os
 import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import norm
+
+from .log import EvaluationLog
 
 
 @dataclass(frozen=True)
@@ -61,38 +60,6 @@ class BOSettings:
             out.append((start, size))
             start += size
         return out
-
-
-class EvaluationLog:
-    """Append-only JSON-lines log; a half-written last line (a kill) is ignored."""
-
-    def __init__(self, path: Path):
-        self.path = Path(path)
-
-    def read(self) -> list[dict]:
-        if not self.path.exists():
-            return []
-        entries = []
-        for line in self.path.read_text().splitlines(keepends=True):
-            if not line.endswith("\n"):
-                break
-            try:
-                entries.append(json.loads(line))
-            except json.JSONDecodeError:
-                break
-        return sorted(entries, key=lambda e: e["index"])
-
-    def reset(self, keep: list[dict]) -> None:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = self.path.with_suffix(".tmp")
-        tmp.write_text("".join(json.dumps(e) + "\n" for e in keep))
-        os.replace(tmp, self.path)
-
-    def append(self, entry: dict) -> None:
-        with self.path.open("a") as fh:
-            fh.write(json.dumps(entry) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
 
 
 @dataclass

@@ -2,14 +2,17 @@
 
 One response is max ΔQ/Q0 at one calibration point with the vehicle driven by
 that point's target gust (no root search).  Optimisers see the model only
-through ``Evaluator.evaluate``; the simulations of a batch go to the executor
-one task per (design point, calibration point), so both cores stay busy even
-for a single design point.
+through ``Evaluator``; the simulations go to the executor one task per
+(design point, calibration point), so both cores stay busy even for a single
+design point, and each design point's evaluation is delivered the moment its
+last simulation finishes.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,78 +20,96 @@ from crosswind.symbolic import quasistatic
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.parameters import Environment, Vehicle
 from crosswind.symbolic.simulate import SimulationSettings, cached_simulator
-from crosswind.symbolic.wind import ChineseHatGust
+from crosswind.symbolic.status import NO_EQUILIBRIUM_DQ_Q0, SimulationStatus
+from crosswind.symbolic.wind import WindModel
 
 from .space import DesignSpace
 
-#: a simulation without equilibrium under the mean wind: total unloading (calibration.md §2)
-NO_EQUILIBRIUM_VALUE = 1.0
+MODELS = ("mbd", "quasi-static")
 
 
 @dataclass(frozen=True)
 class ResponsePoint:
     point: GridPoint
-    gust_ms: float  # the target gust that drives this point
+    gust_peak_ms: float  # the target gust (RCWC) that drives this point
 
 
 @dataclass(frozen=True)
 class SimulationTask:
-    index: tuple  # (design point, response point)
+    index: tuple[int, int]  # (design point, response point)
     vehicle: Vehicle
     env: Environment
-    wind: ChineseHatGust
+    wind: WindModel
     settings: SimulationSettings
     point: GridPoint
-    gust_ms: float
-    model: str  # mbd | quasi-static
+    gust_peak_ms: float
+    model: str  # one of MODELS
 
 
-def run_task(task: SimulationTask) -> tuple[tuple, float, str]:
+def run_task(task: SimulationTask) -> tuple[tuple[int, int], float, str]:
     """(index, response, status) of one simulation; runs in a worker."""
     op = task.point.operating_point(task.env.default_cant_m)
     try:
         if task.model == "quasi-static":
-            return task.index, quasistatic.unloading(task.vehicle, task.env, op, task.gust_ms).max_dq_q0, "ok"
-        result = cached_simulator(task.vehicle, task.env, task.wind, task.settings).simulate(op, task.gust_ms)
+            value = quasistatic.unloading(task.vehicle, task.env, op, task.gust_peak_ms).max_dq_q0
+            return task.index, value, str(SimulationStatus.OK)
+        result = cached_simulator(task.vehicle, task.env, task.wind, task.settings).simulate(op, task.gust_peak_ms)
     except (ArithmeticError, ValueError, RuntimeError) as exc:  # a blow-up is a result of this x, not a crash
-        return task.index, float("nan"), f"failed: {type(exc).__name__}"
-    if result.status == "no-equilibrium":
-        return task.index, NO_EQUILIBRIUM_VALUE, "no-equilibrium"
-    if result.status != "ok" or not np.isfinite(result.max_dq_q0):
-        return task.index, float("nan"), "failed"
-    return task.index, float(result.max_dq_q0), "ok"
+        return task.index, float("nan"), f"{SimulationStatus.FAILED}: {type(exc).__name__}"
+    if result.status == SimulationStatus.NO_EQUILIBRIUM:
+        return task.index, NO_EQUILIBRIUM_DQ_Q0, str(SimulationStatus.NO_EQUILIBRIUM)
+    if result.status != SimulationStatus.OK or not np.isfinite(result.max_dq_q0):
+        return task.index, float("nan"), str(SimulationStatus.FAILED)
+    return task.index, float(result.max_dq_q0), str(SimulationStatus.OK)
 
 
 @dataclass(frozen=True)
 class Evaluation:
     y: np.ndarray
-    statuses: tuple
+    statuses: tuple[str, ...]
     wall_s: float
 
     @property
     def status(self) -> str:
-        if any(s.startswith("failed") for s in self.statuses):
-            return "failed"
-        return "ok"
+        failed = any(s.startswith(str(SimulationStatus.FAILED)) for s in self.statuses)
+        return str(SimulationStatus.FAILED if failed else SimulationStatus.OK)
 
 
 class Evaluator:
-    def __init__(self, space: DesignSpace, env: Environment, wind: ChineseHatGust, points: list[ResponsePoint],
-                 executor, settings: SimulationSettings | None = None, model: str = "mbd"):
+    def __init__(self, space: DesignSpace, env: Environment, wind: WindModel, points: list[ResponsePoint],
+                 executor: Executor, settings: SimulationSettings | None = None, model: str = "mbd"):
         self.space, self.env, self.wind, self.points = space, env, wind, list(points)
         self.executor, self.settings, self.model = executor, settings or SimulationSettings(), model
         self.simulations = 0
 
-    def evaluate(self, units: list) -> list[Evaluation]:
-        """Responses at each unit-cube point (all simulations of the batch in parallel)."""
+    def _tasks(self, i: int, vehicle: Vehicle) -> list[SimulationTask]:
+        return [SimulationTask((i, k), vehicle, self.env, self.wind, self.settings, rp.point, rp.gust_peak_ms,
+                               self.model) for k, rp in enumerate(self.points)]
+
+    def evaluate_vehicles(self, vehicles: list[Vehicle]) -> Iterator[tuple[int, Evaluation]]:
+        """(index, evaluation) of each vehicle, in the order they finish."""
         t0 = time.perf_counter()
-        vehicles = [self.space.vehicle(u) for u in units]
-        tasks = [SimulationTask((i, k), v, self.env, self.wind, self.settings, rp.point, rp.gust_ms, self.model)
-                 for i, v in enumerate(vehicles) for k, rp in enumerate(self.points)]
-        y = np.full((len(units), len(self.points)), np.nan)
-        status = [["failed"] * len(self.points) for _ in units]
-        for (i, k), value, st in self.executor.imap_unordered(run_task, tasks):
-            y[i, k], status[i][k] = value, st
-        self.simulations += len(tasks)
-        wall = (time.perf_counter() - t0) / max(len(units), 1)
-        return [Evaluation(y[i], tuple(status[i]), wall) for i in range(len(units))]
+        n = len(self.points)
+        y = np.full((len(vehicles), n), np.nan)
+        status = [["failed"] * n for _ in vehicles]
+        left = [n] * len(vehicles)
+        pending: set[Future] = {self.executor.submit(run_task, t) for i, v in enumerate(vehicles)
+                                for t in self._tasks(i, v)}
+        self.simulations += len(pending)
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                (i, k), value, st = fut.result()
+                y[i, k], status[i][k] = value, st
+                left[i] -= 1
+                if left[i] == 0:
+                    yield i, Evaluation(y[i].copy(), tuple(status[i]), time.perf_counter() - t0)
+
+    def evaluate_as_completed(self, units: list) -> Iterator[tuple[int, Evaluation]]:
+        """(index, evaluation) of each unit-cube point, in the order they finish."""
+        return self.evaluate_vehicles([self.space.vehicle(u) for u in units])
+
+    def evaluate(self, units: list) -> list[Evaluation]:
+        """Responses at each unit-cube point (all simulations of the batch in parallel), in order."""
+        out: dict[int, Evaluation] = dict(self.evaluate_as_completed(units))
+        return [out[i] for i in range(len(units))]

@@ -1,21 +1,40 @@
-"""The design space of the calibration (calibration.md §1): 24 candidate variables,
-their bounds, the car-body frequency band, and the one mapping between the unit
-cube and physical values that every stage shares."""
+"""The design space of the calibration (calibration.md §1): candidate variables, their bounds, the
+car-body frequency band, and the one mapping between the unit cube and physical values that every
+stage shares.
+
+A variable is a named path into the vehicle:
+
+* a scalar field — ``car_body.mass_kg``, ``bump_stop.scale``;
+* a whole-curve aerodynamic scale factor — ``aero_scale.C_Mx``;
+* a stage-2 knot factor of one coefficient curve — ``aero_knots.C_Mx[3]`` (0-based knot index).
+
+The vehicle keeps its original coefficient table beside the factors, so any
+stage can bound the cumulative change against the original.
+"""
 
 from __future__ import annotations
 
-import math
+import re
 from dataclasses import dataclass, replace
 
 import numpy as np
 from crosswind.symbolic.conventions import COEFFICIENTS
-from crosswind.symbolic.parameters import Vehicle, flatten, with_values
+from crosswind.symbolic.parameters import (
+    VEHICLE_GROUP_NAMES,
+    AeroKnots,
+    Vehicle,
+    bounce_frequency_hz,
+    flatten,
+    with_values,
+)
+
+_KNOT = re.compile(r"^aero_knots\.(C_[FM][xyz])\[(\d+)\]$")
 
 
 @dataclass(frozen=True)
 class DesignVariable:
     name: str  # short symbol used in tables (M_c, k_v2, C_Mx, ...)
-    field: str  # dotted vehicle path (car_body.mass_kg, aero_scale.C_Mx, ...)
+    field: str  # path into the vehicle (see the module docstring)
     nominal: float
     lower: float
     upper: float
@@ -26,31 +45,58 @@ class DesignVariable:
         return self.upper - self.lower
 
 
-def nominal_value(vehicle: Vehicle, field: str) -> float:
+def path_kind(field: str) -> str:
+    """'scale', 'knot' or 'field'; ValueError for a path that names nothing a vehicle has."""
     if field.startswith("aero_scale."):
+        if field.split(".", 1)[1] not in COEFFICIENTS:
+            raise ValueError(f"unknown coefficient in {field!r}")
+        return "scale"
+    if field.startswith("aero_knots."):
+        if not _KNOT.match(field):
+            raise ValueError(f"{field!r} is not aero_knots.<coefficient>[<knot index>]")
+        return "knot"
+    if field.split(".", 1)[0] not in VEHICLE_GROUP_NAMES:
+        raise ValueError(f"{field!r} is not in a vehicle group ({', '.join(VEHICLE_GROUP_NAMES)})")
+    return "field"
+
+
+def nominal_value(vehicle: Vehicle, field: str) -> float:
+    kind = path_kind(field)
+    if kind == "scale":
         return float(vehicle.aero_scale.get(field.split(".", 1)[1], 1.0))
+    if kind == "knot":
+        coef, index = _KNOT.match(field).groups()
+        knots = vehicle.aero_knots
+        return float(knots.factors[coef][int(index)]) if knots and coef in knots.factors else 1.0
     head = field.split(".", 1)[0]
-    return float(flatten(getattr(vehicle, head), head + ".")[field])
+    value = flatten(getattr(vehicle, head), head + ".")[field]
+    if not isinstance(value, (int, float)):
+        raise ValueError(f"{field!r} is not a scalar field")
+    return float(value)
 
 
 def apply_values(vehicle: Vehicle, values: dict[str, float]) -> Vehicle:
-    """A copy of ``vehicle`` with dotted fields replaced (aero_scale.* included)."""
+    """A copy of ``vehicle`` with the given paths set (fields, scale factors and knot factors)."""
     scale = dict(vehicle.aero_scale)
+    knots = {c: list(f) for c, f in vehicle.aero_knots.factors.items()} if vehicle.aero_knots else None
     fields = {}
     for field, value in values.items():
-        if field.startswith("aero_scale."):
+        kind = path_kind(field)
+        if kind == "scale":
             scale[field.split(".", 1)[1]] = float(value)
+        elif kind == "knot":
+            if knots is None:
+                raise ValueError(f"{field}: the vehicle has no knot factors (give it AeroKnots first)")
+            coef, index = _KNOT.match(field).groups()
+            knots[coef][int(index)] = float(value)
         else:
             fields[field] = float(value)
     out = with_values(vehicle, fields) if fields else vehicle
-    return replace(out, aero_scale={c: scale.get(c, 1.0) for c in COEFFICIENTS})
-
-
-def bounce_frequency_hz(values: dict[str, float]) -> float:
-    """(1/2π)·sqrt(K_eq/M_c), K_eq = 2·k1·k2/(k1 + k2) with per-bogie k1, k2 (vehicle.md §8 test 5)."""
-    k1 = values["primary.vertical_stiffness_per_bogie_n_m"]
-    k2 = values["secondary.vertical_stiffness_per_bogie_n_m"]
-    return math.sqrt(2.0 * k1 * k2 / (k1 + k2) / values["car_body.mass_kg"]) / (2.0 * math.pi)
+    out = replace(out, aero_scale={c: scale.get(c, 1.0) for c in COEFFICIENTS})
+    if knots is not None:
+        out = replace(out, aero_knots=AeroKnots(vehicle.aero_knots.beta_deg,
+                                                {c: tuple(f) for c, f in knots.items()}))
+    return out
 
 
 _FREQUENCY_FIELDS = ("primary.vertical_stiffness_per_bogie_n_m", "secondary.vertical_stiffness_per_bogie_n_m",
@@ -62,9 +108,9 @@ class DesignSpace:
     """Active variables (the optimiser's coordinates) over a baseline vehicle."""
 
     baseline: Vehicle
-    variables: tuple  # all candidates, DesignVariable
-    active: tuple  # names of the variables the optimiser moves
-    frequency_band_hz: tuple = (0.75, 1.40)
+    variables: tuple[DesignVariable, ...]  # all candidates
+    active: tuple[str, ...]  # names of the variables the optimiser moves
+    frequency_band_hz: tuple[float, float] = (0.75, 1.40)
 
     @property
     def dim(self) -> int:
@@ -84,17 +130,17 @@ class DesignSpace:
         return replace(self, active=tuple(n for n in (v.name for v in self.variables) if n in set(names)))
 
     # ---- the one mapping between the unit cube and physical values
-    def to_physical(self, unit) -> np.ndarray:
-        u = np.asarray(unit, dtype=float)
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
         lo = np.array([v.lower for v in self.active_variables])
-        span = np.array([v.span for v in self.active_variables])
-        return lo + u * span
+        return lo, np.array([v.span for v in self.active_variables])
+
+    def to_physical(self, unit) -> np.ndarray:
+        lo, span = self._bounds()
+        return lo + np.asarray(unit, dtype=float) * span
 
     def to_unit(self, physical) -> np.ndarray:
-        x = np.asarray(physical, dtype=float)
-        lo = np.array([v.lower for v in self.active_variables])
-        span = np.array([v.span for v in self.active_variables])
-        return (x - lo) / span
+        lo, span = self._bounds()
+        return (np.asarray(physical, dtype=float) - lo) / span
 
     def field_values(self, unit) -> dict[str, float]:
         """Every candidate's field value at a unit-cube point (inactive ones at nominal)."""
@@ -114,7 +160,21 @@ class DesignSpace:
     def frequency_hz(self, unit) -> float:
         fv = self.field_values(unit)
         base = {f: nominal_value(self.baseline, f) for f in _FREQUENCY_FIELDS}
-        return bounce_frequency_hz({f: fv.get(f, base[f]) for f in _FREQUENCY_FIELDS})
+        return bounce_frequency_hz(*(fv.get(f, base[f]) for f in _FREQUENCY_FIELDS))
+
+    def frequencies_hz(self, units: np.ndarray) -> np.ndarray:
+        """The car-body frequency of many unit-cube points at once (vectorised feasibility checks)."""
+        units = np.atleast_2d(np.asarray(units, dtype=float))
+        cols = {}
+        for f in _FREQUENCY_FIELDS:
+            var = next((v for v in self.active_variables if v.field == f), None)
+            if var is None:
+                cols[f] = np.full(len(units), next((v.nominal for v in self.variables if v.field == f),
+                                                   nominal_value(self.baseline, f)))
+            else:
+                cols[f] = var.lower + units[:, self.active.index(var.name)] * var.span
+        k1, k2, m = (cols[f] for f in _FREQUENCY_FIELDS)
+        return np.sqrt(2.0 * k1 * k2 / (k1 + k2) / m) / (2.0 * np.pi)
 
     def feasible(self, unit) -> bool:
         u = np.asarray(unit, dtype=float)
@@ -122,6 +182,13 @@ class DesignSpace:
             return False
         lo, hi = self.frequency_band_hz
         return lo <= self.frequency_hz(u) <= hi
+
+    def feasible_many(self, units: np.ndarray) -> np.ndarray:
+        units = np.atleast_2d(np.asarray(units, dtype=float))
+        inside = np.all((units >= -1e-12) & (units <= 1 + 1e-12), axis=1)
+        f = self.frequencies_hz(np.clip(units, 0.0, 1.0))
+        lo, hi = self.frequency_band_hz
+        return inside & (f >= lo) & (f <= hi)
 
     def violation(self, unit) -> float:
         """Distance outside the frequency band [Hz] (0 when feasible); for penalties."""
@@ -131,4 +198,3 @@ class DesignSpace:
 
     def nominal_unit(self) -> np.ndarray:
         return self.to_unit([v.nominal for v in self.active_variables])
-

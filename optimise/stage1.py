@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .bayesopt import BOResult, BOSettings, EvaluationLog, run
+from .bayesopt import BOResult, BOSettings, run
 from .evaluation import Evaluator
+from .log import EvaluationLog
 from .objective import stage1_objective
 from .space import DesignSpace
 
@@ -46,7 +46,7 @@ class Stage1Result:
         return self.space.vehicle(self.best_unit)
 
 
-def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings, log_path: Path,
+def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings, log: EvaluationLog,
               resume: bool = False, progress=None) -> Stage1Result:
     def objective(points):
         out = []
@@ -58,6 +58,6 @@ def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings
         return out
 
     # the baseline opens the initial design: it is feasible and usually not far off
-    result = run(objective, space.dim, settings.bo, EvaluationLog(log_path), space.feasible, space.violation,
+    result = run(objective, space.dim, settings.bo, log, space.feasible, space.violation,
                  resume, progress, first_point=space.nominal_unit())
     return Stage1Result(space, result, settings)

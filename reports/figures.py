@@ -69,20 +69,20 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Pa
     validation points; grey bands cover the speeds the standard requires.
     """
     first = next(iter(series.values()))
-    conditions = list(dict.fromkeys((r["anc"], r["wind_angle_deg"]) for r in first))
+    conditions = list(dict.fromkeys((r["anc_ms2"], r["wind_angle_deg"]) for r in first))
     ncols = 3
     nrows = max(1, -(-len(conditions) // ncols))
     fig = Figure(figsize=(13, 4.2 * nrows))
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
     for ax, cond in zip(axes, conditions):
-        rows = sorted((r for r in first if (r["anc"], r["wind_angle_deg"]) == cond), key=lambda r: r["speed_kmh"])
+        rows = sorted((r for r in first if (r["anc_ms2"], r["wind_angle_deg"]) == cond), key=lambda r: r["speed_kmh"])
         for lo, hi in _required_bands(rows):
             ax.axvspan(lo, hi, color="0.85", zorder=0)
         ax.plot([r["speed_kmh"] for r in rows], [r["rcwc_ms"] for r in rows], "k--", marker="_", ms=14, mew=1.5,
                 lw=1.3, label="RCWC (target)")
         for (label, data), color in zip(series.items(), colors):
-            pts = sorted((r for r in data if (r["anc"], r["wind_angle_deg"]) == cond and r["cwc_ms"] is not None),
+            pts = sorted((r for r in data if (r["anc_ms2"], r["wind_angle_deg"]) == cond and r["cwc_ms"] is not None),
                          key=lambda r: r["speed_kmh"])
             ax.plot([r["speed_kmh"] for r in pts], [r["cwc_ms"] for r in pts], "-", color=color, lw=1.2, label=label)
             for marker, calib in (("s", True), ("o", False)):

@@ -6,6 +6,7 @@ Without TeX the result says why, and the ``.tex`` stays for later.
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -105,7 +106,11 @@ class ReportFiles:
 
 
 def build(report: Report, directory: Path, stem: str = "report") -> ReportFiles:
-    """Write ``stem.tex`` in ``directory`` (beside its figures) and compile it to PDF."""
+    """Write ``stem.tex`` in ``directory`` (beside its figures) and compile it to ``stem.pdf``.
+
+    Both are written under temporary names and renamed into place, so a
+    reader (or a killed run) never sees a half-written report.
+    """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     for _, blocks in report.sections:  # the .tex and its figures stay together
@@ -113,20 +118,31 @@ def build(report: Report, directory: Path, stem: str = "report") -> ReportFiles:
             if isinstance(block, tuple) and Path(block[0]).resolve().parent != directory.resolve():
                 shutil.copy2(block[0], directory / Path(block[0]).name)
     tex_path = directory / f"{stem}.tex"
-    tex_path.write_text(render(report))
+    job = f"{stem}.part"
+    (directory / f"{job}.tex").write_text(render(report))
+    os.replace(directory / f"{job}.tex", tex_path)
     pdflatex = shutil.which("pdflatex")
     if pdflatex is None:
         return ReportFiles(tex_path, None, "pdflatex not found (install a TeX Live subset: see README)")
     latexmk = shutil.which("latexmk")
     if latexmk:
-        cmd = [[latexmk, "-pdf", "-interaction=nonstopmode", "-halt-on-error", tex_path.name]]
+        cmd = [[latexmk, "-pdf", "-interaction=nonstopmode", "-halt-on-error", f"-jobname={job}", tex_path.name]]
     else:  # two passes settle the longtable widths
-        cmd = [[pdflatex, "-interaction=nonstopmode", "-halt-on-error", tex_path.name]] * 2
+        cmd = [[pdflatex, "-interaction=nonstopmode", "-halt-on-error", f"-jobname={job}", tex_path.name]] * 2
     for c in cmd:
-        run = subprocess.run(c, cwd=directory, capture_output=True, text=True, timeout=300)
+        try:
+            run = subprocess.run(c, cwd=directory, capture_output=True, text=True, timeout=300)
+        except (OSError, subprocess.SubprocessError) as exc:
+            return ReportFiles(tex_path, None, f"LaTeX could not run ({exc})")
         if run.returncode != 0:
-            log = (directory / f"{stem}.log")
+            log = directory / f"{job}.log"
             tail = log.read_text(errors="replace")[-1500:] if log.exists() else run.stdout[-1500:]
             return ReportFiles(tex_path, None, f"LaTeX failed (see {log}): ...{tail.strip()[-300:]}")
+    part = directory / f"{job}.pdf"
+    if not part.exists():
+        return ReportFiles(tex_path, None, "no PDF produced")
     pdf = directory / f"{stem}.pdf"
-    return ReportFiles(tex_path, pdf if pdf.exists() else None, None if pdf.exists() else "no PDF produced")
+    os.replace(part, pdf)
+    for suffix in (".aux", ".log", ".fls", ".fdb_latexmk", ".out"):
+        (directory / f"{job}{suffix}").unlink(missing_ok=True)
+    return ReportFiles(tex_path, pdf, None)

@@ -9,7 +9,7 @@ from pathlib import Path
 from crosswind.symbolic import quasistatic
 from crosswind.symbolic.parameters import Environment, OperatingPoint, Vehicle
 from crosswind.symbolic.simulate import GustResult, SimulationSettings, Simulator
-from crosswind.symbolic.wind import ChineseHatGust
+from crosswind.symbolic.wind import WindModel
 
 from .loader import DEFAULT_VEHICLE, DEFAULT_WIND, load_coefficients, load_vehicle, load_wind
 
@@ -19,13 +19,13 @@ class Scenario:
     """A complete vehicle with its wind model and assessment settings."""
 
     vehicle: Vehicle
-    wind: ChineseHatGust
+    wind: WindModel
     env: Environment
     wind_points: int = 1
     vehicle_file: str = str(DEFAULT_VEHICLE)
     wind_file: str = str(DEFAULT_WIND)
 
-    def provenance(self) -> dict:
+    def provenance(self) -> dict[str, str]:
         """Name -> provenance status summary of every data set used."""
         return {
             f"vehicle {self.vehicle.name}": self.vehicle.provenance.summary(),
@@ -33,9 +33,13 @@ class Scenario:
             f"wind model {self.wind.name}": self.wind.provenance.summary(),
         }
 
-    def simulator(self, backend: str = "compiled", **settings) -> Simulator:
-        return Simulator(self.vehicle, self.env, self.wind,
-                         SimulationSettings(backend=backend, wind_points=self.wind_points, **settings))
+    @property
+    def settings(self) -> SimulationSettings:
+        """The simulation settings of this scenario (the default integration)."""
+        return SimulationSettings(wind_points=self.wind_points)
+
+    def simulator(self, backend: str = "compiled") -> Simulator:
+        return Simulator(self.vehicle, self.env, self.wind, dataclasses.replace(self.settings, backend=backend))
 
 
 def load_scenario(vehicle_file: str | Path | None = None, wind_file: str | Path | None = None,

@@ -1,28 +1,49 @@
-"""Executors for batches: local worker processes (default), a Dask cluster, or serial.
+"""Executors for batches: local worker processes (default), a Dask cluster, or in-process.
 
-Lower layers only see ``imap_unordered(fn, items)``; choosing and creating the
-pool or cluster happens here, in the application layer.
+Every batch API of the lower layers accepts any ``concurrent.futures.Executor``
+and only calls ``submit``; choosing and creating the pool or cluster happens
+here, in the application layer.  Local workers watch their parent and exit
+by themselves when it dies (SIGKILL included), so a killed run leaves no
+orphans behind.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import threading
+import time
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
 
-class SerialExecutor:
-    name = "serial"
+class SerialExecutor(Executor):
+    """Runs each task at once, in this process (tests, debugging, one worker)."""
 
-    def imap_unordered(self, fn: Callable, items: Iterable) -> Iterator:
-        for item in items:
-            yield fn(item)
+    name = "serial (this process)"
 
-    def close(self):
-        pass
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - delivered through the future, like any executor
+            fut.set_exception(exc)
+        return fut
 
 
-class LocalExecutor:
+def _watch_parent(parent_pid: int) -> None:
+    """In a worker: exit within a second of the parent process going away (a kill leaves no orphans)."""
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="crosswind-parent-watch", daemon=True).start()
+
+
+class LocalExecutor(ProcessPoolExecutor):
     """Worker processes on this machine (spawned: CasADi and fork do not mix well)."""
 
     def __init__(self, workers: int | None = None):
@@ -30,42 +51,34 @@ class LocalExecutor:
 
         self.workers = workers or os.cpu_count() or 1
         self.name = f"local ({self.workers} worker processes)"
-        self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn"))
+        super().__init__(self.workers, mp_context=mp.get_context("spawn"), initializer=_watch_parent,
+                         initargs=(os.getpid(),))
 
-    def imap_unordered(self, fn: Callable, items: Iterable) -> Iterator:
-        futures = [self._pool.submit(fn, item) for item in items]
-        for fut in as_completed(futures):
-            yield fut.result()
-
-    def close(self):
-        self._pool.shutdown(cancel_futures=True)
+    def close(self) -> None:
+        self.shutdown(wait=True, cancel_futures=True)
 
 
-class DaskExecutor:
-    """A dask.distributed cluster given by its scheduler address (or an existing Client)."""
-
-    def __init__(self, address_or_client):
-        from distributed import Client
-
-        self._own = not isinstance(address_or_client, Client)
-        self.client = Client(address_or_client) if self._own else address_or_client
-        self.name = f"dask ({self.client.scheduler.address})"
-
-    def imap_unordered(self, fn: Callable, items: Iterable) -> Iterator:
-        from distributed import as_completed as dask_completed
-
-        futures = self.client.map(fn, list(items), pure=False)
-        for fut in dask_completed(futures):
-            yield fut.result()
-
-    def close(self):
-        if self._own:
-            self.client.close()
-
-
-def make_executor(workers: int | None = None, dask_address: str | None = None):
+def make_executor(workers: int | None = None, dask_address: str | None = None, **dask_options) -> Executor:
+    """The executor the command line asks for: Dask at an address, one in-process worker, or local processes."""
     if dask_address:
-        return DaskExecutor(dask_address)
+        from .dask_executor import DaskExecutor
+
+        return DaskExecutor.connect(dask_address, **dask_options)
     if workers == 1:
         return SerialExecutor()
     return LocalExecutor(workers)
+
+
+def executor_name(executor: Executor) -> str:
+    return getattr(executor, "name", type(executor).__name__)
+
+
+def close(executor: Executor) -> None:
+    closer = getattr(executor, "close", None)
+    if callable(closer):
+        closer()
+    else:
+        executor.shutdown(wait=True, cancel_futures=True)
+
+
+__all__ = ["LocalExecutor", "SerialExecutor", "close", "executor_name", "make_executor"]

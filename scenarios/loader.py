@@ -1,4 +1,4 @@
-"""Typed loading and validation of the scenario YAML files.
+"""Typed loading and validation of the vehicle, coefficient and wind-model files.
 
 Each loader returns the physics layer's frozen objects; every problem raises
 a ScenarioError naming the file, the field path, what was expected and what
@@ -8,145 +8,34 @@ Python attributes and the model variables share one name.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-import re
-import typing
-from dataclasses import MISSING, fields, is_dataclass
 from importlib import resources
 from pathlib import Path
 
-import yaml
 from crosswind.symbolic import parameters as prm
 from crosswind.symbolic.conventions import COEFFICIENTS
-from crosswind.symbolic.wind import ChineseHatGust
+from crosswind.symbolic.structure import Integration
+from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 
 from .errors import ScenarioError
+from .fields import build, check_keys, mapping, name, number, number_list, provenance, whole_number
+from .plausibility import check_vehicle
+from .yamlio import read_yaml
 
 DATA = Path(str(resources.files("crosswind.scenarios") / "data"))
 DEFAULT_VEHICLE = DATA / "vehicles" / "hs-baseline.yaml"
 DEFAULT_WIND = DATA / "wind" / "en14067-6-reconstructed.yaml"
 
-# fields that must be > 0 (by name ending); dampings and optional stiffnesses may be 0
-_POSITIVE_SUFFIXES = ("mass_kg", "_inertia_kgm2", "length_m", "spacing_m", "wheelbase_m", "radius_m",
-                      "half_distance_m", "stiffness_per_bogie_n_m", "stiffness_per_axle_box_n_m",
-                      "stiffness_per_spring_n_m", "flange_stiffness_n_m", "reference_load_n",
-                      "f11_n", "f22_n", "friction_coefficient", "clearance_m", "area_m2")
-_NON_NEGATIVE_SUFFIXES = ("damping_per_bogie_ns_m", "anti_roll_stiffness_per_bogie_nm_rad", "conicity",
-                          "f23_nm", "f33_nm2", "scale", "contact_angle_parameter", "height_m")
+#: a wind history longer than this many samples is refused (it would need gigabytes)
+MAX_HISTORY_SAMPLES = 2_000_000
+#: the highest gust peak a CWC search may try [m/s]; long gusts are checked against it
+GUST_CHECK_MS = 80.0
+#: largest cant accepted [m] (track geometry needs cant < 2·b0; real track stays below 0.2 m)
+MAX_CANT_M = 0.25
 
-
-_YAML12_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
-
-
-def read_yaml(path: Path) -> dict:
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(path, "", "an existing YAML file", "no such file")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark else "the file"
-        raise ScenarioError(path, "", "valid YAML", f"a syntax error at {where}") from None
-    if not isinstance(data, dict):
-        raise ScenarioError(path, "", "a mapping of fields", type(data).__name__)
-    return data
-
-
-def number(value, file, field: str, unit: str = "", rule: str = "") -> float:
-    what = f"a {rule + ' ' if rule else ''}number{f' [{unit}]' if unit else ''}"
-    if isinstance(value, str) and _YAML12_FLOAT.match(value.strip()):
-        value = float(value)  # PyYAML (YAML 1.1) reads 5.0e6 as text; YAML 1.2 and people read a number
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ScenarioError(file, field, what, value)
-    value = float(value)
-    if not math.isfinite(value):
-        raise ScenarioError(file, field, f"a finite {what[2:]}", value)
-    if rule == "positive" and value <= 0:
-        raise ScenarioError(file, field, what, value)
-    if rule == "non-negative" and value < 0:
-        raise ScenarioError(file, field, what, value)
-    return value
-
-
-def number_list(value, file, field: str, length: int | None = None) -> tuple:
-    if not isinstance(value, list) or not value:
-        raise ScenarioError(file, field, "a non-empty list of numbers", value)
-    if length is not None and len(value) != length:
-        raise ScenarioError(file, field, f"{length} values (one per table point)", f"{len(value)} values")
-    return tuple(number(v, file, f"{field}[{i}]") for i, v in enumerate(value))
-
-
-def _rule(name: str) -> str:
-    if name.endswith(_POSITIVE_SUFFIXES):
-        return "positive"
-    if name.endswith(_NON_NEGATIVE_SUFFIXES):
-        return "non-negative"
-    return ""
-
-
-def check_keys(data: dict, allowed, file, prefix: str) -> None:
-    for key in data:
-        if key not in allowed:
-            raise ScenarioError(file, f"{prefix}{key}", f"one of the known fields ({', '.join(sorted(allowed))})",
-                                f"unknown key {key!r}")
-
-
-def build(cls, data, file, prefix: str = "", skip: tuple = ()):
-    """A dataclass of floats (and nested dataclasses) from a mapping, validated."""
-    from crosswind.symbolic.variables import unit_of
-
-    if not isinstance(data, dict):
-        raise ScenarioError(file, prefix.rstrip(".") or "", "a mapping of fields", data)
-    hints = typing.get_type_hints(cls)
-    allowed = [f.name for f in fields(cls) if f.name not in skip]
-    check_keys(data, allowed, file, prefix)
-    kwargs = {}
-    for f in fields(cls):
-        if f.name in skip:
-            continue
-        path = prefix + f.name
-        if f.name not in data:
-            if f.default is MISSING:
-                raise ScenarioError(file, path, "this field (required)", "nothing")
-            continue
-        kind = hints[f.name]
-        value = data[f.name]
-        if isinstance(kind, type) and is_dataclass(kind):
-            kwargs[f.name] = build(kind, value, file, path + ".")
-        elif kind is tuple:
-            kwargs[f.name] = number_list(value, file, path)
-        else:
-            kwargs[f.name] = number(value, file, path, unit_of(path), _rule(f.name))
-    return cls(**kwargs)
-
-
-def provenance(data: dict, file, field: str = "provenance") -> prm.Provenance:
-    block = data.get(field)
-    if not isinstance(block, dict):
-        raise ScenarioError(file, field, "a provenance block with 'source' and 'status'", block)
-    check_keys(block, ("source", "status", "field_status"), file, field + ".")
-    source = block.get("source")
-    if not isinstance(source, str) or not source.strip():
-        raise ScenarioError(file, f"{field}.source", "a text saying where the numbers come from", source)
-    statuses = prm.PROVENANCE_STATUSES
-    status = block.get("status")
-    if status not in statuses:
-        raise ScenarioError(file, f"{field}.status", f"one of {', '.join(statuses)}", status)
-    per_field = block.get("field_status", {}) or {}
-    if not isinstance(per_field, dict):
-        raise ScenarioError(file, f"{field}.field_status", "a mapping field -> status", per_field)
-    for key, value in per_field.items():
-        if value not in statuses:
-            raise ScenarioError(file, f"{field}.field_status.{key}", f"one of {', '.join(statuses)}", value)
-    return prm.Provenance(source.strip(), status, dict(per_field))
-
-
-def _name(data, file) -> str:
-    name = data.get("name")
-    if not isinstance(name, str) or not name.strip():
-        raise ScenarioError(file, "name", "a non-empty name", name)
-    return name
+__all__ = ["DATA", "DEFAULT_VEHICLE", "DEFAULT_WIND", "coefficients_from_mapping", "load_coefficients",
+           "load_vehicle", "load_wind", "read_yaml"]
 
 
 # ------------------------------------------------------------------ coefficients
@@ -159,13 +48,18 @@ def coefficients_from_mapping(data: dict, file) -> prm.AeroCoefficients:
         raise ScenarioError(file, f"beta_deg[{i + 1}]", "strictly increasing yaw angles", beta[i + 1])
     if beta[0] > 0 or beta[-1] < 90:
         raise ScenarioError(file, "beta_deg", "a grid covering 0 to 90 degrees", f"{beta[0]:g} to {beta[-1]:g}")
+    if beta[-1] > 180:
+        raise ScenarioError(file, "beta_deg", "yaw angles within 0-180 degrees", f"up to {beta[-1]:g}")
     curves = {}
     for c in COEFFICIENTS:
         if c not in data:
             raise ScenarioError(file, c, f"a list of {len(beta)} values on beta_deg", "nothing")
         curves[c] = number_list(data[c], file, c, len(beta))
+        big = next((v for v in curves[c] if abs(v) > 100), None)
+        if big is not None:
+            raise ScenarioError(file, c, "coefficients within ±100 (quasi-steady values are of order 1-10)", big)
     return prm.AeroCoefficients(
-        name=_name(data, file), beta_deg=beta, curves=curves,
+        name=name(data, file), beta_deg=beta, curves=curves,
         reference_area_m2=number(data.get("reference_area_m2", 10.0), file, "reference_area_m2", "m2", "positive"),
         reference_length_m=number(data.get("reference_length_m", 3.0), file, "reference_length_m", "m", "positive"),
         provenance=provenance(data, file))
@@ -177,167 +71,122 @@ def load_coefficients(path) -> prm.AeroCoefficients:
 
 
 # ------------------------------------------------------------------ vehicle
-_VEHICLE_GROUPS = ("car_body", "bogie", "wheelset", "primary", "secondary", "bump_stop", "contact")
-
-
-def load_vehicle(path=DEFAULT_VEHICLE) -> prm.Vehicle:
-    """A complete vehicle: its file names (or contains) its coefficient table."""
-    path = Path(path)
-    data = read_yaml(path)
-    check_keys(data, ("name", "provenance", "aerodynamics", "aero_scale", *_VEHICLE_GROUPS), path, "")
-    groups = {}
-    hints = typing.get_type_hints(prm.Vehicle)
-    for group in _VEHICLE_GROUPS:
-        if group not in data:
-            raise ScenarioError(path, group, f"a '{group}' block", "nothing")
-        groups[group] = build(hints[group], data[group], path, group + ".")
-    bump = groups["bump_stop"]
+def _bump_stop_checks(bump: prm.BumpStop, path) -> None:
     xs = bump.deflection_m
     if len(bump.force_n) != len(xs):
-        raise ScenarioError(path, "bump_stop.force_n", f"{len(xs)} values (one per deflection)", f"{len(bump.force_n)} values")
-    if xs[0] != 0 or any(b <= a for a, b in zip(xs, xs[1:])):
-        raise ScenarioError(path, "bump_stop.deflection_m", "strictly increasing deflections starting at 0", list(xs))
+        raise ScenarioError(path, "bump_stop.force_n", f"{len(xs)} values (one per deflection)",
+                            f"{len(bump.force_n)} values")
+    if len(xs) < 2 or xs[0] != 0 or any(b <= a for a, b in zip(xs, xs[1:])):
+        raise ScenarioError(path, "bump_stop.deflection_m", "at least two strictly increasing deflections "
+                            "starting at 0", list(xs))
     if any(b < a for a, b in zip(bump.force_n, bump.force_n[1:])) or bump.force_n[0] != 0:
         raise ScenarioError(path, "bump_stop.force_n", "non-decreasing forces starting at 0", list(bump.force_n))
+
+
+def _aerodynamics(data: dict, path: Path) -> prm.AeroCoefficients:
     aero = data.get("aerodynamics")
     if isinstance(aero, str):
         aero_path = (path.parent / aero).resolve()
         if not aero_path.is_file():
             raise ScenarioError(path, "aerodynamics", "the path of a coefficient file (relative to this file)", aero)
-        coefficients = load_coefficients(aero_path)
-    elif isinstance(aero, dict):
-        coefficients = coefficients_from_mapping(aero, f"{path} (aerodynamics)")
-    else:
-        raise ScenarioError(path, "aerodynamics", "a coefficient file path or an inline table", aero)
-    scale_data = data.get("aero_scale", {}) or {}
-    if not isinstance(scale_data, dict):
-        raise ScenarioError(path, "aero_scale", "a mapping coefficient -> factor", scale_data)
+        return load_coefficients(aero_path)
+    if isinstance(aero, dict):
+        return coefficients_from_mapping(aero, f"{path} (aerodynamics)")
+    raise ScenarioError(path, "aerodynamics", "a coefficient file path or an inline table", aero)
+
+
+def load_vehicle(path=DEFAULT_VEHICLE) -> prm.Vehicle:
+    """A complete vehicle: its file names (or contains) its coefficient table.
+
+    ``calibration_factors`` (written by ``calibrate``) are a record of factors
+    already folded into the table; they are kept, never applied again.
+    """
+    path = Path(path)
+    data = read_yaml(path)
+    check_keys(data, ("name", "provenance", "aerodynamics", "aero_scale", "calibration_factors",
+                      *prm.VEHICLE_GROUP_NAMES), path, "")
+    groups = {}
+    for group, cls in prm.VEHICLE_GROUPS:
+        if group not in data:
+            raise ScenarioError(path, group, f"a '{group}' block", "nothing")
+        groups[group] = build(cls, data[group], path, group + ".")
+    _bump_stop_checks(groups["bump_stop"], path)
+    scale_data = mapping(data.get("aero_scale"), path, "aero_scale", "a mapping coefficient -> factor")
     check_keys(scale_data, COEFFICIENTS, path, "aero_scale.")
     scale = {c: number(scale_data.get(c, 1.0), path, f"aero_scale.{c}", "", "positive") for c in COEFFICIENTS}
-    return prm.Vehicle(name=_name(data, path), aerodynamics=coefficients, aero_scale=scale,
-                       provenance=provenance(data, path), **groups)
+    record = mapping(data.get("calibration_factors"), path, "calibration_factors", "a mapping (a record of factors)")
+    vehicle = prm.Vehicle(name=name(data, path), aerodynamics=_aerodynamics(data, path), aero_scale=scale,
+                          provenance=provenance(data, path), calibration_factors=dict(record), **groups)
+    check_vehicle(vehicle, path)
+    return vehicle
 
 
-# ------------------------------------------------------------------ wind model
-def load_wind(path=DEFAULT_WIND) -> tuple[ChineseHatGust, prm.Environment, int]:
+# ------------------------------------------------------------------ wind model and assessment settings
+def wind_model_class(data: dict, path) -> type[WindModel]:
+    key = data.get("model", DEFAULT_MODEL)
+    cls = WIND_MODELS.get(key) if isinstance(key, str) else None
+    if cls is None:
+        raise ScenarioError(path, "model", f"one of the wind models ({', '.join(WIND_MODELS)})", key)
+    return cls
+
+
+def wind_model_from_mapping(data: dict, path) -> WindModel:
+    """The wind model class the ``model:`` key names, its constants validated from the mapping."""
+    cls = wind_model_class(data, path)
+    constants = [f for f in dataclasses.fields(cls) if f.name not in ("name", "provenance")]
+    values = {}
+    for f in constants:
+        if f.name in data:
+            rule = "non-negative" if f.name in getattr(cls, "NON_NEGATIVE", ()) else "positive"
+            values[f.name] = number(data[f.name], path, f.name, "", rule)
+    model = cls(name=name(data, path), provenance=provenance(data, path), **values)
+    for field, expected, found in model.problems():
+        raise ScenarioError(path, field, expected, found)
+    samples = model.history(GUST_CHECK_MS, prm.MIN_SPEED_MS, 30.0).duration_s / Integration().macro_dt_s
+    if not math.isfinite(samples) or samples > MAX_HISTORY_SAMPLES:
+        raise ScenarioError(path, ", ".join(f.name for f in constants), "constants whose gust history stays "
+                            f"below {MAX_HISTORY_SAMPLES:.0e} samples (at {GUST_CHECK_MS:g} m/s and "
+                            f"{prm.MIN_SPEED_KMH:.0f} km/h)", f"{samples:.3g} samples")
+    return model
+
+
+def _filter(data: dict, path) -> tuple[float | None, int]:
+    filt = data.get("filter", {"cutoff_hz": 2.0, "order": 2})
+    if filt in (None, "none"):
+        return None, 2
+    if not isinstance(filt, dict):
+        raise ScenarioError(path, "filter", "a mapping with cutoff_hz and order, or 'none'", filt)
+    check_keys(filt, ("cutoff_hz", "order"), path, "filter.")
+    cutoff = filt.get("cutoff_hz", 2.0)
+    cutoff = None if cutoff is None else number(cutoff, path, "filter.cutoff_hz", "Hz", "positive")
+    nyquist = 0.5 / Integration().macro_dt_s
+    if cutoff is not None and cutoff >= nyquist:
+        raise ScenarioError(path, "filter.cutoff_hz", f"a cutoff below the Nyquist frequency of the "
+                            f"{1 / Integration().macro_dt_s:g} Hz samples ({nyquist:g} Hz)", cutoff)
+    order = whole_number(filt.get("order", 2), path, "filter.order", 1, 8)
+    return cutoff, order
+
+
+def load_wind(path=DEFAULT_WIND) -> tuple[WindModel, prm.Environment, int]:
     """(wind model, environment/assessment settings, wind points along the car)."""
     path = Path(path)
     data = read_yaml(path)
-    allowed = ("name", "provenance", "model", "peak_factor", "turbulence_intensity", "decay_constant",
-               "frequency_hz", "start_fraction", "tail_s", "wind_points", "air_density_kg_m3",
-               "default_cant_m", "unloading_limit", "filter")
+    model_fields = [f.name for f in dataclasses.fields(wind_model_class(data, path))]
+    allowed = ("name", "provenance", "model", "wind_points", "air_density_kg_m3", "default_cant_m",
+               "unloading_limit", "filter", *model_fields)
     check_keys(data, allowed, path, "")
-    if data.get("model", "chinese-hat") != "chinese-hat":
-        raise ScenarioError(path, "model", "'chinese-hat' (the only wind model so far)", data.get("model"))
-
-    def num(key, default, rule="positive"):
-        return number(data.get(key, default), path, key, "", rule)
-
-    gust = ChineseHatGust(
-        name=_name(data, path), peak_factor=num("peak_factor", 3.0), turbulence_intensity=num("turbulence_intensity", 0.1),
-        decay_constant=num("decay_constant", 5.0), frequency_hz=num("frequency_hz", 0.1),
-        start_fraction=num("start_fraction", 0.01), tail_s=num("tail_s", 2.0, "non-negative"),
-        provenance=provenance(data, path))
-    if not 0 < gust.start_fraction < 1:
-        raise ScenarioError(path, "start_fraction", "a fraction between 0 and 1", gust.start_fraction)
-    points = data.get("wind_points", 1)
-    if isinstance(points, bool) or not isinstance(points, int) or points < 1:
-        raise ScenarioError(path, "wind_points", "a whole number >= 1", points)
-    filt = data.get("filter", {"cutoff_hz": 2.0, "order": 2})
-    if filt in (None, "none"):
-        cutoff, order = None, 2
-    elif isinstance(filt, dict):
-        check_keys(filt, ("cutoff_hz", "order"), path, "filter.")
-        cutoff = filt.get("cutoff_hz", 2.0)
-        cutoff = None if cutoff is None else number(cutoff, path, "filter.cutoff_hz", "Hz", "positive")
-        order = filt.get("order", 2)
-        if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-            raise ScenarioError(path, "filter.order", "a whole number >= 1", order)
-    else:
-        raise ScenarioError(path, "filter", "a mapping with cutoff_hz and order, or 'none'", filt)
-    limit = num("unloading_limit", 0.9)
+    wind = wind_model_from_mapping(data, path)
+    points = whole_number(data.get("wind_points", 1), path, "wind_points", 1, 101)
+    cutoff, order = _filter(data, path)
+    limit = number(data.get("unloading_limit", 0.9), path, "unloading_limit", "", "positive")
     if not 0 < limit <= 1:
         raise ScenarioError(path, "unloading_limit", "a fraction in (0, 1]", limit)
-    env = prm.Environment(air_density_kg_m3=num("air_density_kg_m3", 1.225), default_cant_m=num("default_cant_m", 0.15, "non-negative"),
-                          unloading_limit=limit, filter_hz=cutoff, filter_order=order)
-    return gust, env, points
-
-
-# ------------------------------------------------------------------ grid, targets, run files
-_MARKS = ("C", "V", "C*", "V*")
-
-
-def _condition(entry, file, field) -> tuple[float, float]:
-    if not isinstance(entry, dict):
-        raise ScenarioError(file, field, "a mapping with anc_ms2 and wind_angle_deg", entry)
-    anc = number(entry.get("anc_ms2"), file, f"{field}.anc_ms2", "m/s2", "non-negative")
-    angle = number(entry.get("wind_angle_deg"), file, f"{field}.wind_angle_deg", "deg")
-    if not 0 <= angle <= 180:
-        raise ScenarioError(file, f"{field}.wind_angle_deg", "an angle within 0-180 degrees", angle)
-    return anc, angle
-
-
-def _condition_entries(data: dict, key: str, file, allowed: tuple):
-    """(field path, entry, a_nc, wind angle) of each condition of a grid or target file."""
-    entries = data.get(key)
-    if not isinstance(entries, list) or not entries:
-        raise ScenarioError(file, key, f"a list of {key}", entries)
-    for i, entry in enumerate(entries):
-        field = f"{key}[{i}]"
-        anc, angle = _condition(entry, file, field)
-        check_keys(entry, allowed, file, field + ".")
-        yield field, entry, anc, angle
-
-
-def _speed_table(table, file, field, value_check) -> dict[float, object]:
-    if not isinstance(table, dict) or not table:
-        raise ScenarioError(file, field, "a mapping speed_kmh -> value", table)
-    out = {}
-    for speed, value in table.items():
-        s = number(speed, file, f"{field} (speed key)", "km/h", "positive")
-        out[s] = value_check(value, f"{field}.{speed:g}" if isinstance(speed, (int, float)) else f"{field}.{speed}")
-    return dict(sorted(out.items()))
-
-
-def load_grid(path):
-    from crosswind.symbolic.grid import Grid, GridPoint
-
-    path = Path(path)
-    data = read_yaml(path)
-    check_keys(data, ("name", "provenance", "conditions"), path, "")
-
-    def mark(value, field):
-        if value not in _MARKS:
-            raise ScenarioError(path, field, f"a mark {', '.join(_MARKS)}", value)
-        return value
-
-    points, seen = [], set()
-    for field, entry, anc, angle in _condition_entries(data, "conditions", path, ("anc_ms2", "wind_angle_deg", "marks")):
-        if (anc, angle) in seen:
-            raise ScenarioError(path, field, "each condition once", f"a_nc {anc:g}, wind angle {angle:g} again")
-        seen.add((anc, angle))
-        for speed, m in _speed_table(entry.get("marks"), path, f"{field}.marks", mark).items():
-            if speed < 108:
-                raise ScenarioError(path, f"{field}.marks.{speed:g}", "speeds of at least 108 km/h (model range)", speed)
-            points.append(GridPoint(anc, angle, speed, m))
-    return Grid(_name(data, path), tuple(points), provenance(data, path))
-
-
-def load_targets(path, grid):
-    from crosswind.symbolic.grid import TargetSet
-
-    path = Path(path)
-    data = read_yaml(path)
-    check_keys(data, ("name", "provenance", "curves"), path, "")
-    values = {}
-    for field, entry, anc, angle in _condition_entries(data, "curves", path, ("anc_ms2", "wind_angle_deg", "gust_ms")):
-        table = _speed_table(entry.get("gust_ms"), path, f"{field}.gust_ms",
-                             lambda v, f: number(v, path, f, "m/s", "positive"))
-        for speed, gust in table.items():
-            values[(anc, angle, speed)] = gust
-    for p in grid.points:
-        if p.key not in values:
-            raise ScenarioError(path, "curves", f"a target for every grid point of '{grid.name}'",
-                                f"none for a_nc {p.anc_ms2:g} m/s2, wind angle {p.wind_angle_deg:g} deg, "
-                                f"{p.speed_kmh:g} km/h")
-    return TargetSet(_name(data, path), values, provenance(data, path))
+    cant = number(data.get("default_cant_m", 0.15), path, "default_cant_m", "m", "non-negative")
+    if cant > MAX_CANT_M:
+        raise ScenarioError(path, "default_cant_m", f"a cant within 0-{MAX_CANT_M:g} m", cant)
+    density = number(data.get("air_density_kg_m3", 1.225), path, "air_density_kg_m3", "kg/m3", "positive")
+    if not 0.5 <= density <= 2.0:
+        raise ScenarioError(path, "air_density_kg_m3", "an air density within 0.5-2 kg/m3", density)
+    env = prm.Environment(air_density_kg_m3=density, default_cant_m=cant, unloading_limit=limit, filter_hz=cutoff,
+                          filter_order=order)
+    return wind, env, points

@@ -1,8 +1,11 @@
 """The results file of a CWC run: one CSV row per point, appended as points finish.
 
-Rows are flushed one by one, so a killed run loses only the points in flight;
-``--resume`` reads back the complete rows (a half-written last line is
-dropped) and the run goes on from there.
+The file's first line records the key of the inputs it was computed from
+(``# crosswind-inputs <key>``), so the key and the rows can never come from
+two different runs.  Rows are flushed one by one: a killed run loses only
+the points in flight; ``--resume`` reads back the complete rows (a
+half-written last line is dropped) of a file whose key matches, keeps every
+row, and computes only what is missing.
 """
 
 from __future__ import annotations
@@ -14,10 +17,27 @@ import os
 import pickle
 from pathlib import Path
 
-from crosswind.symbolic.cwc_table import COLUMNS, CwcPoint
+from crosswind.symbolic.cwc_table import CwcPoint
+from crosswind.symbolic.status import CwcStatus
+
+#: the columns of cwc.csv; ``cwc_unrounded_ms`` keeps full precision so that a resumed run is exact
+COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
+           "bogie", "status", "wall_s", "cwc_unrounded_ms")
+KEY_PREFIX = "# crosswind-inputs "
 
 
-def _fmt(value) -> str:
+class ResumeMismatch(ValueError):
+    """Results on disk that cannot be resumed for this run (other inputs, or no record of them)."""
+
+
+def fingerprint(*inputs) -> str:
+    return hashlib.sha256(pickle.dumps(inputs)).hexdigest()
+
+
+def _fmt(point: CwcPoint, column: str) -> str:
+    if column == "cwc_unrounded_ms":
+        return "" if point.cwc_ms is None else repr(float(point.cwc_ms))
+    value = getattr(point, column)
     if value is None:
         return ""
     if isinstance(value, float):
@@ -28,35 +48,34 @@ def _fmt(value) -> str:
 def _parse(row: dict) -> CwcPoint | None:
     try:
         def num(k):
-            return float(row[k]) if row[k] not in ("", None) else None
+            return float(row[k]) if row.get(k) not in ("", None) else None
 
-        return CwcPoint(anc=float(row["anc"]), wind_angle_deg=float(row["wind_angle_deg"]),
-                        speed_kmh=float(row["speed_kmh"]), mark=row["mark"], cwc_ms=num("cwc_ms"),
+        cwc = num("cwc_unrounded_ms") if row.get("cwc_unrounded_ms") else num("cwc_ms")
+        return CwcPoint(anc_ms2=float(row["anc_ms2"]), wind_angle_deg=float(row["wind_angle_deg"]),
+                        speed_kmh=float(row["speed_kmh"]), mark=row["mark"], cwc_ms=cwc,
                         rcwc_ms=float(row["rcwc_ms"]), margin_ms=num("margin_ms"),
-                        simulations=int(row["simulations"]), bogie=int(row["bogie"]), status=row["status"],
-                        wall_s=float(row.get("wall_s") or 0.0))
+                        simulations=int(row["simulations"]), bogie=int(row["bogie"]),
+                        status=CwcStatus(row["status"]), wall_s=float(row.get("wall_s") or 0.0))
     except (KeyError, TypeError, ValueError):
         return None
 
 
-class ResumeMismatch(ValueError):
-    """Results on disk that were computed from other inputs than the run being resumed."""
+def _lines(path: Path) -> list[str]:
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return []
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines = lines[:-1]  # killed in mid-write
+    return lines
 
 
-def fingerprint(*inputs) -> str:
-    return hashlib.sha256(pickle.dumps(inputs)).hexdigest()
-
-
-def check_resume(results: Path, key: str, resume: bool) -> None:
-    """Refuse to resume results computed for other inputs; record the key of this run."""
-    key_file = Path(results).with_suffix(".key")
-    if resume and Path(results).exists():
-        found = key_file.read_text().strip() if key_file.exists() else None
-        if found != key:
-            raise ResumeMismatch(f"cannot resume {results}: it was computed for another vehicle, wind model, "
-                                 "target set or setting; run without --resume or choose another --out")
-    key_file.parent.mkdir(parents=True, exist_ok=True)
-    key_file.write_text(key + "\n")
+def stored_key(path: Path) -> str | None:
+    lines = _lines(Path(path))
+    if lines and lines[0].startswith(KEY_PREFIX):
+        return lines[0][len(KEY_PREFIX):].strip()
+    return None
 
 
 def read_results(path: Path) -> dict[tuple, CwcPoint]:
@@ -64,24 +83,49 @@ def read_results(path: Path) -> dict[tuple, CwcPoint]:
     path = Path(path)
     if not path.exists():
         return {}
+    rows = [line for line in _lines(path) if not line.startswith("#")]
     out = {}
-    with path.open(newline="") as fh:
-        text = fh.read()
-    lines = text.splitlines(keepends=True)
-    if lines and not lines[-1].endswith("\n"):
-        lines = lines[:-1]  # killed in mid-write
-    for row in csv.DictReader(lines):
+    for row in csv.DictReader(rows):
         point = _parse(row)
         if point is not None:
             out[point.key] = point
     return out
 
 
-class ResultsWriter:
-    """Appends rows as they come; ``finish`` rewrites the file in grid order."""
+def resumable(path: Path, key: str) -> dict[tuple, CwcPoint]:
+    """The rows of ``path`` if they were computed for ``key``; ResumeMismatch otherwise."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    found = stored_key(path)
+    if found is None:
+        raise ResumeMismatch(f"cannot resume {path}: no record of the inputs it was computed from; "
+                             "run without --resume or choose another --out")
+    if found != key:
+        raise ResumeMismatch(f"cannot resume {path}: it was computed for another vehicle, wind model, target set "
+                             "or setting; run without --resume or choose another --out")
+    return read_results(path)
 
-    def __init__(self, path: Path, keep: dict[tuple, CwcPoint] | None = None):
+
+def check_log(log, resume: bool) -> None:
+    """Refuse to resume an evaluation log (``optimise.log.EvaluationLog``) of other inputs."""
+    if not resume or not log.path.exists():
+        return
+    found = log.stored_key()
+    if found is None:
+        raise ResumeMismatch(f"cannot resume {log.path}: no record of the inputs it was computed from; "
+                             "run without --resume or choose another --out")
+    if found != log.key:
+        raise ResumeMismatch(f"cannot resume {log.path}: it was computed for other inputs or settings; "
+                             "run without --resume or choose another --out")
+
+
+class ResultsWriter:
+    """Writes the key and the kept rows at once, appends rows as they come; ``finish`` sorts them."""
+
+    def __init__(self, path: Path, key: str, keep: dict[tuple, CwcPoint] | None = None):
         self.path = Path(path)
+        self.key = key
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.rows: dict[tuple, CwcPoint] = dict(keep or {})
         self._rewrite(list(self.rows.values()))
@@ -89,22 +133,29 @@ class ResultsWriter:
         self._csv = csv.writer(self._fh)
 
     def _rewrite(self, rows) -> None:
-        tmp = self.path.with_suffix(".csv.tmp")
+        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
         with tmp.open("w", newline="") as fh:
+            fh.write(f"{KEY_PREFIX}{self.key}\n")
             w = csv.writer(fh)
             w.writerow(COLUMNS)
             for r in rows:
-                w.writerow([_fmt(getattr(r, c)) for c in COLUMNS])
+                w.writerow([_fmt(r, c) for c in COLUMNS])
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, self.path)
 
     def add(self, point: CwcPoint) -> None:
         self.rows[point.key] = point
-        self._csv.writerow([_fmt(getattr(point, c)) for c in COLUMNS])
+        self._csv.writerow([_fmt(point, c) for c in COLUMNS])
         self._fh.flush()
         os.fsync(self._fh.fileno())
 
-    def finish(self, order: list[tuple]) -> list[CwcPoint]:
+    def finish(self, order: list[tuple]) -> None:
+        """Rewrite every row (requested or kept), in ``order`` first, the rest after."""
         self._fh.close()
-        ordered = [self.rows[k] for k in order if k in self.rows]
-        self._rewrite(ordered)
-        return ordered
+        rank = {k: i for i, k in enumerate(order)}
+        self._rewrite(sorted(self.rows.values(), key=lambda r: (rank.get(r.key, len(rank)), r.key)))
+
+    def close(self) -> None:
+        if not self._fh.closed:
+            self._fh.close()

@@ -6,7 +6,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import ScenarioError
-from .loader import DATA, check_keys, number, read_yaml
+from .fields import check_keys, in_range, mapping, number
+from .loader import DATA
+from .yamlio import read_yaml
 
 DEFAULT_RUN = Path(str(DATA)).parent / "runs" / "cwc-baseline.yaml"
 
@@ -44,13 +46,9 @@ def load_run(path=DEFAULT_RUN) -> RunSpec:
     if not isinstance(name, str) or not name.strip():
         raise ScenarioError(path, "name", "a non-empty name", name)
     base = path.parent
-    search = data.get("search", {}) or {}
-    if not isinstance(search, dict):
-        raise ScenarioError(path, "search", "a mapping", search)
+    search = mapping(data.get("search"), path, "search")
     check_keys(search, ("tolerance_ms", "bracket_top_ms"), path, "search.")
-    outputs = data.get("outputs", {}) or {}
-    if not isinstance(outputs, dict):
-        raise ScenarioError(path, "outputs", "a mapping", outputs)
+    outputs = mapping(data.get("outputs"), path, "outputs")
     check_keys(outputs, ("directory", "report"), path, "outputs.")
     report = outputs.get("report", True)
     if not isinstance(report, bool):
@@ -58,10 +56,12 @@ def load_run(path=DEFAULT_RUN) -> RunSpec:
     directory = outputs.get("directory", f"out/{name}")
     if not isinstance(directory, str):
         raise ScenarioError(path, "outputs.directory", "a directory path", directory)
+    tolerance = number(search.get("tolerance_ms", 0.05), path, "search.tolerance_ms", "m/s", "positive")
+    in_range(tolerance, 1e-4, 2.0, path, "search.tolerance_ms", "m/s")
+    top = number(search.get("bracket_top_ms", 80.0), path, "search.bracket_top_ms", "m/s", "positive")
+    in_range(top, 5.0, 150.0, path, "search.bracket_top_ms", "m/s")
     return RunSpec(
         name=name, file=path, vehicle=_path(data, "vehicle", base, path), wind=_path(data, "wind", base, path),
         grid=_path(data, "grid", base, path), targets=_path(data, "targets", base, path),
         coefficients=_path(data, "coefficients", base, path) if data.get("coefficients") is not None else None,
-        tolerance_ms=number(search.get("tolerance_ms", 0.05), path, "search.tolerance_ms", "m/s", "positive"),
-        bracket_top_ms=number(search.get("bracket_top_ms", 80.0), path, "search.bracket_top_ms", "m/s", "positive"),
-        output_dir=Path(directory), report=report)
+        tolerance_ms=tolerance, bracket_top_ms=top, output_dir=Path(directory), report=report)

@@ -6,7 +6,9 @@ from pathlib import Path
 
 import yaml
 from crosswind.symbolic.conventions import COEFFICIENTS
-from crosswind.symbolic.parameters import Provenance, Vehicle, flatten
+from crosswind.symbolic.parameters import VEHICLE_GROUP_NAMES, Provenance, Vehicle, flatten
+
+from .outdir import atomic_write_text
 
 
 def _nested(flat: dict) -> dict:
@@ -20,40 +22,57 @@ def _nested(flat: dict) -> dict:
     return out
 
 
-def vehicle_document(vehicle: Vehicle, provenance: Provenance, coefficient_provenance: Provenance) -> dict:
-    """The vehicle as a YAML document with its coefficient table inline, scale factors applied."""
+def _provenance(p: Provenance) -> dict:
+    return {"source": p.source, "status": p.status, **({"field_status": dict(p.field_status)} if p.field_status else {})}
+
+
+def calibration_record(vehicle: Vehicle, extra: dict | None = None) -> dict:
+    """The factors a calibrated vehicle carries (for the record; already folded into its table)."""
+    record = {"aero_scale": {c: float(vehicle.aero_scale.get(c, 1.0)) for c in COEFFICIENTS}}
+    if vehicle.aero_knots is not None:
+        record["aero_knots"] = {"beta_deg": list(vehicle.aero_knots.beta_deg),
+                                **{c: [float(f) for f in v] for c, v in vehicle.aero_knots.factors.items()}}
+    return record | (extra or {})
+
+
+def vehicle_document(vehicle: Vehicle, provenance: Provenance, coefficient_provenance: Provenance,
+                     record: dict | None = None) -> dict:
+    """The vehicle as a YAML document: its coefficient table inline with every factor applied.
+
+    ``record`` (the applied factors and the calibration's other values) goes
+    under ``calibration_factors:``; loading the file never applies it again.
+    """
     aero = vehicle.aerodynamics
-    scaled = aero.scaled(vehicle.aero_scale)
-    doc = {"name": vehicle.name,
-           "provenance": {"source": provenance.source, "status": provenance.status,
-                          **({"field_status": dict(provenance.field_status)} if provenance.field_status else {})}}
+    final = vehicle.final_coefficients()
+    calibrated = vehicle.aero_knots is not None or any(f != 1.0 for f in vehicle.aero_scale.values())
+    doc = {"name": vehicle.name, "provenance": _provenance(provenance)}
     doc["aerodynamics"] = {
-        "name": aero.name if all(f == 1.0 for f in vehicle.aero_scale.values()) else f"{aero.name}-scaled",
-        "provenance": {"source": coefficient_provenance.source, "status": coefficient_provenance.status},
-        "reference_area_m2": aero.reference_area_m2, "reference_length_m": aero.reference_length_m,
-        "beta_deg": list(aero.beta_deg), **{c: [round(float(v), 10) for v in scaled.curves[c]] for c in COEFFICIENTS}}
-    for group in ("car_body", "bogie", "wheelset", "primary", "secondary", "bump_stop", "contact"):
+        "name": f"{aero.name}-calibrated" if calibrated else aero.name,
+        "provenance": _provenance(coefficient_provenance),
+        "reference_area_m2": final.reference_area_m2, "reference_length_m": final.reference_length_m,
+        "beta_deg": [float(b) for b in final.beta_deg],
+        **{c: [round(float(v), 10) for v in final.curves[c]] for c in COEFFICIENTS}}
+    for group in VEHICLE_GROUP_NAMES:
         doc[group] = _nested(flatten(getattr(vehicle, group)))
+    if record:
+        doc["calibration_factors"] = record
     return doc
 
 
 def write_vehicle(path: Path, vehicle: Vehicle, provenance: Provenance, coefficient_provenance: Provenance,
-                  header: str = "") -> Path:
+                  header: str = "", record: dict | None = None) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = yaml.safe_dump(vehicle_document(vehicle, provenance, coefficient_provenance), sort_keys=False,
-                          width=110)
-    path.write_text("".join(f"# {line}\n" for line in header.splitlines()) + text)
-    return path
+    text = yaml.safe_dump(vehicle_document(vehicle, provenance, coefficient_provenance, record), sort_keys=False,
+                          width=110, allow_unicode=True)
+    return atomic_write_text(path, "".join(f"# {line}\n" for line in header.splitlines()) + text)
 
 
 def write_run(path: Path, name: str, vehicle: Path, wind: Path, grid: Path, targets: Path, output_dir: str,
               tolerance_ms: float = 0.05, bracket_top_ms: float = 80.0) -> Path:
-    path = Path(path)
-    # no coefficients override: the calibrated vehicle carries its own (scaled) table
+    # no coefficients override: the calibrated vehicle carries its own (final) table
     doc = {"name": name, "vehicle": str(Path(vehicle).resolve()), "wind": str(Path(wind).resolve()),
            "grid": str(Path(grid).resolve()), "targets": str(Path(targets).resolve()),
            "search": {"tolerance_ms": tolerance_ms, "bracket_top_ms": bracket_top_ms},
            "outputs": {"directory": output_dir, "report": True}}
-    path.write_text(yaml.safe_dump(doc, sort_keys=False))
-    return path
+    return atomic_write_text(Path(path), yaml.safe_dump(doc, sort_keys=False))

@@ -1,51 +1,21 @@
-"""Smooth coefficient curves and quasi-steady aerodynamic loads (symbolic).
+"""Quasi-steady aerodynamic loads from the relative wind and the coefficient curves (method.md §1).
 
-The curves are C¹ cubic Hermite splines whose knot *values and positions* are
-symbolic parameters, so one compiled library serves every table with the same
-number of points, and derivatives with respect to the knot values are exact
-(no ``casadi.interpolant`` pitfalls with parametric data).
+The curves are the C¹ Hermite splines of ``splines`` through the table,
+whose values and yaw angles are model parameters, times the whole-curve
+scale factors.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
-from .conventions import AERO_LOAD_COEFFICIENT, AERO_LOAD_SIGN, AERO_LOADS, AERO_MOMENTS
+from .conventions import AERO_LOAD_COEFFICIENT, AERO_LOAD_SIGN, AERO_LOADS, AERO_MOMENTS, COEFFICIENTS
+from .splines import hermite_spline
 
-
-def hermite_tangents(x, y):
-    """Three-point weighted (Bessel) slopes: C¹, linear in the knot values."""
-    n = len(x)
-    h = [x[i + 1] - x[i] for i in range(n - 1)]
-    d = [(y[i + 1] - y[i]) / h[i] for i in range(n - 1)]
-    m = [d[0]]
-    for i in range(1, n - 1):
-        m.append((d[i] * h[i - 1] + d[i - 1] * h[i]) / (h[i - 1] + h[i]))
-    m.append(d[-1])
-    return h, m
-
-
-def hermite_spline(xq, x, y):
-    """C¹ piecewise-cubic through (x_i, y_i) at ``xq``; clamped to the end values
-    outside [x_0, x_n] (callers check the range and refuse to extrapolate)."""
-    n = len(x)
-    h, m = hermite_tangents(x, y)
-    xc = ca.fmin(ca.fmax(xq, x[0]), x[n - 1])
-    out = 0
-    for i in range(n - 1):
-        t = (xc - x[i]) / h[i]
-        t2 = t * t
-        t3 = t2 * t
-        seg = (
-            (2 * t3 - 3 * t2 + 1) * y[i]
-            + (t3 - 2 * t2 + t) * h[i] * m[i]
-            + (-2 * t3 + 3 * t2) * y[i + 1]
-            + (t3 - t2) * h[i] * m[i + 1]
-        )
-        inside = xc < x[i + 1] if i < n - 2 else xc <= x[i + 1]
-        lower = xc >= x[i]
-        out = out + ca.if_else(ca.logic_and(lower, inside), seg, 0)
-    return out
+#: parameters the aerodynamic loads read
+PARAMETERS = ("op.speed_ms", "op.wind_angle_rad", "env.air_density_kg_m3", "aero.reference_area_m2",
+              "aero.reference_length_m", "aero.beta_deg", *(f"aero.{c}" for c in COEFFICIENTS),
+              *(f"aero_scale.{c}" for c in COEFFICIENTS))
 
 
 def relative_wind(wind_ms, speed_ms, wind_angle_rad):
@@ -56,9 +26,9 @@ def relative_wind(wind_ms, speed_ms, wind_angle_rad):
 
 
 def aero_loads(wind_ms, P):
-    """Five loads (conventions.AERO_LOADS) at the aerodynamic reference point.
+    """Five loads (conventions.AERO_LOADS) at the aerodynamic reference point, and the yaw angle [deg].
 
-    ``P`` is a ParameterView; the coefficient tables, scale factors, reference
+    ``P`` is a parameter View; the coefficient tables, scale factors, reference
     area and length, air density, speed and wind angle are all parameters.
     """
     va2, beta_deg = relative_wind(wind_ms, P["op.speed_ms"], P["op.wind_angle_rad"])
@@ -77,8 +47,6 @@ def aero_loads(wind_ms, P):
 
 def coefficient_curves(beta_deg, P):
     """The six scaled coefficients at ``beta_deg`` (for plots and checks)."""
-    from .conventions import COEFFICIENTS
-
     knots = P.vector("aero.beta_deg")
     return ca.vertcat(
         *[P[f"aero_scale.{c}"] * hermite_spline(beta_deg, knots, P.vector(f"aero.{c}")) for c in COEFFICIENTS]

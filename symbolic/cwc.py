@@ -12,18 +12,16 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-EXCEEDS_WITHOUT_WIND = "exceeds the limit without wind"
-BELOW_AT_TOP = "below the limit at the bracket top"
-FAILED = "simulation failed"
+from .status import CwcStatus
 
 
 @dataclass(frozen=True)
 class CriticalGust:
     cwc_ms: float | None
-    status: str  # ok | one of the bracket statuses above
+    status: CwcStatus
     simulations: int
     bogie: int = 0
-    history: tuple = field(default=(), repr=False)  # ((gust, value), ...)
+    history: tuple[tuple[float, float], ...] = field(default=(), repr=False)  # (gust peak, max ΔQ/Q0) per simulation
 
 
 def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, guess_ms: float,
@@ -38,7 +36,7 @@ def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, 
         bogies[u] = bogie
         return y - limit
 
-    def done(cwc, status="ok"):
+    def done(cwc, status=CwcStatus.OK):
         bogie = bogies.get(min(bogies, key=lambda u: abs(u - cwc)), 0) if cwc is not None and bogies else 0
         return CriticalGust(cwc, status, len(history), bogie, tuple(history))
 
@@ -48,7 +46,7 @@ def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, 
     while len(history) < max_simulations:
         fu = f(u)
         if math.isnan(fu):
-            return done(None, FAILED)
+            return done(None, CwcStatus.FAILED)
         if fu < 0:
             lo = (u, fu) if lo is None or u > lo[0] else lo
         else:
@@ -85,11 +83,11 @@ def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, 
         u_next = u + step
         if u_next >= top_ms:
             if u >= top_ms:
-                return done(None, BELOW_AT_TOP)
+                return done(None, CwcStatus.BELOW_AT_TOP)
             u_next = top_ms
         if u_next <= 0.0:
             if u <= 0.0:
-                return done(None, EXCEEDS_WITHOUT_WIND)
+                return done(None, CwcStatus.EXCEEDS_WITHOUT_WIND)
             u_next = 0.0
         u = u_next
-    return done(None, FAILED)
+    return done(None, CwcStatus.FAILED)

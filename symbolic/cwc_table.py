@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass
 
 from . import quasistatic
@@ -11,7 +12,11 @@ from .cwc import critical_gust
 from .grid import GridPoint, TargetSet
 from .parameters import Environment, Vehicle
 from .simulate import SimulationSettings, cached_simulator
-from .wind import ChineseHatGust
+from .status import CwcStatus
+from .wind import WindModel
+
+#: speed [km/h] near which each condition's anchor point lies (it starts from the quasi-static estimate)
+ANCHOR_SPEED_KMH = 300.0
 
 
 @dataclass(frozen=True)
@@ -20,7 +25,7 @@ class CwcJob:
 
     vehicle: Vehicle
     env: Environment
-    wind: ChineseHatGust
+    wind: WindModel
     settings: SimulationSettings = SimulationSettings()
     tolerance_ms: float = 0.05
     bracket_top_ms: float = 80.0
@@ -30,15 +35,15 @@ class CwcJob:
 class PointTask:
     job: CwcJob
     point: GridPoint
-    target_ms: float
+    rcwc_ms: float
     guess_ms: float
 
 
 @dataclass(frozen=True)
 class CwcPoint:
-    """One row of the results file."""
+    """The CWC at one grid point (one row of a results file)."""
 
-    anc: float
+    anc_ms2: float
     wind_angle_deg: float
     speed_kmh: float
     mark: str
@@ -47,16 +52,17 @@ class CwcPoint:
     margin_ms: float | None
     simulations: int
     bogie: int
-    status: str
+    status: CwcStatus
     wall_s: float = 0.0
 
     @property
     def key(self) -> tuple[float, float, float]:
-        return (self.anc, self.wind_angle_deg, self.speed_kmh)
+        return (self.anc_ms2, self.wind_angle_deg, self.speed_kmh)
 
+    @property
+    def condition(self) -> tuple[float, float]:
+        return (self.anc_ms2, self.wind_angle_deg)
 
-COLUMNS = ("anc", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations", "bogie",
-           "status", "wall_s")
 
 def quasi_static_guess_ms(job: CwcJob, point: GridPoint) -> float:
     """Critical gust of the quasi-static model with the gust peak as a steady wind."""
@@ -70,52 +76,71 @@ def solve_point(task: PointTask) -> CwcPoint:
     t0 = time.perf_counter()
     job = task.job
     sim = cached_simulator(job.vehicle, job.env, job.wind, job.settings)
-    op = task.point.operating_point(task.job.env.default_cant_m)
+    op = task.point.operating_point(job.env.default_cant_m)
 
     def response(u):
         r = sim.simulate(op, u)
         return r.max_dq_q0, r.bogie
 
-    result = critical_gust(response, task.job.env.unloading_limit, task.guess_ms, task.job.tolerance_ms,
-                           task.job.bracket_top_ms)
+    result = critical_gust(response, job.env.unloading_limit, task.guess_ms, job.tolerance_ms, job.bracket_top_ms)
     p = task.point
-    margin = None if result.cwc_ms is None else result.cwc_ms - task.target_ms
-    return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, result.cwc_ms, task.target_ms, margin,
+    margin = None if result.cwc_ms is None else result.cwc_ms - task.rcwc_ms
+    return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, result.cwc_ms, task.rcwc_ms, margin,
                     result.simulations, result.bogie, result.status, time.perf_counter() - t0)
 
 
-def _anchor(points: list[GridPoint]) -> GridPoint:
-    return min(points, key=lambda p: abs(p.speed_kmh - 300.0))
+def anchor(points: list[GridPoint]) -> GridPoint:
+    """A condition's anchor: its point nearest ANCHOR_SPEED_KMH."""
+    return min(points, key=lambda p: abs(p.speed_kmh - ANCHOR_SPEED_KMH))
 
 
-def cwc_points(job: CwcJob, points: Iterable[GridPoint], targets: TargetSet, executor,
-               known: dict | None = None) -> Iterator[CwcPoint]:
-    """CWCs of ``points`` through ``executor.imap_unordered``, yielded as they finish.
+def cwc_points(job: CwcJob, points: Iterable[GridPoint], targets: TargetSet, executor: Executor,
+               known: dict[tuple, CwcPoint] | None = None) -> Iterator[CwcPoint]:
+    """CWCs of ``points`` not in ``known``, through ``executor.submit``, yielded as they finish.
 
-    Guesses: each condition's anchor point (nearest 300 km/h) starts from the
-    quasi-static estimate; the other points start from their own quasi-static
-    estimate scaled by the anchor's MBD/quasi-static ratio.  ``known`` holds
-    results already on disk (resume): they serve as anchors and are not rerun.
+    Guesses: each condition's anchor point starts from the quasi-static
+    estimate; the other points start from their own quasi-static estimate
+    scaled by the anchor's MBD/quasi-static ratio.  ``known`` holds results
+    already on disk (resume): a known anchor gives its ratio, so every point
+    gets the guess an uninterrupted run gives it, and the resumed table equals
+    an uninterrupted one.
     """
     known = dict(known or {})
-    todo = [p for p in points if p.key not in known]
+    points = list(points)
+    qs = {p.key: quasi_static_guess_ms(job, p) for p in points}
     by_condition: dict[tuple, list[GridPoint]] = {}
     for p in points:
         by_condition.setdefault(p.condition, []).append(p)
-    qs = {p.key: quasi_static_guess_ms(job, p) for p in points}
-    ratio: dict[tuple, float] = {}
+    pending: dict[Future, GridPoint] = {}
+
+    def submit(p: GridPoint, guess: float) -> None:
+        pending[executor.submit(solve_point, PointTask(job, p, targets.target(p), guess))] = p
+
+    def release(rest: list[GridPoint], anchor_point: GridPoint, anchor_cwc: float | None) -> None:
+        ratio = 1.0 if anchor_cwc is None else anchor_cwc / qs[anchor_point.key]
+        for p in rest:
+            submit(p, qs[p.key] * ratio)
+
+    waiting: dict[tuple, tuple[GridPoint, list[GridPoint]]] = {}
     for cond, pts in by_condition.items():
-        done = [known[p.key] for p in pts if p.key in known and known[p.key].cwc_ms is not None]
-        if done:
-            ratio[cond] = done[0].cwc_ms / qs[done[0].key]
-    anchors = [p for cond, pts in by_condition.items() if cond not in ratio
-               for p in [_anchor(pts)] if p.key not in known]
-    first = [PointTask(job, p, targets.target(p), qs[p.key]) for p in anchors]
-    for res in executor.imap_unordered(solve_point, first):
-        if res.cwc_ms is not None:
-            ratio[(res.anc, res.wind_angle_deg)] = res.cwc_ms / qs[res.key]
-        yield res
-    anchor_keys = {p.key for p in anchors}
-    rest = [PointTask(job, p, targets.target(p), qs[p.key] * ratio.get(p.condition, 1.0))
-            for p in todo if p.key not in anchor_keys]
-    yield from executor.imap_unordered(solve_point, rest)
+        a = anchor(pts)
+        rest = [p for p in pts if p.key not in known and p.key != a.key]
+        if a.key in known:
+            release(rest, a, known[a.key].cwc_ms)
+        else:
+            submit(a, qs[a.key])
+            waiting[cond] = (a, rest)
+    while pending:
+        done, _ = wait(pending, return_when=FIRST_COMPLETED)
+        for fut in done:
+            pending.pop(fut)
+            res = fut.result()
+            entry = waiting.get(res.condition)
+            if entry is not None and entry[0].key == res.key:  # an anchor: its condition's other points can start
+                del waiting[res.condition]
+                release(entry[1], entry[0], res.cwc_ms)
+            yield res
+
+
+__all__ = ["ANCHOR_SPEED_KMH", "CwcJob", "CwcPoint", "CwcStatus", "PointTask", "anchor", "cwc_points",
+           "quasi_static_guess_ms", "solve_point"]

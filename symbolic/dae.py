@@ -9,17 +9,14 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .vehicle import ModelStructure, build_functions, input_layout, output_layout, parameter_layout, state_layout
+from .equations import build_functions
+from .layout import input_layout, output_layout, parameter_layout, state_layout
+from .structure import ModelStructure
 
 
 def scalar_names(layout) -> list[tuple[str, object]]:
-    out = []
-    for v in layout.variables:
-        if v.size == 1:
-            out.append((v.name, v))
-        else:
-            out += [(f"{v.name}[{i + 1}]", v) for i in range(v.size)]
-    return out
+    """(FMI name, variable) of every vector entry."""
+    return list(zip(layout.scalar_names(), [v for v in layout.variables for _ in range(v.size)]))
 
 
 def to_dae_builder(structure: ModelStructure, parameter_values: np.ndarray | None = None,

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assessment import unloading
-from .vehicle import N_DOF, N_STATES, dof_inertia
+from .layout import N_DOF, dof_inertia
+from .status import SimulationStatus
 
 TOL_ACC = 1e-8  # residual accelerations [m/s², rad/s²]
 
@@ -24,7 +25,7 @@ TOL_ACC = 1e-8  # residual accelerations [m/s², rad/s²]
 class Equilibrium:
     q: np.ndarray
     wheel_loads_n: np.ndarray
-    status: str  # ok | no-equilibrium | failed
+    status: SimulationStatus
     method: str
     iterations: int
 
@@ -126,10 +127,8 @@ def solve_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n:
             total_iter += it
     wheel = np.asarray(statics(q, loads, p)[2]).ravel()
     if not ok or not np.all(np.isfinite(wheel)):
-        return Equilibrium(q, wheel, "failed", method, total_iter)
+        return Equilibrium(q, wheel, SimulationStatus.FAILED, method, total_iter)
     if np.max(unloading(wheel[:, None], static_wheel_load_n)) >= 1.0:
-        return Equilibrium(q, wheel, "no-equilibrium", method, total_iter)
-    return Equilibrium(q, wheel, "ok", method, total_iter)
+        return Equilibrium(q, wheel, SimulationStatus.NO_EQUILIBRIUM, method, total_iter)
+    return Equilibrium(q, wheel, SimulationStatus.OK, method, total_iter)
 
-
-__all__ = ["Equilibrium", "solve_equilibrium", "N_STATES"]

@@ -6,6 +6,9 @@ from dataclasses import dataclass
 
 from .parameters import OperatingPoint, Provenance
 
+#: C = calibration point, V = validation point, * = required by the standard for compliance
+MARKS = ("C", "V", "C*", "V*")
+
 
 @dataclass(frozen=True)
 class GridPoint:
@@ -14,7 +17,7 @@ class GridPoint:
     anc_ms2: float
     wind_angle_deg: float
     speed_kmh: float
-    mark: str  # "C", "V", "C*", "V*"
+    mark: str  # one of MARKS
 
     @property
     def calibration(self) -> bool:
@@ -39,7 +42,7 @@ class GridPoint:
 @dataclass(frozen=True)
 class Grid:
     name: str
-    points: tuple  # of GridPoint, condition by condition, speeds increasing
+    points: tuple[GridPoint, ...]  # condition by condition, speeds increasing
     provenance: Provenance
 
     def conditions(self) -> list[tuple[float, float]]:
@@ -49,7 +52,7 @@ class Grid:
                 seen.append(p.condition)
         return seen
 
-    def select(self, which: str) -> tuple:
+    def select(self, which: str) -> tuple[GridPoint, ...]:
         """'all', 'calibration' (C marks) or 'required' (* marks)."""
         if which == "all":
             return self.points
@@ -62,11 +65,11 @@ class Grid:
 
 @dataclass(frozen=True)
 class TargetSet:
-    """Reference CWCs: gust peak [m/s] per (a_nc, beta_w, speed km/h)."""
+    """Reference CWCs: the target gust peak [m/s] per (a_nc, beta_w, speed km/h)."""
 
     name: str
-    gust_ms: dict  # key -> value
+    rcwc_ms: dict[tuple[float, float, float], float]  # GridPoint.key -> RCWC
     provenance: Provenance
 
     def target(self, point: GridPoint) -> float:
-        return self.gust_ms[point.key]
+        return self.rcwc_ms[point.key]

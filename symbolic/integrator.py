@@ -13,7 +13,8 @@ from __future__ import annotations
 import casadi as ca
 
 from .conventions import AERO_LOADS
-from .vehicle import N_STATES, WHEEL_LOADS, ModelStructure
+from .layout import N_STATES
+from .structure import ModelStructure
 
 
 def rk4_step(structure: ModelStructure, rhs: ca.Function) -> ca.Function:
@@ -66,4 +67,4 @@ def chunk(structure: ModelStructure, rhs: ca.Function, aero: ca.Function) -> ca.
                        ["x0", "wind_ms", "p"], ["x_end", "wheel_loads", "states"])
 
 
-__all__ = ["rk4_step", "macro_step", "chunk", "WHEEL_LOADS"]
+__all__ = ["rk4_step", "macro_step", "chunk"]

@@ -12,27 +12,29 @@ import numpy as np
 
 from .codegen import load_or_vm
 from .conventions import COEFFICIENTS
+from .equations import build_functions
 from .integrator import chunk
-from .parameters import Environment, OperatingPoint, Vehicle, flatten
+from .layout import input_layout, output_layout, parameter_layout, state_layout
+from .parameters import VEHICLE_GROUP_NAMES, Environment, OperatingPoint, Vehicle, flatten
+from .structure import Integration, ModelStructure
 from .track import track_case
 from .variables import Layout
-from .vehicle import ModelStructure, build_functions, input_layout, output_layout, parameter_layout, state_layout
 
 #: the functions each compiled library holds
 FUNCTIONS = ("rhs", "rhs_jac", "statics", "aero", "coefficients", "chunk")
 
 
-def structure_for(vehicle: Vehicle, **settings) -> ModelStructure:
-    return ModelStructure(n_beta=len(vehicle.aerodynamics.beta_deg), n_bump=len(vehicle.bump_stop.deflection_m), **settings)
+def structure_for(vehicle: Vehicle, integration: Integration | None = None) -> ModelStructure:
+    return ModelStructure(n_beta=len(vehicle.model_coefficients().beta_deg),
+                          n_bump=len(vehicle.bump_stop.deflection_m), integration=integration or Integration())
 
 
 def parameter_values(vehicle: Vehicle, env: Environment, op: OperatingPoint) -> dict[str, object]:
     """Every model parameter by name, from the typed objects (SI)."""
     values: dict[str, object] = {}
-    for group in ("car_body", "bogie", "wheelset", "primary", "secondary", "contact", "bump_stop"):
-        for path, v in flatten(getattr(vehicle, group), f"{group}.").items():
-            values[path] = v
-    aero = vehicle.aerodynamics
+    for group in VEHICLE_GROUP_NAMES:
+        values.update(flatten(getattr(vehicle, group), f"{group}."))
+    aero = vehicle.model_coefficients()
     values["aero.reference_area_m2"] = aero.reference_area_m2
     values["aero.reference_length_m"] = aero.reference_length_m
     values["aero.beta_deg"] = aero.beta_deg
@@ -63,8 +65,7 @@ class VehicleModel:
     library: Path | None = field(init=False, default=None)
 
     def __post_init__(self):
-        self.symbolic = build_functions(self.structure)
-        self.symbolic["chunk"] = chunk(self.structure, self.symbolic["rhs"], self.symbolic["aero"])
+        self.symbolic = symbolic_functions(self.structure)
         ordered = [self.symbolic[k] for k in FUNCTIONS]
         loaded, self.backend, self.library = load_or_vm(ordered, self.backend)
         self.functions = {k: loaded[self.symbolic[k].name()] for k in FUNCTIONS}
@@ -92,8 +93,14 @@ class VehicleModel:
         return int(self.symbolic["rhs"].n_instructions())
 
 
+def symbolic_functions(structure: ModelStructure) -> dict:
+    """Every function of the compiled library, symbolic (the one generation step for cache and export)."""
+    functions = build_functions(structure)
+    functions["chunk"] = chunk(structure, functions["rhs"], functions["aero"])
+    return functions
+
+
 @lru_cache(maxsize=8)
 def get_model(structure: ModelStructure, backend: str = "compiled") -> VehicleModel:
     """One model object (and one compiled library) per structure and backend, per process."""
     return VehicleModel(structure, backend)
-

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, fields, is_dataclass, replace
 
 import numpy as np
 
+from . import splines
 from .conventions import COEFFICIENTS, GRAVITY_MS2
 
 PROVENANCE_STATUSES = ("published", "assumed", "illustrative", "reconstructed")
@@ -27,7 +28,7 @@ class Provenance:
 
     source: str
     status: str
-    field_status: dict = field(default_factory=dict)
+    field_status: dict[str, str] = field(default_factory=dict)
 
     def statuses(self) -> list[str]:
         return sorted({self.status, *self.field_status.values()})
@@ -99,8 +100,8 @@ class Secondary:
 class BumpStop:
     clearance_m: float
     height_m: float
-    deflection_m: tuple  # deflection beyond the clearance, increasing from 0
-    force_n: tuple  # force at each deflection
+    deflection_m: tuple[float, ...]  # deflection beyond the clearance, increasing from 0
+    force_n: tuple[float, ...]  # force at each deflection
     scale: float = 1.0  # bump-stop curve factor (design variable)
 
 
@@ -129,8 +130,8 @@ class AeroCoefficients:
     """Quasi-steady coefficient curves over yaw angle, tunnel sign convention."""
 
     name: str
-    beta_deg: tuple
-    curves: dict  # coefficient name -> tuple of values on beta_deg
+    beta_deg: tuple[float, ...]
+    curves: dict[str, tuple[float, ...]]  # coefficient name -> values on beta_deg
     reference_area_m2: float = 10.0
     reference_length_m: float = 3.0
     provenance: Provenance = Provenance("unspecified", "assumed")
@@ -138,10 +139,48 @@ class AeroCoefficients:
     def curve(self, name: str) -> np.ndarray:
         return np.asarray(self.curves[name], dtype=float)
 
-    def scaled(self, factors: dict) -> AeroCoefficients:
+    def values_at(self, name: str, beta_deg) -> np.ndarray:
+        """The model's C¹ spline of one curve at ``beta_deg`` (held at the end values outside the table)."""
+        return splines.evaluate(beta_deg, self.beta_deg, self.curves[name])
+
+    def scaled(self, factors: dict[str, float]) -> AeroCoefficients:
         """The same table with whole curves multiplied by ``factors``."""
         curves = {c: tuple(float(factors.get(c, 1.0)) * v for v in self.curves[c]) for c in COEFFICIENTS}
         return replace(self, curves=curves)
+
+
+@dataclass(frozen=True)
+class AeroKnots:
+    """Stage-2 factor curves: per coefficient, factors at knot yaw angles.
+
+    The factor curve is a C¹ Hermite spline through the knots with zero end
+    slopes, held constant beyond the first and last knot (the "below" and
+    "above" factors).  Coefficients not listed keep factor 1.
+    """
+
+    beta_deg: tuple[float, ...]
+    factors: dict[str, tuple[float, ...]]
+
+    def factor(self, coefficient: str, beta_deg) -> np.ndarray:
+        beta = np.atleast_1d(np.asarray(beta_deg, dtype=float))
+        if coefficient not in self.factors:
+            return np.ones(len(beta))
+        return splines.evaluate(beta, self.beta_deg, self.factors[coefficient], zero_end_slopes=True)
+
+    def basis(self, beta_deg, derivative: bool = False) -> np.ndarray:
+        """factor(β) = B @ knot factors (the spline is linear in them)."""
+        return splines.basis(beta_deg, self.beta_deg, zero_end_slopes=True, derivative=derivative)
+
+    @classmethod
+    def identity(cls, beta_deg, coefficients) -> AeroKnots:
+        return cls(tuple(float(b) for b in beta_deg), {c: tuple(1.0 for _ in beta_deg) for c in coefficients})
+
+
+def refined_grid(table_beta_deg, knot_beta_deg) -> tuple[float, ...]:
+    """The table's yaw angles and the knots' (within the table), sorted: where a knot curve is sampled."""
+    top = table_beta_deg[-1]
+    inside = [b for b in knot_beta_deg if table_beta_deg[0] <= b <= top]
+    return tuple(sorted({round(float(b), 9) for b in (*table_beta_deg, *inside)}))
 
 
 @dataclass(frozen=True)
@@ -154,10 +193,15 @@ class Vehicle:
     secondary: Secondary
     bump_stop: BumpStop
     contact: Contact
+    #: the original (baseline) coefficient table; calibration factors are kept beside it
     aerodynamics: AeroCoefficients
-    #: whole-curve factors on the coefficient table (calibration variables)
-    aero_scale: dict = field(default_factory=lambda: {c: 1.0 for c in COEFFICIENTS})
+    #: whole-curve factors on the coefficient table (stage-1 calibration variables)
+    aero_scale: dict[str, float] = field(default_factory=lambda: {c: 1.0 for c in COEFFICIENTS})
+    #: factor curves over yaw angle (stage-2 calibration variables); None: no knot factors
+    aero_knots: AeroKnots | None = None
     provenance: Provenance = Provenance("unspecified", "assumed")
+    #: factors that were already folded into ``aerodynamics`` when this vehicle was written (for the record)
+    calibration_factors: dict = field(default_factory=dict)
 
     @property
     def total_mass_kg(self) -> float:
@@ -170,10 +214,41 @@ class Vehicle:
 
     def bounce_frequency_hz(self) -> float:
         """Car-body vertical frequency of the series primary–secondary springs."""
-        k1 = self.primary.vertical_stiffness_per_bogie_n_m
-        k2 = self.secondary.vertical_stiffness_per_bogie_n_m
-        k_eq = 2.0 * k1 * k2 / (k1 + k2)
-        return math.sqrt(k_eq / self.car_body.mass_kg) / (2.0 * math.pi)
+        return bounce_frequency_hz(self.primary.vertical_stiffness_per_bogie_n_m,
+                                   self.secondary.vertical_stiffness_per_bogie_n_m, self.car_body.mass_kg)
+
+    def model_coefficients(self) -> AeroCoefficients:
+        """The table the model interpolates: the original one, or with knot factors sampled onto a refined grid.
+
+        Whole-curve scale factors stay separate model parameters; knot factors
+        multiply the table values at the union of the table's and the knots'
+        yaw angles, so the written vehicle (final curves on that grid) is
+        exactly the simulated one.
+        """
+        aero = self.aerodynamics
+        if self.aero_knots is None:
+            return aero
+        grid = refined_grid(aero.beta_deg, self.aero_knots.beta_deg)
+        curves = {c: tuple(float(v) for v in aero.values_at(c, grid) * self.aero_knots.factor(c, grid))
+                  for c in COEFFICIENTS}
+        return replace(aero, beta_deg=grid, curves=curves)
+
+    def final_coefficients(self) -> AeroCoefficients:
+        """Every factor applied: the curves as the model sees them, on the model's table grid."""
+        return self.model_coefficients().scaled(self.aero_scale)
+
+
+#: the vehicle's parameter groups, in file, layout and report order (one list for the whole project)
+VEHICLE_GROUPS: tuple[tuple[str, type], ...] = (
+    ("car_body", CarBody), ("bogie", Bogie), ("wheelset", Wheelset), ("primary", Primary),
+    ("secondary", Secondary), ("bump_stop", BumpStop), ("contact", Contact))
+VEHICLE_GROUP_NAMES: tuple[str, ...] = tuple(name for name, _ in VEHICLE_GROUPS)
+
+
+def bounce_frequency_hz(primary_per_bogie_n_m: float, secondary_per_bogie_n_m: float, car_body_mass_kg: float) -> float:
+    """(1/2π)·sqrt(K_eq/M_c) with K_eq = 2·k1·k2/(k1 + k2), per-bogie k1, k2 (vehicle.md §8 test 5)."""
+    k1, k2 = primary_per_bogie_n_m, secondary_per_bogie_n_m
+    return math.sqrt(2.0 * k1 * k2 / (k1 + k2) / car_body_mass_kg) / (2.0 * math.pi)
 
 
 @dataclass(frozen=True)
@@ -186,6 +261,11 @@ class Environment:
     unloading_limit: float = 0.90
     filter_hz: float | None = 2.0  # None: no filter
     filter_order: int = 2
+
+
+#: lowest train speed the model covers [m/s] (vehicle.md §4: the creep model needs running speed)
+MIN_SPEED_MS = 30.0
+MIN_SPEED_KMH = MIN_SPEED_MS * 3.6
 
 
 @dataclass(frozen=True)

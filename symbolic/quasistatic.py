@@ -9,17 +9,20 @@ The last term is zero on level track (a_z = −g); in a canted curve it carries
 the extra load the frame's vertical acceleration puts on every wheel, which
 the windward unloading is measured against (Q0 is the straight-track value).
 The lateral shifts Δy_i come from the suspension's lateral and roll
-compliance, the bump stop included, under the same loads.
+compliance under the same loads; each force element contributes its own
+(``Compliance``, the counterpart beside its dynamic equations), the bump
+stop included.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numpy as np
 from scipy.optimize import brentq
 
+from .elements import ELEMENTS
+from .elements.aero_load import aero_coefficients, steady_loads
+from .elements.bodies import masses_and_heights
 from .parameters import Environment, OperatingPoint, Vehicle
 from .track import frame_accelerations, track_case
 
@@ -35,35 +38,41 @@ class QuasiStaticResult:
         return max(self.front, self.rear)
 
 
-def _bump_force(vehicle: Vehicle, deflection_m: float) -> float:
-    b = vehicle.bump_stop
-    excess = abs(deflection_m) - b.clearance_m
-    if excess <= 0:
-        return 0.0
-    xs, fs = np.asarray(b.deflection_m), np.asarray(b.force_n)
-    slope = (fs[-1] - fs[-2]) / (xs[-1] - xs[-2])
-    f = np.interp(excess, xs, fs) + max(excess - xs[-1], 0.0) * slope
-    return math.copysign(b.scale * f, deflection_m)
+@dataclass(frozen=True)
+class Stage:
+    """One suspension stage of a bogie, summed over its elements' quasi-static counterparts."""
+
+    lateral_stiffness_n_m: float
+    roll_stiffness_nm_rad: float
+    laws: tuple  # nonlinear lateral laws f(Δy) [N]
+
+    def lateral_shift_m(self, force_n: float) -> float:
+        """Lateral deflection under ``force_n``: closed form when linear, else the root of the force balance."""
+        k = self.lateral_stiffness_n_m
+        if not self.laws:
+            return force_n / k
+        if force_n == 0:
+            return 0.0
+
+        def residual(y):
+            return k * y + sum(law(y) for law in self.laws) - force_n
+
+        hi = abs(force_n) / k + 1e-6
+        return brentq(residual, -hi, hi, xtol=1e-9)
 
 
-def _secondary_lateral_shift(vehicle: Vehicle, force_n: float) -> float:
-    """Car–bogie lateral deflection of one bogie's secondary stage (spring + bump stop)."""
-    k = vehicle.secondary.lateral_stiffness_per_bogie_n_m
-
-    def residual(y):
-        return k * y + _bump_force(vehicle, y) - force_n
-
-    hi = abs(force_n) / k + 1e-6
-    return brentq(residual, -hi, hi, xtol=1e-9) if force_n != 0 else 0.0
-
-
-def aero_coefficients(vehicle: Vehicle, beta_deg: float) -> dict:
-    """Scaled coefficients at one yaw angle (PCHIP: independent of the model's spline)."""
-    from scipy.interpolate import PchipInterpolator
-
-    a = vehicle.aerodynamics
-    return {c: vehicle.aero_scale.get(c, 1.0) * float(PchipInterpolator(a.beta_deg, a.curve(c))(beta_deg))
-            for c in a.curves}
+def stages(vehicle: Vehicle) -> dict[str, Stage]:
+    """The primary and secondary stage of one bogie, from every element's counterpart (registry order)."""
+    parts = [c for element in ELEMENTS for c in element.quasi_static(vehicle)]
+    out = {}
+    for name in ("primary", "secondary"):
+        mine = [c for c in parts if c.stage == name]
+        lateral = roll = 0.0
+        for c in mine:
+            lateral += c.lateral_stiffness_n_m
+            roll += c.roll_stiffness_nm_rad
+        out[name] = Stage(lateral, roll, tuple(c.lateral_force_n for c in mine if c.lateral_force_n is not None))
+    return out
 
 
 def unloading(vehicle: Vehicle, env: Environment, op: OperatingPoint, wind_ms: float,
@@ -73,50 +82,36 @@ def unloading(vehicle: Vehicle, env: Environment, op: OperatingPoint, wind_ms: f
     b0 = vehicle.wheelset.contact_half_distance_m
     curvature, cant = track_case(op.speed_ms, op.anc_ms2, op.cant_m, b0, g)
     a_y, a_z = frame_accelerations(op.speed_ms, curvature, cant, g)
-
-    a = vehicle.aerodynamics
-    wx = op.speed_ms + wind_ms * math.cos(math.radians(op.wind_angle_deg))
-    wy = wind_ms * math.sin(math.radians(op.wind_angle_deg))
-    beta = math.degrees(math.atan2(wy, wx))
-    q = 0.5 * env.air_density_kg_m3 * (wx * wx + wy * wy) * dynamic_factor
-    c = aero_coefficients(vehicle, beta)
-    area, d = a.reference_area_m2, a.reference_length_m
-    f_y = q * area * c["C_Fy"]
-    m_rail = q * area * d * c["C_Mx"]  # overturning about the track-centre rail-level point
-    m_lee = q * area * d * (c["C_Mx"] + (b0 / d) * c["C_Fz"])  # about the lee rail
-    a2 = 0.5 * vehicle.bogie.centre_spacing_m
-    x_cp = d * c["C_Mz"] / c["C_Fy"] if abs(c["C_Fy"]) > 1e-9 else 0.0
-    front_share = min(max(0.5 + x_cp / (2 * a2), 0.0), 1.0)
-
-    cb, bg, ws = vehicle.car_body, vehicle.bogie, vehicle.wheelset
-    m_half, h_c, h_b, r0 = 0.5 * cb.mass_kg, cb.cg_height_m, bg.cg_height_m, ws.rolling_radius_m
-    sec, pri = vehicle.secondary, vehicle.primary
-    h_s = sec.height_m
+    aero = steady_loads(vehicle, env, op, wind_ms, dynamic_factor)
+    f_y, m_rail = aero.lateral_force_n, aero.rail_moment_nm
+    (m_half, m_b, m_ws), (h_c, h_b, r0) = masses_and_heights(vehicle)
+    h_s = vehicle.secondary.height_m
+    st = stages(vehicle)
+    sec, pri = st["secondary"], st["primary"]
 
     def per_bogie(share: float) -> float:
         # secondary: lateral deflection and car-body roll relative to the bogie
         f_sec = share * f_y + m_half * a_y
-        dy_sec = _secondary_lateral_shift(vehicle, f_sec)
+        dy_sec = sec.lateral_shift_m(f_sec)
         m_sec = share * (m_rail - f_y * h_s) + m_half * a_y * (h_c - h_s)
-        k_roll2 = sec.vertical_stiffness_per_bogie_n_m * sec.half_spacing_m**2 + sec.anti_roll_stiffness_per_bogie_nm_rad
-        phi_sec = m_sec / (k_roll2 - m_half * (-a_z) * (h_c - h_s))
+        phi_sec = m_sec / (sec.roll_stiffness_nm_rad - m_half * (-a_z) * (h_c - h_s))
         # primary: lateral deflection and roll of bogie + car half relative to the wheelsets
-        f_pri = f_sec + bg.mass_kg * a_y
-        dy_pri = f_pri / (4 * pri.lateral_stiffness_per_axle_box_n_m)
-        m_pri = share * (m_rail - f_y * r0) + a_y * (m_half * (h_c - r0) + bg.mass_kg * (h_b - r0))
-        k_roll1 = pri.vertical_stiffness_per_bogie_n_m * pri.half_spacing_m**2
-        phi_pri = m_pri / (k_roll1 - (-a_z) * (m_half * (h_c - r0) + bg.mass_kg * (h_b - r0)))
+        f_pri = f_sec + m_b * a_y
+        dy_pri = pri.lateral_shift_m(f_pri)
+        m_pri = share * (m_rail - f_y * r0) + a_y * (m_half * (h_c - r0) + m_b * (h_b - r0))
+        phi_pri = m_pri / (pri.roll_stiffness_nm_rad - (-a_z) * (m_half * (h_c - r0) + m_b * (h_b - r0)))
         shift_car = dy_sec + phi_sec * (h_c - h_s) + dy_pri + phi_pri * (h_c - r0)
         shift_bogie = dy_pri + phi_pri * (h_b - r0)
-        masses = (m_half, bg.mass_kg, 2 * ws.mass_kg)
+        masses = (m_half, m_b, m_ws)
         heights = (h_c, h_b, r0)
         shifts = (shift_car, shift_bogie, 0.0)
         total_mg = sum(masses) * g
-        moment = share * m_lee + sum(m * a_y * h for m, h in zip(masses, heights)) + sum(
+        moment = share * aero.lee_rail_moment_nm + sum(m * a_y * h for m, h in zip(masses, heights)) + sum(
             m * (-a_z) * s for m, s in zip(masses, shifts))
         return moment / (b0 * total_mg) + (1.0 + a_z / g)
 
-    return QuasiStaticResult(per_bogie(front_share), per_bogie(1.0 - front_share), per_bogie(0.5))
+    share = aero.front_share
+    return QuasiStaticResult(per_bogie(share), per_bogie(1.0 - share), per_bogie(0.5))
 
 
 def critical_gust_ms(vehicle: Vehicle, env: Environment, op: OperatingPoint, gust_to_mean: float,
@@ -130,3 +125,6 @@ def critical_gust_ms(vehicle: Vehicle, env: Environment, op: OperatingPoint, gus
     if f(0.0) >= 0 or f(upper_ms) <= 0:
         return None
     return brentq(f, 0.0, upper_ms, xtol=1e-3)
+
+
+__all__ = ["QuasiStaticResult", "aero_coefficients", "critical_gust_ms", "stages", "unloading"]

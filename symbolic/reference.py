@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 
 from .assessment import governing, lowpass, unloading
 from .equilibrium import solve_equilibrium
+from .layout import N_DOF
 from .parameters import OperatingPoint
 from .simulate import Simulator
 
@@ -21,11 +22,12 @@ def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: fl
     """(max filtered ΔQ/Q0, number of right-hand-side evaluations)."""
     p = sim.parameters(op)
     fns = sim.model.functions
-    eq = solve_equilibrium(sim.model, p, sim.wind.mean_wind_ms(gust_peak_ms), sim.q0_n)
+    history = sim.history(op, gust_peak_ms)
+    eq = solve_equilibrium(sim.model, p, history.equilibrium_wind_ms, sim.q0_n)
     h = sim.model.structure.macro_dt_s
-    t = sim.time_grid_s(op, gust_peak_ms)  # the same samples as the fixed-step run
+    t = sim.time_grid_s(history)  # the same samples as the fixed-step run
     n = len(t) - 1
-    wind = sim.wind.history_ms(gust_peak_ms, op.speed_ms, t, sim.offsets_m)
+    wind = history.wind_ms(t, sim.offsets_m)
     loads = np.asarray(fns["aero"](wind[None, :], p)[0])  # 5 × (n+1)
 
     def load_at(time):
@@ -43,7 +45,7 @@ def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: fl
         return np.asarray(fns["rhs_jac"](x, load_at(time), p))
 
     # atol scaled to the states: displacements ~1e-2 m, rates ~1e-1 m/s
-    atol = np.concatenate([np.full(23, 1e-8), np.full(23, 1e-6)])
+    atol = np.concatenate([np.full(N_DOF, 1e-8), np.full(N_DOF, 1e-6)])
     sol = solve_ivp(f, (t[0], t[-1]), eq.state, method="BDF", t_eval=t, rtol=rtol, atol=atol, jac=jac)
     wheel = np.column_stack([np.asarray(fns["rhs"](sol.y[:, k], load_at(tk), p)[1]).ravel()
                              for k, tk in enumerate(sol.t)])

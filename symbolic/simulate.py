@@ -11,27 +11,24 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .assessment import governing, lowpass, unloading
+from .conventions import COEFFICIENTS
 from .equilibrium import Equilibrium, solve_equilibrium
 from .model import VehicleModel, get_model, structure_for
-from .parameters import Environment, OperatingPoint, Vehicle
-from .wind import ChineseHatGust, WindModel, evaluation_offsets_m
+from .parameters import MIN_SPEED_KMH, MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
+from .status import NO_EQUILIBRIUM_DQ_Q0, SimulationStatus
+from .structure import Integration
+from .wind import WindHistory, WindModel, default_wind_model, evaluation_offsets_m
 
 
 class OutOfRange(ValueError):
     """An operating point outside what the model or its data cover."""
 
 
-MIN_SPEED_MS = 30.0  # vehicle.md §4: creep model specified for v >= 30 m/s
-
-
 @dataclass(frozen=True)
 class SimulationSettings:
-    dt_s: float = 0.005
-    substeps: int = 2
-    chunk_steps: int = 100
-    load_iterations: int = 0
-    wind_points: int = 1
-    backend: str = "compiled"
+    integration: Integration = Integration()
+    wind_points: int = 1  # points along the car the wind is averaged over
+    backend: str = "compiled"  # compiled | vm
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,7 +40,7 @@ class GustResult:
     t_max_s: float
     gust_peak_ms: float
     mean_wind_ms: float
-    status: str  # ok | no-equilibrium | failed
+    status: SimulationStatus
     backend: str
     t_s: np.ndarray = field(repr=False)
     wind_ms: np.ndarray = field(repr=False)
@@ -54,16 +51,16 @@ class GustResult:
 
     def summary(self) -> dict:
         keep = ("max_dq_q0", "bogie", "t_max_s", "gust_peak_ms", "mean_wind_ms", "status", "backend")
-        return {k: v for k, v in asdict(self).items() if k in keep}
+        return {k: (str(v) if k == "status" else v) for k, v in asdict(self).items() if k in keep}
 
 
-def check_operating_point(vehicle: Vehicle, op: OperatingPoint) -> None:
+def check_operating_point(op: OperatingPoint) -> None:
     for name, value in (("speed", op.speed_ms), ("wind angle", op.wind_angle_deg), ("a_nc", op.anc_ms2)):
         if not math.isfinite(value):
             raise OutOfRange(f"{name} must be a finite number, got {value}")
     if op.speed_ms < MIN_SPEED_MS:
         raise OutOfRange(f"speed {op.speed_kmh:.1f} km/h is below the model's range "
-                         f"(>= {MIN_SPEED_MS * 3.6:.0f} km/h: the creep model needs running speed)")
+                         f"(>= {MIN_SPEED_KMH:.0f} km/h: the creep model needs running speed)")
     if not 0.0 <= op.wind_angle_deg <= 180.0:
         raise OutOfRange(f"wind angle {op.wind_angle_deg:g} deg is outside 0-180 deg")
 
@@ -74,11 +71,9 @@ class Simulator:
     def __init__(self, vehicle: Vehicle, env: Environment, wind: WindModel | None = None,
                  settings: SimulationSettings = SimulationSettings(), model: VehicleModel | None = None):
         self.vehicle, self.env = vehicle, env
-        self.wind = wind or ChineseHatGust()
+        self.wind = wind or default_wind_model()
         self.settings = settings
-        structure = structure_for(vehicle, dt_s=settings.dt_s, substeps=settings.substeps,
-                                  chunk_steps=settings.chunk_steps, load_iterations=settings.load_iterations)
-        self.model = model or get_model(structure, settings.backend)
+        self.model = model or get_model(structure_for(vehicle, settings.integration), settings.backend)
         self.q0_n = vehicle.static_wheel_load_n
         self.offsets_m = evaluation_offsets_m(vehicle.car_body.length_m, settings.wind_points)
         self._parameters: dict[OperatingPoint, np.ndarray] = {}
@@ -93,21 +88,20 @@ class Simulator:
 
     def coefficient_curves(self, beta_deg: np.ndarray) -> dict[str, np.ndarray]:
         """The model's own (scaled, smoothed) coefficient curves at ``beta_deg``."""
-        from .conventions import COEFFICIENTS
-
         p = self.parameters(OperatingPoint(MIN_SPEED_MS, 90.0))
         values = np.asarray(self.model.functions["coefficients"](np.asarray(beta_deg, dtype=float)[None, :], p))
         return {c: values[i] for i, c in enumerate(COEFFICIENTS)}
 
-    def _check_table(self, op: OperatingPoint, gust_peak_ms: float, p) -> None:
-        beta_max = max(float(self.model.functions["aero"](w, p)[1]) for w in (gust_peak_ms, self.wind.mean_wind_ms(gust_peak_ms)))
-        top = self.vehicle.aerodynamics.beta_deg[-1]
+    def _check_table(self, gust_peak_ms: float, mean_wind_ms: float, p) -> None:
+        beta_max = max(float(self.model.functions["aero"](w, p)[1]) for w in (gust_peak_ms, mean_wind_ms))
+        table = self.vehicle.model_coefficients()
+        top = table.beta_deg[-1]
         if beta_max > top + 1e-9:
             raise OutOfRange(f"yaw angle {beta_max:.1f} deg exceeds the coefficient table "
-                             f"'{self.vehicle.aerodynamics.name}' (up to {top:g} deg)")
+                             f"'{table.name}' (up to {top:g} deg)")
 
     def equilibrium(self, op: OperatingPoint, wind_ms: float) -> Equilibrium:
-        check_operating_point(self.vehicle, op)
+        check_operating_point(op)
         return solve_equilibrium(self.model, self.parameters(op), wind_ms, self.q0_n)
 
     def steady_unloading(self, op: OperatingPoint, wind_ms: float) -> tuple[np.ndarray, Equilibrium]:
@@ -116,45 +110,52 @@ class Simulator:
         per_bogie = unloading(eq.wheel_loads_n[:, None], self.q0_n).ravel()
         return np.array([per_bogie[0], per_bogie[1], per_bogie.mean()]), eq
 
+    def history(self, op: OperatingPoint, gust_peak_ms: float, seed: int | None = None) -> WindHistory:
+        return self.wind.history(gust_peak_ms, op.speed_ms, self.vehicle.car_body.length_m, seed)
+
     def simulate(self, op: OperatingPoint, gust_peak_ms: float, keep_states: bool = False,
-                 duration_s: float | None = None) -> GustResult:
-        """Equilibrium under the mean wind, then the gust; ``duration_s`` overrides the wind model's run length."""
-        check_operating_point(self.vehicle, op)
+                 duration_s: float | None = None, seed: int | None = None) -> GustResult:
+        """Equilibrium under the starting wind, then the gust; ``duration_s`` overrides the wind's run length."""
+        check_operating_point(op)
         if not (math.isfinite(gust_peak_ms) and gust_peak_ms >= 0):
             raise OutOfRange(f"gust peak must be a finite non-negative speed, got {gust_peak_ms}")
         p = self.parameters(op)
-        self._check_table(op, gust_peak_ms, p)
-        mean = self.wind.mean_wind_ms(gust_peak_ms)
+        history = self.history(op, gust_peak_ms, seed)
+        mean = history.equilibrium_wind_ms
+        self._check_table(gust_peak_ms, mean, p)
         eq = solve_equilibrium(self.model, p, mean, self.q0_n)
         backend = self.model.backend
-        if eq.status != "ok":
+        if eq.status != SimulationStatus.OK:
             empty = np.zeros((2, 0))
-            return GustResult(1.0 if eq.status == "no-equilibrium" else math.nan, 0, math.nan, gust_peak_ms, mean,
-                              eq.status, backend, np.zeros(0), np.zeros(0), empty, empty, np.zeros((8, 0)))
+            value = NO_EQUILIBRIUM_DQ_Q0 if eq.status == SimulationStatus.NO_EQUILIBRIUM else math.nan
+            return GustResult(value, 0, math.nan, gust_peak_ms, mean, eq.status, backend, np.zeros(0), np.zeros(0),
+                              empty, empty, np.zeros((8, 0)))
         h = self.model.structure.macro_dt_s
-        t = self.time_grid_s(op, gust_peak_ms, duration_s)
-        wind = self.wind.history_ms(gust_peak_ms, op.speed_ms, t, self.offsets_m)
+        t = self.time_grid_s(history, duration_s)
+        wind = history.wind_ms(t, self.offsets_m)
         wheel, states = self.integrate(p, eq.state, wind, eq.wheel_loads_n, keep_states)
         t, wind = t[: wheel.shape[1]], wind[: wheel.shape[1]]
         raw = unloading(wheel, self.q0_n)
         if not np.all(np.isfinite(raw)):
-            return GustResult(math.nan, 0, math.nan, gust_peak_ms, mean, "failed", backend, t, wind, raw, raw, wheel)
+            return GustResult(math.nan, 0, math.nan, gust_peak_ms, mean, SimulationStatus.FAILED, backend, t, wind,
+                              raw, raw, wheel)
         filtered = lowpass(raw, 1.0 / h, self.env.filter_hz, self.env.filter_order)
         peak, bogie, t_max = governing(filtered, t)
-        return GustResult(peak, bogie, t_max, gust_peak_ms, mean, "ok", backend, t, wind, filtered, raw, wheel, states)
+        return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, backend, t, wind, filtered,
+                          raw, wheel, states)
 
-    def time_grid_s(self, op: OperatingPoint, gust_peak_ms: float, duration_s: float | None = None) -> np.ndarray:
-        """Sample times of a gust run: a sample falls exactly on the gust peak.
+    def time_grid_s(self, history: WindHistory, duration_s: float | None = None) -> np.ndarray:
+        """Sample times of a run: a sample falls exactly on the history's alignment time (the gust peak).
 
         The gust is a cusp; a grid that straddles it would shave up to one
         step's worth off the peak forcing (~0.06 m/s at 10 ms and 300 km/h,
         as much as the CWC tolerance).  The grid therefore starts up to one
-        step before t = 0, still at the mean wind.
+        step before t = 0, still at the starting wind.
         """
         h = self.model.structure.macro_dt_s
-        duration = duration_s or self.wind.duration_s(gust_peak_ms, op.speed_ms, self.vehicle.car_body.length_m)
-        t_peak = self.wind.peak_time_s(gust_peak_ms, op.speed_ms) if gust_peak_ms > 0 else 0.0
-        t0 = t_peak - math.ceil(t_peak / h - 1e-9) * h
+        duration = duration_s or history.duration_s
+        t_align = history.align_time_s or 0.0
+        t0 = t_align - math.ceil(t_align / h - 1e-9) * h
         return t0 + np.arange(int(math.ceil((duration - t0) / h)) + 1) * h
 
     def integrate(self, p: np.ndarray, x0: np.ndarray, wind_ms: np.ndarray, wheel_loads0_n: np.ndarray,

@@ -4,6 +4,12 @@ Every parameter, state, input and output of the vehicle model is a
 ``Variable`` with a name, a unit, a causality and a description, so the model
 can be listed, documented, and handed to ``casadi.DaeBuilder`` or an FMU
 exporter without guessing what a vector entry means.
+
+Units come from the name: a quantity's name ends in its unit (``mass_kg``,
+``vertical_stiffness_per_bogie_n_m``).  Dimensionless quantities are listed by
+name; a name that neither ends in a known unit nor is a known dimensionless
+quantity is an error, so a typo such as ``mass_kgs`` cannot slip through as
+unit "1".
 """
 
 from __future__ import annotations
@@ -13,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 # longest suffix first, so "_nm_rad" wins over "_rad"
-_UNIT_SUFFIXES = (
+UNIT_SUFFIXES = (
     ("_kg_m3", "kg/m3"),
     ("_nm_rad", "N.m/rad"),
     ("_kgm2", "kg.m2"),
@@ -25,31 +31,52 @@ _UNIT_SUFFIXES = (
     ("_m2", "m2"),
     ("_rad", "rad"),
     ("_deg", "deg"),
+    ("_kmh", "km/h"),
+    ("_hz", "Hz"),
     ("_kg", "kg"),
     ("_nm", "N.m"),
     ("_ms", "m/s"),
+    ("_mm", "mm"),
     ("_m", "m"),
     ("_n", "N"),
     ("_s", "s"),
 )
 
+#: leaf names of quantities without a unit
+DIMENSIONLESS = frozenset({
+    "friction_coefficient", "conicity", "contact_angle_parameter", "scale",
+    "C_Fx", "C_Fy", "C_Fz", "C_Mx", "C_My", "C_Mz",
+    "dq_q0", "max_dq_q0", "unloading_limit", "peak_factor", "turbulence_intensity", "decay_constant",
+    "start_fraction", "order", "exposure", "barrier", "gust_factor",
+})
+
+
+class UnknownUnit(ValueError):
+    """A variable name that carries no known unit suffix and is not a known dimensionless quantity."""
+
 
 def unit_of(name: str) -> str:
-    """Unit from a name's suffix (``mass_kg`` -> ``kg``); '1' when dimensionless."""
-    leaf = name.rsplit(".", 1)[-1]
-    for suffix, unit in _UNIT_SUFFIXES:
+    """Unit from a name's suffix (``mass_kg`` -> ``kg``); '1' for the listed dimensionless quantities."""
+    leaf = name.rsplit(".", 1)[-1].split("[", 1)[0]
+    if leaf in DIMENSIONLESS:
+        return "1"
+    for suffix, unit in UNIT_SUFFIXES:
         if leaf.endswith(suffix):
             return unit
-    return "1"
+    raise UnknownUnit(f"'{name}' has no known unit suffix ({', '.join(s for s, _ in UNIT_SUFFIXES)}) "
+                      "and is not a known dimensionless quantity")
 
 
 @dataclass(frozen=True)
 class Variable:
     name: str
-    causality: str  # parameter | state | input | output
+    causality: str  # one of CAUSALITIES
     unit: str
     description: str = ""
     size: int = 1
+
+
+CAUSALITIES = ("parameter", "state", "input", "output")
 
 
 class Layout:
@@ -88,17 +115,39 @@ class Layout:
         vec = np.asarray(vector, dtype=float).ravel()
         return {v.name: (vec[s] if v.size > 1 else float(vec[s][0])) for v, s in zip(self.variables, self.offsets.values())}
 
+    def scalar_names(self) -> list[str]:
+        """One name per vector entry: vector variables as FMI array elements (``aero.C_Fy[3]``, 1-based)."""
+        out = []
+        for v in self.variables:
+            out += [v.name] if v.size == 1 else [f"{v.name}[{i + 1}]" for i in range(v.size)]
+        return out
+
 
 class View:
-    """Symbolic access to a packed vector by variable name."""
+    """Symbolic access to a packed vector by variable name.
 
-    def __init__(self, layout: Layout, symbol):
+    With ``allowed``, reading a name outside that set is an error: an element
+    of the model must declare every parameter it reads.
+    """
+
+    def __init__(self, layout: Layout, symbol, allowed: frozenset | None = None, owner: str = ""):
         self.layout = layout
         self.symbol = symbol
+        self.allowed = allowed
+        self.owner = owner
+
+    def _check(self, name: str) -> None:
+        if self.allowed is not None and name not in self.allowed:
+            raise KeyError(f"{self.owner or 'this element'} reads '{name}' without declaring it")
 
     def __getitem__(self, name: str):
+        self._check(name)
         return self.symbol[self.layout.index(name)]
 
     def vector(self, name: str) -> list:
+        self._check(name)
         s = self.layout.offsets[name]
         return [self.symbol[i] for i in range(s.start, s.stop)]
+
+    def restricted(self, names, owner: str) -> View:
+        return View(self.layout, self.symbol, frozenset(names), owner)

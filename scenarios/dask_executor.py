@@ -1,0 +1,133 @@
+"""A Dask cluster behind the standard ``concurrent.futures.Executor`` interface.
+
+``submit`` returns plain ``concurrent.futures.Future`` objects.  A watcher
+notices when every worker is gone: the run is told so (one line on stderr),
+and if no worker comes back within ``wait_for_workers_s`` the pending
+futures fail with ``ClusterLost`` — the caller stops with what it has, and
+the results written so far stay resumable.  A scheduler that cannot be
+reached at the start, or goes away, gives the same one-line error.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from concurrent.futures import Executor, Future
+
+
+class ClusterLost(RuntimeError):
+    """The Dask scheduler or all of its workers went away; completed results are kept."""
+
+
+class DaskExecutor(Executor):
+    def __init__(self, client, own: bool = False, wait_for_workers_s: float = 60.0, poll_s: float = 1.0):
+        self.client = client
+        self._own = own
+        self.wait_for_workers_s = wait_for_workers_s
+        self._poll_s = poll_s
+        self._pending: set[tuple[Future, object]] = set()
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._lost: str | None = None
+        address = getattr(getattr(client, "scheduler", None), "address", "?")
+        self.name = f"dask ({address})"
+        self._watcher = threading.Thread(target=self._watch, name="crosswind-dask-watch", daemon=True)
+        self._watcher.start()
+
+    @classmethod
+    def connect(cls, address: str, timeout_s: float = 5.0, wait_for_workers_s: float = 60.0) -> DaskExecutor:
+        """Connect to a scheduler; an unreachable or malformed address fails within ``timeout_s``."""
+        from distributed import Client
+
+        try:
+            client = Client(address, timeout=f"{timeout_s}s", set_as_default=False)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise ClusterLost(f"cannot reach a Dask scheduler at '{address}' within {timeout_s:g} s "
+                              f"({type(exc).__name__}: {str(exc).splitlines()[0][:120] if str(exc) else 'no answer'})"
+                              ) from None
+        return cls(client, own=True, wait_for_workers_s=wait_for_workers_s)
+
+    # ---------------------------------------------------------------- Executor
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        if self._lost:
+            raise ClusterLost(self._lost)
+        out: Future = Future()
+        try:
+            dask_future = self.client.submit(fn, *args, pure=False, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - a closed client or scheduler: reported as a lost cluster
+            raise ClusterLost(f"the Dask scheduler is gone ({type(exc).__name__})") from None
+        entry = (out, dask_future)
+        with self._lock:
+            self._pending.add(entry)
+        dask_future.add_done_callback(lambda f, entry=entry: self._done(entry))
+        return out
+
+    def _done(self, entry) -> None:
+        out, dask_future = entry
+        with self._lock:
+            if entry not in self._pending:
+                return
+            self._pending.discard(entry)
+        if out.done():
+            return
+        try:
+            if dask_future.status == "finished":
+                out.set_result(dask_future.result())
+            elif dask_future.status == "cancelled":
+                out.set_exception(ClusterLost(self._lost or "the Dask task was cancelled (cluster lost?)"))
+            else:
+                out.set_exception(dask_future.exception())
+        except Exception as exc:  # noqa: BLE001 - whatever the scheduler connection says, it is a lost cluster
+            out.set_exception(ClusterLost(f"the Dask cluster went away ({type(exc).__name__})"))
+
+    def _fail_all(self, message: str) -> None:
+        self._lost = message
+        with self._lock:
+            pending, self._pending = list(self._pending), set()
+        for out, dask_future in pending:
+            if not out.done():
+                out.set_exception(ClusterLost(message))
+            try:
+                dask_future.cancel()
+            except Exception:  # noqa: BLE001 - the scheduler may be gone already
+                pass
+
+    def _workers(self) -> int | None:
+        try:
+            return len(self.client.scheduler_info().get("workers", {}))
+        except Exception:  # noqa: BLE001 - no answer from the scheduler
+            return None
+
+    def _watch(self) -> None:
+        since = None
+        while not self._stop.wait(self._poll_s):
+            if not self._pending:
+                since = None
+                continue
+            n = self._workers()
+            if n is None and getattr(self.client, "status", "running") in ("closed", "closing"):
+                self._fail_all("the Dask scheduler went away")
+                continue
+            if n == 0:
+                if since is None:
+                    since = time.monotonic()
+                    print(f"crosswind: every Dask worker is gone; waiting up to {self.wait_for_workers_s:g} s "
+                          "for one to come back", file=sys.stderr)
+                elif time.monotonic() - since > self.wait_for_workers_s:
+                    self._fail_all(f"no Dask worker for {self.wait_for_workers_s:g} s")
+            else:
+                since = None
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._stop.set()
+        if cancel_futures:
+            self._fail_all("the run stopped")
+        if self._own:
+            try:
+                self.client.close(timeout=5)
+            except Exception:  # noqa: BLE001 - closing a dead connection is not an error
+                pass
+
+    def close(self) -> None:
+        self.shutdown(wait=True, cancel_futures=True)

@@ -1,0 +1,126 @@
+"""`crosswind screen`: Morris screening of the candidate variables -> ranking, retained set, figure, table."""
+
+from __future__ import annotations
+
+import csv
+import datetime
+import time
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+from crosswind.optimise import screening as morris
+from crosswind.optimise.evaluation import Evaluator, ResponsePoint
+from crosswind.optimise.log import EvaluationLog
+from crosswind.reports import figures
+from crosswind.reports.calibration_report import ScreeningSummary, screening_table_tex
+
+from .calibration import CalibrationSpec
+from .cwc_run import progress_bar
+from .errors import ScenarioError
+from .fields import check_keys, number, whole_number
+from .outdir import atomic_write_text
+from .results import check_log, fingerprint
+from .yamlio import read_yaml
+
+
+@dataclass(frozen=True)
+class ScreeningRun:
+    result: morris.ScreeningResult
+    retained: list[str]
+    files: dict
+    wall_s: float
+    simulations: int
+    model: str = "mbd"
+
+    @property
+    def no_equilibrium(self) -> int:
+        return self.result.no_equilibrium
+
+    def summary(self) -> dict:
+        return {"ranking": self.result.ranking(), "retained": self.retained,
+                "fixed": [n for n in self.result.names if n not in self.retained],
+                "trajectories": self.result.trajectories, "seed": self.result.seed,
+                "simulations": self.simulations, "no_equilibrium": self.no_equilibrium,
+                "wall_s": round(self.wall_s, 3), "files": {k: str(v) for k, v in self.files.items()}}
+
+
+def point_text(spec: CalibrationSpec) -> str:
+    p = spec.screening.point
+    return (f"{p.speed_kmh:g} km/h, β_w {p.wind_angle_deg:g}°, a_nc {p.anc_ms2:g} m/s² at its target gust "
+            f"{spec.screening_rcwc_ms:g} m/s")
+
+
+def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, trajectories: int | None = None,
+                  seed: int | None = None, model: str = "mbd", progress: bool = False,
+                  resume: bool = False) -> ScreeningRun:
+    t0 = time.perf_counter()
+    sc = spec.screening
+    trajectories = trajectories or sc.trajectories
+    seed = sc.seed if seed is None else seed
+    space = spec.space  # all candidates active
+    evaluator = Evaluator(space, spec.scenario.env, spec.scenario.wind,
+                          [ResponsePoint(sc.point, spec.screening_rcwc_ms)], executor, spec.scenario.settings, model)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    log = EvaluationLog(out_dir / "trajectories.jsonl", fingerprint(
+        space, evaluator.points, evaluator.settings, model, trajectories, sc.levels, seed))
+    check_log(log, resume)
+    x = morris.sample(space, trajectories, sc.levels, seed)
+    with progress_bar(trajectories, progress, "screening", "trajectory") as bar:
+        y, statuses = morris.evaluate(evaluator, x, log, resume, lambda n, total: bar.update(n - bar.n))
+    result = morris.analyze(space, x, y, statuses, sc.levels, seed)
+    retained = result.retained(sc.fix_smallest, sc.force_fix)
+    files = write_screening(spec, result, retained, out_dir, model, len(x))
+    return ScreeningRun(result, retained, {"log": log.path, **files}, time.perf_counter() - t0, len(x), model)
+
+
+def write_screening(spec: CalibrationSpec, result: morris.ScreeningResult, retained: list[str], out_dir: Path,
+                    model: str, simulations: int) -> dict[str, Path]:
+    rows = result.rows()
+    csv_path = out_dir / "morris.csv"
+    with csv_path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"])
+        w.writeheader()
+        for r in rows:
+            w.writerow({**{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()},
+                        "retained": r["name"] in retained})
+    bars = figures.mu_star_bars(rows, retained, out_dir / "mu_star.png",
+                                f"Morris screening, r = {result.trajectories}, {spec.screening.point.speed_kmh:g} "
+                                f"km/h, β_w {spec.screening.point.wind_angle_deg:g}°")
+    retained_path = atomic_write_text(out_dir / "retained.yaml", yaml.safe_dump({
+        "calibration": str(spec.file), "retained": retained, "fixed": [n for n in result.names if n not in retained],
+        "ranking": result.ranking(), "trajectories": result.trajectories, "levels": result.levels,
+        "seed": result.seed, "model": model, "simulations": simulations, "no_equilibrium": result.no_equilibrium,
+        "point": point_text(spec), "rows": rows, "figure": bars.name,
+        "date": datetime.datetime.now().isoformat(timespec="seconds")}, sort_keys=False, allow_unicode=True))
+    table_path = atomic_write_text(out_dir / "morris-table.tex", screening_table_tex(rows, retained))
+    return {"csv": csv_path, "retained": retained_path, "table": table_path, "figure": bars}
+
+
+def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
+    """The screening a later stage uses, from its retained-set file (validated: it is an input file too)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(path, "", "the screening result (run 'crosswind screen' first)", "no such file")
+    data = read_yaml(path)
+    check_keys(data, ("calibration", "retained", "fixed", "ranking", "trajectories", "levels", "seed", "model",
+                      "simulations", "no_equilibrium", "point", "rows", "figure", "date"), path, "")
+    known = [v.name for v in spec.space.variables]
+    names = data.get("retained")
+    if not isinstance(names, list) or not names or any(n not in known for n in names) or len(set(names)) != len(names):
+        raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", names)
+    rows = data.get("rows") or []
+    if not isinstance(rows, list) or any(not isinstance(r, dict) or r.get("name") not in known for r in rows):
+        raise ScenarioError(path, "rows", "the ranked screening rows written by 'crosswind screen'", rows)
+    for i, r in enumerate(rows):
+        for k in ("mu_star", "mu", "sigma"):
+            r[k] = number(r.get(k), path, f"rows[{i}].{k}")
+    figure = data.get("figure")
+    return ScreeningSummary(
+        rows, names, whole_number(data.get("trajectories", 0), path, "trajectories"),
+        whole_number(data.get("levels", 4), path, "levels"), whole_number(data.get("seed", 0), path, "seed"),
+        whole_number(data.get("simulations", 0), path, "simulations"),
+        whole_number(data.get("no_equilibrium", 0), path, "no_equilibrium"), str(data.get("point", "")), str(path),
+        path.parent / figure if isinstance(figure, str) else None)

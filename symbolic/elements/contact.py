@@ -1,0 +1,108 @@
+"""Wheel–rail contact (tread and flange) and the explicit wheel loads (vehicle.md §4–5).
+
+Linear creep with Kalker coefficients scaled by N^(2/3) and smooth
+saturation at μN; normal-force lateral components from the contact angle;
+a smooth, stiff flange spring beyond the flange clearance.  The wheelset's
+height and roll follow the rails, so its vertical and roll balance give the
+wheel loads explicitly.
+
+Algebraic loop (vehicle.md §5): the creep saturation and the normal-force
+components need the wheel loads, which need the lateral rail forces.  The
+loop is broken explicitly: a first estimate of the loads uses the quasi-static
+lateral balance of the wheelset (its lateral inertia term dropped), the rail
+forces are computed from it, and the output loads use the actual rail forces.
+``load_iterations`` adds fixed-point passes; a test checks that one more pass
+changes max ΔQ/Q0 by less than 1e-3.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from ..conventions import SIDE_SIGN
+from ..smooth import smooth_abs, smooth_positive, smooth_sign, softplus
+from .base import Compliance
+from .kinematics import add
+
+NAME = "contact"
+SITE = "wheel-rail"
+PARAMETERS = (
+    "op.speed_ms", "op.curvature_1_m", "wheelset.rolling_radius_m", "wheelset.contact_half_distance_m",
+    "wheelset.mass_kg", "contact.conicity", "contact.contact_angle_rad", "contact.contact_angle_parameter",
+    "contact.friction_coefficient", "contact.flange_clearance_m", "contact.flange_stiffness_n_m",
+    "contact.kalker.f11_n", "contact.kalker.f22_n", "contact.kalker.f23_nm", "contact.kalker.f33_nm2",
+    "contact.kalker.reference_load_n", "primary.half_spacing_m", "primary.height_above_axle_m",
+)
+
+ABS_EPS_M = 1e-4
+FLANGE_WIDTH_M = 1e-4
+CREEP_EPS_N = 1.0
+
+
+def rail_forces(P, y, yd, psi, psid, loads):
+    """Lateral rail force on a wheelset, its yaw moment, for wheel loads (N_a, N_b)."""
+    v = P["op.speed_ms"]
+    r0 = P["wheelset.rolling_radius_m"]
+    b0 = P["wheelset.contact_half_distance_m"]
+    lam = P["contact.conicity"]
+    d0 = P["contact.contact_angle_rad"]
+    eps = P["contact.contact_angle_parameter"]
+    mu = P["contact.friction_coefficient"]
+    n_ref = P["contact.kalker.reference_load_n"]
+    curv = P["op.curvature_1_m"]
+    total_y = 0
+    total_mz = 0
+    for side, sign in enumerate(SIDE_SIGN):
+        n = smooth_positive(loads[side], 0.01 * n_ref)
+        scale = (n / n_ref) ** (2.0 / 3.0)  # Hertz: a·b ∝ N^(2/3)
+        f11 = P["contact.kalker.f11_n"] * scale
+        f22 = P["contact.kalker.f22_n"] * scale
+        f23 = P["contact.kalker.f23_nm"] * scale ** 1.5
+        f33 = P["contact.kalker.f33_nm2"] * scale ** 2
+        xi_x = -sign * (lam * y / r0 + b0 * psid / v) + sign * b0 * curv
+        xi_y = yd / v - psi
+        xi_sp = psid / v - sign * d0 / r0
+        fx = -f11 * xi_x
+        fy = -f22 * xi_y - f23 * xi_sp
+        mz = f23 * xi_y - f33 * xi_sp
+        resultant = ca.sqrt(fx * fx + fy * fy + CREEP_EPS_N**2)
+        limit = mu * n
+        sat = limit * ca.tanh(resultant / limit) / resultant
+        fx, fy, mz = sat * fx, sat * fy, sat * mz
+        # normal force: contact angle grows on the wheel the wheelset moves towards
+        angle = d0 + sign * eps * y / b0
+        total_y = total_y - sign * loads[side] * ca.tan(angle) + fy
+        total_mz = total_mz - sign * b0 * fx + mz
+    excess = softplus(smooth_abs(y, ABS_EPS_M) - P["contact.flange_clearance_m"], FLANGE_WIDTH_M)
+    total_y = total_y - P["contact.flange_stiffness_n_m"] * excess * smooth_sign(y, ABS_EPS_M)
+    return total_y, total_mz
+
+
+def wheel_loads(P, p_a, p_b, rail_y, f_py, a_z):
+    """Explicit loads of one wheelset from its vertical and roll balance (vehicle.md §5)."""
+    b0 = P["wheelset.contact_half_distance_m"]
+    total = p_a + p_b + P["wheelset.mass_kg"] * (-a_z)
+    moment = (P["primary.half_spacing_m"] * (p_a - p_b) - P["wheelset.rolling_radius_m"] * rail_y
+              + P["primary.height_above_axle_m"] * f_py)
+    diff = moment / b0
+    return [0.5 * (total + diff), 0.5 * (total - diff)]
+
+
+def apply(P, ctx, w: int) -> None:
+    ws = ctx.wheelset(w)
+    m_w = P["wheelset.mass_kg"]
+    (fa, fb) = ctx.shared["primary_forces"][w]
+    p_a, p_b = -fa[2], -fb[2]  # compressive primary loads
+    f_py = ws.force[1] - m_w * ctx.a_y  # primary lateral force on the wheelset
+    estimate = wheel_loads(P, p_a, p_b, -f_py - m_w * ctx.a_y, f_py, ctx.a_z)
+    for _ in range(ctx.load_iterations + 1):
+        rail_y, rail_mz = rail_forces(P, ws.u[1], ws.ud[1], ws.th[2], ws.thd[2], estimate)
+        loads_q = wheel_loads(P, p_a, p_b, rail_y, f_py, ctx.a_z)
+        estimate = loads_q
+    ws.force = add(ws.force, [0, rail_y, 0])
+    ws.moment = add(ws.moment, [0, 0, rail_mz])
+    ctx.wheel_loads += loads_q
+
+
+def quasi_static(vehicle) -> list[Compliance]:
+    return []  # the rails are rigid; the wheel loads are the balance itself

@@ -1,0 +1,56 @@
+"""What fixes the size of the compiled functions: table sizes and the time step.
+
+One compiled library per ``ModelStructure`` — not per run, not per parameter
+set.  The integration settings live here once; the simulation settings and
+every report read them from here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Integration:
+    """The fixed-step scheme: RK4 at ``dt_s``, ``substeps`` per load/output sample, chunks of samples."""
+
+    dt_s: float = 0.005
+    substeps: int = 2
+    chunk_steps: int = 100  # output samples per call of the compiled chunk
+    load_iterations: int = 0  # extra fixed-point passes on the wheel loads (vehicle.md §5)
+
+    @property
+    def macro_dt_s(self) -> float:
+        """Sample interval of the wind, the loads and the outputs."""
+        return self.dt_s * self.substeps
+
+    def describe(self) -> str:
+        return (f"RK4 at {self.dt_s * 1e3:g} ms, {self.substeps} steps per {self.macro_dt_s * 1e3:g} ms sample, "
+                f"chunks of {self.chunk_steps} samples")
+
+
+@dataclass(frozen=True)
+class ModelStructure:
+    n_beta: int = 15  # points of the coefficient table
+    n_bump: int = 7  # points of the bump-stop curve
+    integration: Integration = Integration()
+
+    @property
+    def dt_s(self) -> float:
+        return self.integration.dt_s
+
+    @property
+    def substeps(self) -> int:
+        return self.integration.substeps
+
+    @property
+    def chunk_steps(self) -> int:
+        return self.integration.chunk_steps
+
+    @property
+    def load_iterations(self) -> int:
+        return self.integration.load_iterations
+
+    @property
+    def macro_dt_s(self) -> float:
+        return self.integration.macro_dt_s

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 
 import numpy as np
 from crosswind.symbolic import quasistatic
+from crosswind.symbolic.batch import first_completed
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.parameters import Environment, Vehicle
 from crosswind.symbolic.simulate import SimulationSettings, cached_simulator
@@ -97,7 +98,7 @@ class Evaluator:
                                 for t in self._tasks(i, v)}
         self.simulations += len(pending)
         while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            done, pending = first_completed(pending)
             for fut in done:
                 (i, k), value, st = fut.result()
                 y[i, k], status[i][k] = value, st

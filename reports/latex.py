@@ -63,6 +63,8 @@ def _table(t: Table) -> str:
 
 def render(report: Report) -> str:
     parts = [r"""\documentclass[10pt,a4paper]{article}
+\usepackage[T1]{fontenc}
+\usepackage{mathptmx}
 \usepackage[margin=2cm]{geometry}
 \usepackage{graphicx}
 \usepackage{booktabs}
@@ -135,14 +137,22 @@ def build(report: Report, directory: Path, stem: str = "report") -> ReportFiles:
         except (OSError, subprocess.SubprocessError) as exc:
             return ReportFiles(tex_path, None, f"LaTeX could not run ({exc})")
         if run.returncode != 0:
-            log = directory / f"{job}.log"
-            tail = log.read_text(errors="replace")[-1500:] if log.exists() else run.stdout[-1500:]
-            return ReportFiles(tex_path, None, f"LaTeX failed (see {log}): ...{tail.strip()[-300:]}")
+            log = directory / f"{stem}.log"
+            part_log = directory / f"{job}.log"
+            text = part_log.read_text(errors="replace") if part_log.exists() else run.stdout
+            log.write_text(text)
+            _remove_partials(directory, job)
+            errors = [line for line in text.splitlines() if line.startswith("!")]
+            return ReportFiles(tex_path, None, f"LaTeX failed ({errors[0] if errors else 'see the log'}; {log})")
     part = directory / f"{job}.pdf"
     if not part.exists():
         return ReportFiles(tex_path, None, "no PDF produced")
     pdf = directory / f"{stem}.pdf"
     os.replace(part, pdf)
-    for suffix in (".aux", ".log", ".fls", ".fdb_latexmk", ".out"):
-        (directory / f"{job}{suffix}").unlink(missing_ok=True)
+    _remove_partials(directory, job)
     return ReportFiles(tex_path, pdf, None)
+
+
+def _remove_partials(directory: Path, job: str) -> None:
+    for f in directory.glob(f"{job}.*"):
+        f.unlink(missing_ok=True)

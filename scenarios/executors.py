@@ -14,19 +14,16 @@ import threading
 import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
+from crosswind.symbolic.batch import LazyFuture
+
 
 class SerialExecutor(Executor):
-    """Runs each task at once, in this process (tests, debugging, one worker)."""
+    """Runs tasks in this process, one at a time, as their results are waited for (tests, one worker)."""
 
     name = "serial (this process)"
 
     def submit(self, fn, /, *args, **kwargs) -> Future:
-        fut: Future = Future()
-        try:
-            fut.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - delivered through the future, like any executor
-            fut.set_exception(exc)
-        return fut
+        return LazyFuture(fn, args, kwargs)
 
 
 def _watch_parent(parent_pid: int) -> None:

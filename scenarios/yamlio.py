@@ -30,7 +30,7 @@ class _Loader(yaml.SafeLoader):
                 break
             if duplicate:
                 line = key_node.start_mark.line + 1
-                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r} (line {line})",
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r} at line {line}",
                                                         key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep)
@@ -87,8 +87,11 @@ def read_yaml(path: Path) -> dict:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else "the file"
-        problem = getattr(exc, "problem", None) or "a syntax error"
-        raise ScenarioError(path, "", "valid YAML", f"{problem} at {where}") from None
+        problem = getattr(exc, "problem", None) or ""
+        if problem.startswith("duplicate key"):
+            raise ScenarioError(path, "", "each key once in a mapping", problem) from None
+        raise ScenarioError(path, "", "valid YAML", f"a syntax error at {where}" + (f" ({problem})" if problem else "")
+                            ) from None
     finally:
         loader.dispose()
     if not isinstance(data, dict):

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 
 from . import quasistatic
+from .batch import first_completed
 from .cwc import critical_gust
 from .grid import GridPoint, TargetSet
 from .parameters import Environment, Vehicle
@@ -131,7 +132,7 @@ def cwc_points(job: CwcJob, points: Iterable[GridPoint], targets: TargetSet, exe
             submit(a, qs[a.key])
             waiting[cond] = (a, rest)
     while pending:
-        done, _ = wait(pending, return_when=FIRST_COMPLETED)
+        done, _ = first_completed(set(pending))
         for fut in done:
             pending.pop(fut)
             res = fut.result()

@@ -64,6 +64,10 @@ def build_functions(structure: ModelStructure) -> dict[str, ca.Function]:
     return {"rhs": rhs, "rhs_jac": rhs_jac, "statics": statics, "aero": aero, "coefficients": coeffs}
 
 
+#: vehicle quantities the equations do not read (they stay model parameters for exports and reports)
+OUTSIDE_THE_EQUATIONS = {"car_body.length_m": "the wind is evaluated along the car; the forces act at its CG"}
+
+
 def declared_parameters() -> set[str]:
     """Every parameter some part of the equations declares (a test checks it covers the layout)."""
     names = set(bodies.PARAMETERS)

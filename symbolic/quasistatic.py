@@ -127,4 +127,4 @@ def critical_gust_ms(vehicle: Vehicle, env: Environment, op: OperatingPoint, gus
     return brentq(f, 0.0, upper_ms, xtol=1e-3)
 
 
-__all__ = ["QuasiStaticResult", "aero_coefficients", "critical_gust_ms", "stages", "unloading"]
+__all__ = ["QuasiStaticResult", "aero_coefficients", "critical_gust_ms", "stages", "steady_loads", "unloading"]

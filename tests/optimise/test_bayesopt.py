@@ -13,7 +13,8 @@ import time
 
 import numpy as np
 import pytest
-from crosswind.optimise.bayesopt import BOSettings, EvaluationLog, fit_surrogate, run, unique_rows
+from crosswind.optimise.bayesopt import BOSettings, fit_surrogate, run, unique_rows
+from crosswind.optimise.log import EvaluationLog
 
 
 def branin(u):
@@ -68,7 +69,8 @@ def test_duplicates_are_dropped_before_fitting():
 SCRIPT = textwrap.dedent("""
     import math, sys, time
     from pathlib import Path
-    from crosswind.optimise.bayesopt import BOSettings, EvaluationLog, run
+    from crosswind.optimise.bayesopt import BOSettings, run
+    from crosswind.optimise.log import EvaluationLog
 
     def branin(u):
         x1, x2 = 15 * u[0] - 5, 15 * u[1]

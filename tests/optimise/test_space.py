@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
-from crosswind.optimise.bayesopt import BOSettings, EvaluationLog, run
-from crosswind.optimise.screening import feasible_trajectories
-from crosswind.optimise.space import bounce_frequency_hz
+from crosswind.optimise.bayesopt import BOSettings, run
+from crosswind.optimise.log import EvaluationLog
+from crosswind.optimise.screening import sample as morris_sample
+from crosswind.symbolic.parameters import bounce_frequency_hz
 
 
 def test_24_candidates_with_their_bound_rules(calibration):
@@ -53,9 +56,9 @@ def test_subspace_keeps_the_others_at_nominal(calibration):
 def test_frequency_band_is_a_real_constraint_and_samplers_respect_it(calibration):
     space = calibration.space
     assert space.frequency_hz(space.nominal_unit()) == pytest.approx(calibration.space.baseline.bounce_frequency_hz())
-    assert space.frequency_hz(space.nominal_unit()) == pytest.approx(bounce_frequency_hz({
-        "primary.vertical_stiffness_per_bogie_n_m": 9.68e6, "secondary.vertical_stiffness_per_bogie_n_m": 1.79e6,
-        "car_body.mass_kg": 54840}))
+    # by hand: K_eq = 2·9.68e6·1.79e6/(9.68e6 + 1.79e6) = 3.0210e6 N/m, f = sqrt(K_eq/54840)/2π = 1.1813 Hz
+    assert space.frequency_hz(space.nominal_unit()) == pytest.approx(bounce_frequency_hz(9.68e6, 1.79e6, 54840))
+    assert bounce_frequency_hz(9.68e6, 1.79e6, 54840) == pytest.approx(1.1813, abs=5e-4)
     # soft springs on a heavy body: below 0.75 Hz, so some corners are infeasible
     corner = space.to_unit([d.nominal for d in space.variables])
     i = {d.name: k for k, d in enumerate(space.variables)}
@@ -64,7 +67,7 @@ def test_frequency_band_is_a_real_constraint_and_samplers_respect_it(calibration
     rng = np.random.default_rng(1)
     raw = rng.random((2000, space.dim))
     assert 0 < sum(not space.feasible(u) for u in raw) < 2000  # the band cuts the box
-    x = feasible_trajectories(space, trajectories=10, levels=4, seed=3)
+    x = morris_sample(space, trajectories=10, levels=4, seed=3)
     assert x.shape == (10 * 25, 24) and all(space.feasible(u) for u in x)
 
 
@@ -82,3 +85,35 @@ def test_bo_samples_and_proposals_stay_in_the_band(calibration, tmp_path):
     lo = calibration.space.frequency_band_hz[0]
     best_hz = space.frequency_hz(np.array(result.best["x_unit"]))
     assert lo <= best_hz < 1.0  # pushed from 1.18 Hz towards the band's edge, never past it
+
+
+def test_feasibility_vectorised_agrees_with_the_pointwise_check(calibration):
+    space = calibration.space
+    raw = np.random.default_rng(5).random((500, space.dim))
+    assert np.array_equal(space.feasible_many(raw), np.array([space.feasible(u) for u in raw]))
+    assert np.allclose(space.frequencies_hz(raw), [space.frequency_hz(u) for u in raw], rtol=1e-13)
+
+
+def test_paths_reach_fields_scale_factors_and_knot_factors(calibration):
+    from crosswind.optimise.space import apply_values, nominal_value, path_kind
+    from crosswind.symbolic.parameters import AeroKnots
+
+    base = calibration.space.baseline
+    assert [path_kind(f) for f in ("car_body.mass_kg", "aero_scale.C_Mx", "aero_knots.C_Mx[3]")] == \
+        ["field", "scale", "knot"]
+    for bad in ("car_body.colour", "aero_scale.C_Qx", "aero_knots.C_Mx", "nothing.mass_kg"):
+        with pytest.raises((ValueError, KeyError)):
+            nominal_value(base, bad)
+    with pytest.raises(ValueError, match="no knot factors"):
+        apply_values(base, {"aero_knots.C_Mx[0]": 1.1})
+    knotted = dataclasses.replace(base, aero_knots=AeroKnots.identity((10.0, 20.0, 30.0), ("C_Mx", "C_Fy")))
+    moved = apply_values(knotted, {"aero_knots.C_Mx[1]": 1.2, "aero_scale.C_Fy": 0.9, "car_body.mass_kg": 50000.0})
+    assert moved.aero_knots.factors["C_Mx"] == (1.0, 1.2, 1.0) and moved.aero_scale["C_Fy"] == 0.9
+    assert moved.car_body.mass_kg == 50000.0
+    assert moved.aerodynamics == base.aerodynamics  # the original table stays beside the factors
+    # the model's table: knot factors applied at the union of table and knot angles
+    table = moved.model_coefficients()
+    assert set(base.aerodynamics.beta_deg) <= set(table.beta_deg)
+    i20 = table.beta_deg.index(20.0)
+    assert table.curves["C_Mx"][i20] == pytest.approx(1.2 * base.aerodynamics.curves["C_Mx"][4])
+    assert table.curves["C_Fz"] == tuple(base.aerodynamics.values_at("C_Fz", table.beta_deg))

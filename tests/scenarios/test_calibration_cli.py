@@ -6,6 +6,7 @@ import json
 
 import pytest
 import yaml
+from crosswind.optimise.log import EvaluationLog
 from crosswind.scenarios import ScenarioError, load_vehicle
 from crosswind.scenarios.calibration import DEFAULT_CALIBRATION, load_calibration
 from crosswind.scenarios.cli import main
@@ -30,21 +31,22 @@ def test_screen_then_stage1_then_the_files_work(tmp_path, capsys, calibration):
         assert key in s
     assert s["evaluations"] == 6 and len(s["y"]) == 16 and s["best_J"] > 0
     assert s["report"] is not None, s["report_reason"]
-    log = [json.loads(line) for line in (out / "stage1" / "evaluations.jsonl").read_text().splitlines()]
+    log = EvaluationLog(out / "stage1" / "evaluations.jsonl").read()
     assert len(log) == 6 and all(calibration.space.with_active(screen["retained"]).feasible(e["x_unit"]) for e in log)
 
     # the written vehicle is complete and reproduces the best evaluation's responses
     vehicle = load_vehicle(s["vehicle"])
     assert vehicle.provenance.status == "illustrative"
     assert all(f == 1.0 for f in vehicle.aero_scale.values())  # factors folded into the inline table
+    assert set(vehicle.calibration_factors["aero_scale"]) == {"C_Fx", "C_Fy", "C_Fz", "C_Mx", "C_My", "C_Mz"}
     best = min((e for e in log if e["J"] is not None), key=lambda e: e["J"])
     rp = calibration.calibration_points[0]
     sim = Simulator(vehicle, calibration.scenario.env, calibration.scenario.wind)
-    y0 = sim.simulate(rp.point.operating_point(calibration.scenario.env.default_cant_m), rp.gust_ms).max_dq_q0
+    y0 = sim.simulate(rp.point.operating_point(calibration.scenario.env.default_cant_m), rp.gust_peak_ms).max_dq_q0
     assert y0 == pytest.approx(best["y"][0], abs=1e-6)
 
     # simulate and cwc accept the files unchanged
-    assert main(["simulate", s["vehicle"], "--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "31.7",
+    assert main(["simulate", s["vehicle"], "--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "31.7",
                  "--json"]) == 0
     assert _json(capsys)["vehicle"] == vehicle.name
     assert main(["cwc", s["run"], "--points", "required", "--workers", "1", "--no-report", "--out",

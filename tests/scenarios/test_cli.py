@@ -12,7 +12,7 @@ from crosswind.scenarios.cli import main
 
 POINT = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--anc", "0", "--gust-ms", "30"]
 JSON_KEYS = {"max_dq_q0", "bogie", "t_max_s", "mean_wind_ms", "gust_peak_ms", "speed_kmh", "wind_angle_deg",
-             "anc", "model", "backend", "provenance"}
+             "anc_ms2", "model", "backend", "provenance"}
 
 
 def _last_json(text: str) -> dict:
@@ -87,7 +87,7 @@ def test_bad_vehicle_file_exits_2(tmp_path, capsys):
 def test_console_script_help_and_exit_code():
     exe = shutil.which("crosswind") or str(__import__("pathlib").Path(sys.executable).parent / "crosswind")
     help_text = subprocess.run([exe, "simulate", "--help"], capture_output=True, text=True)
-    assert help_text.returncode == 0 and "--gust-ms" in help_text.stdout and "illustrative" in help_text.stdout
+    assert help_text.returncode == 0 and "--gust-peak-ms" in help_text.stdout and "illustrative" in help_text.stdout
     bad = subprocess.run([exe, "simulate", "--speed-kmh", "300", "--wind-angle-deg", "95.5", "--gust-ms", "x"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "expected a number" in bad.stderr

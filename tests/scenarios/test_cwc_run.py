@@ -16,10 +16,11 @@ import yaml
 from crosswind.scenarios import ScenarioError
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.cwc_run import run_cwc
-from crosswind.scenarios.executors import DaskExecutor, LocalExecutor, SerialExecutor
-from crosswind.scenarios.loader import DATA, load_grid, load_targets
+from crosswind.scenarios.executors import LocalExecutor, SerialExecutor
+from crosswind.scenarios.loader import DATA
 from crosswind.scenarios.results import read_results
 from crosswind.scenarios.runfile import load_run
+from crosswind.scenarios.tables import load_grid, load_targets
 
 GRID = DATA / "grids" / "en14067-6-non-tilting.yaml"
 TARGETS = DATA / "targets" / "tsi-hs-illustrative.yaml"
@@ -66,14 +67,15 @@ def test_baseline_cwc_falls_with_speed_and_with_anc(small_run):
 
 def test_results_file_has_the_columns(small_run):
     _, result = small_run
-    header = result.csv.read_text().splitlines()[0].split(",")
-    for column in ("anc", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
+    header = result.csv.read_text().splitlines()[1].split(",")
+    for column in ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
                    "bogie", "status"):
         assert column in header
     rows = read_results(result.csv)
     assert len(rows) == len(result.points)
     p = rows[(0.0, 90.0, 300.0)]
     assert p.rcwc_ms == 31.7 and p.margin_ms == pytest.approx(p.cwc_ms - 31.7, abs=1e-3)
+    assert result.csv.read_text().startswith("# crosswind-inputs ")  # the key travels with the rows
 
 
 def test_report_builds_with_compliance_table_and_provenance_warning(small_run):
@@ -91,19 +93,26 @@ def test_report_builds_with_compliance_table_and_provenance_warning(small_run):
             assert f"{p.cwc_ms:.2f}" in text and f"{p.rcwc_ms:.2f}" in text
 
 
-def test_local_processes_and_dask_give_identical_results(small_run, tmp_path):
+def test_any_standard_executor_gives_identical_results(small_run, tmp_path):
+    """A plain ProcessPoolExecutor, the project's local executor and a Dask client's executor."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
     from distributed import Client, LocalCluster
 
     run, serial = small_run
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
+        by_pool = run_cwc(run, tmp_path / "pool", executor=pool, report=False)
     local = LocalExecutor(2)
     try:
-        by_pool = run_cwc(run, tmp_path / "pool", executor=local, report=False)
+        by_local = run_cwc(run, tmp_path / "local", executor=local, report=False)
     finally:
         local.close()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        by_dask = run_cwc(run, tmp_path / "dask", executor=DaskExecutor(client), report=False)
+        by_dask = run_cwc(run, tmp_path / "dask", executor=client.get_executor(), report=False)
     assert _cwc(by_pool) == _cwc(serial)
+    assert _cwc(by_local) == _cwc(serial)
     assert _cwc(by_dask) == _cwc(serial)
 
 
@@ -118,7 +127,7 @@ def test_resume_after_a_kill(tmp_path):
     csv = out / "cwc.csv"
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if csv.exists() and len(csv.read_text().splitlines()) >= 3:  # header + 2 points
+        if csv.exists() and len(csv.read_text().splitlines()) >= 4:  # key, header + 2 points
             break
         time.sleep(0.002)
     assert proc.poll() is None, "the run finished before it could be killed"
@@ -136,9 +145,11 @@ def test_resume_after_a_kill(tmp_path):
     for key, point in done_before.items():  # resumed rows are kept as they were
         assert after[key].cwc_ms == point.cwc_ms
 
+    # resume is exact: every point got the guess an uninterrupted run gives it
     fresh = run_cwc(load_run(run_path), tmp_path / "fresh", executor=SerialExecutor(), report=False)
     for p in fresh.points:
-        assert after[p.key].cwc_ms == pytest.approx(p.cwc_ms, abs=0.05)  # guesses differ, tolerance holds
+        q = after[p.key]
+        assert (q.cwc_ms, q.simulations, q.bogie, q.status) == (p.cwc_ms, p.simulations, p.bogie, p.status)
 
 
 def test_resume_refuses_results_of_other_inputs(tmp_path, capsys):
@@ -171,7 +182,7 @@ def _grid_data():
 @pytest.mark.parametrize("mutate,words", [
     (lambda d: d["conditions"][0]["marks"].update({300: "X"}), r"a mark C, V, C\*, V\*"),
     (lambda d: d["conditions"].append(dict(d["conditions"][0])), "each condition once"),
-    (lambda d: d["conditions"][0]["marks"].update({80: "V"}), "at least 108 km/h"),
+    (lambda d: d["conditions"][0]["marks"].update({80: "V"}), "within 108-600 km/h"),
     (lambda d: d["conditions"][1].update({"wind_angle_deg": 200}), "0-180"),
     (lambda d: d.update({"conditions": []}), "a list of conditions"),
     (lambda d: d["conditions"][0].update({"colour": "red"}), "unknown key"),
@@ -188,7 +199,7 @@ def test_bad_grid(tmp_path, mutate, words):
 
 def test_target_missing_for_a_grid_point_names_the_point(tmp_path):
     data = yaml.safe_load(TARGETS.read_text())
-    del data["curves"][4]["gust_ms"][330]
+    del data["curves"][4]["rcwc_ms"][330]
     path = tmp_path / "targets.yaml"
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ScenarioError) as err:
@@ -198,10 +209,10 @@ def test_target_missing_for_a_grid_point_names_the_point(tmp_path):
 
 def test_target_must_be_positive(tmp_path):
     data = yaml.safe_load(TARGETS.read_text())
-    data["curves"][0]["gust_ms"][300] = -31.7
+    data["curves"][0]["rcwc_ms"][300] = -31.7
     path = tmp_path / "targets.yaml"
     path.write_text(yaml.safe_dump(data))
-    with pytest.raises(ScenarioError, match=r"curves\[0\].gust_ms.300.*positive"):
+    with pytest.raises(ScenarioError, match=r"curves\[0\].rcwc_ms.300.*positive"):
         load_targets(path, load_grid(GRID))
 
 

@@ -121,6 +121,9 @@ def test_coefficient_file_alone(tmp_path):
     ("wind_points", 0, "whole number"),
     ("unloading_limit", 1.5, "fraction"),
     ("model", "tornado", "chinese-hat"),
+    ("filter", {"cutoff_hz": 60.0}, "Nyquist"),
+    ("default_cant_m", 1.6, "cant within"),
+    ("frequency_hz", 1e-6, "samples"),
     ("filter", {"cutoff_hz": 2.0, "order": "two"}, "whole number"),
 ])
 def test_bad_wind_file(tmp_path, key, value, words):

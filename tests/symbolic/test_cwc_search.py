@@ -5,7 +5,10 @@ from __future__ import annotations
 import math
 
 import pytest
-from crosswind.symbolic.cwc import BELOW_AT_TOP, EXCEEDS_WITHOUT_WIND, FAILED, critical_gust
+from crosswind.symbolic.cwc import critical_gust
+from crosswind.symbolic.status import CwcStatus
+
+BELOW_AT_TOP, EXCEEDS_WITHOUT_WIND, FAILED = CwcStatus.BELOW_AT_TOP, CwcStatus.EXCEEDS_WITHOUT_WIND, CwcStatus.FAILED
 
 
 def _quadratic(c):

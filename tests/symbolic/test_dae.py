@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from crosswind.symbolic.dae import to_dae_builder
-from crosswind.symbolic.vehicle import N_STATES
+from crosswind.symbolic.layout import N_STATES
 
 
 def test_dae_builder_reproduces_the_rhs(sim, op300):

@@ -6,12 +6,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from crosswind.symbolic import OperatingPoint, SimulationSettings, Simulator
+from crosswind.symbolic import Integration, OperatingPoint, SimulationSettings, Simulator
 from crosswind.symbolic import quasistatic as qs
 from crosswind.symbolic.cwc import critical_gust
 from crosswind.symbolic.equilibrium import newton_static
+from crosswind.symbolic.layout import COORDINATES, N_DOF
 from crosswind.symbolic.reference import reference_max_unloading
-from crosswind.symbolic.vehicle import COORDINATES, N_DOF
 
 
 def test_1_straight_track_no_wind_is_static(sim, op300):
@@ -97,7 +97,7 @@ def test_5_bounce_frequency(sim, op300):
 
 def test_6_step_size_convergence(scenario, sim, op300):
     fine = Simulator(scenario.vehicle, scenario.env, scenario.wind,
-                     SimulationSettings(dt_s=sim.settings.dt_s / 2, substeps=2 * sim.settings.substeps))
+                     SimulationSettings(Integration(dt_s=sim.settings.integration.dt_s / 2, substeps=2 * sim.settings.integration.substeps)))
     coarse_value = sim.simulate(op300, 31.7).max_dq_q0
     fine_value = fine.simulate(op300, 31.7).max_dq_q0
     assert abs(coarse_value - fine_value) < 1e-3
@@ -138,7 +138,7 @@ def test_8_monotonicity(scenario, sim, op300):
 
 def test_algebraic_loop_choice_is_immaterial(scenario, sim, op300):
     """vehicle.md §5: one more fixed-point pass on the wheel loads changes max ΔQ/Q0 by < 1e-3."""
-    iterated = Simulator(scenario.vehicle, scenario.env, scenario.wind, SimulationSettings(load_iterations=1))
+    iterated = Simulator(scenario.vehicle, scenario.env, scenario.wind, SimulationSettings(Integration(load_iterations=1)))
     assert abs(iterated.simulate(op300, 31.7).max_dq_q0 - sim.simulate(op300, 31.7).max_dq_q0) < 1e-3
 
 
@@ -149,7 +149,7 @@ def test_equilibrium_start_matches_ramp_and_hold(sim, op300):
     h = sim.model.structure.macro_dt_s
     ramp_s, hold_s = 4.0, 6.0
     t_pre = np.arange(int(round((ramp_s + hold_s) / h))) * h
-    mean = sim.wind.mean_wind_ms(gust)
+    mean = sim.history(op300, gust).equilibrium_wind_ms
     pre = mean * np.clip(t_pre / ramp_s, 0.0, 1.0)
     gust_part = direct.wind_ms
     wind = np.concatenate([pre, gust_part])

@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 from crosswind.scenarios.calibrate_run import run_stage1
-from crosswind.scenarios.screening_run import run_screening
 from crosswind.scenarios.calibration import load_calibration
 from crosswind.scenarios.executors import LocalExecutor
+from crosswind.scenarios.screening_run import run_screening
 
 
 def main() -> None:

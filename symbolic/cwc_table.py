@@ -12,7 +12,7 @@ from .batch import first_completed
 from .cwc import critical_gust
 from .grid import GridPoint, TargetSet
 from .parameters import Environment, Vehicle
-from .simulate import SimulationSettings, cached_simulator
+from .simulate import BeyondTable, SimulationSettings, cached_simulator
 from .status import CwcStatus
 from .wind import WindModel
 
@@ -83,8 +83,12 @@ def solve_point(task: PointTask) -> CwcPoint:
         r = sim.simulate(op, u)
         return r.max_dq_q0, r.bogie
 
-    result = critical_gust(response, job.env.unloading_limit, task.guess_ms, job.tolerance_ms, job.bracket_top_ms)
     p = task.point
+    try:
+        result = critical_gust(response, job.env.unloading_limit, task.guess_ms, job.tolerance_ms, job.bracket_top_ms)
+    except BeyondTable:  # low speed, large wind angle: the table ends before the gust does
+        return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, None, task.rcwc_ms, None, 0, 0,
+                        CwcStatus.BEYOND_TABLE, time.perf_counter() - t0)
     margin = None if result.cwc_ms is None else result.cwc_ms - task.rcwc_ms
     return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, result.cwc_ms, task.rcwc_ms, margin,
                     result.simulations, result.bogie, result.status, time.perf_counter() - t0)

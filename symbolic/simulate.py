@@ -24,6 +24,10 @@ class OutOfRange(ValueError):
     """An operating point outside what the model or its data cover."""
 
 
+class BeyondTable(OutOfRange):
+    """The relative wind's yaw angle passes the end of the coefficient table (the point is not assessed)."""
+
+
 @dataclass(frozen=True)
 class SimulationSettings:
     integration: Integration = Integration()
@@ -97,7 +101,7 @@ class Simulator:
         table = self.vehicle.model_coefficients()
         top = table.beta_deg[-1]
         if beta_max > top + 1e-9:
-            raise OutOfRange(f"yaw angle {beta_max:.1f} deg exceeds the coefficient table "
+            raise BeyondTable(f"yaw angle {beta_max:.1f} deg exceeds the coefficient table "
                              f"'{table.name}' (up to {top:g} deg)")
 
     def equilibrium(self, op: OperatingPoint, wind_ms: float) -> Equilibrium:

@@ -38,3 +38,13 @@ def test_resumed_points_get_the_uninterrupted_guesses(scenario):
         for key, r in resumed.items():
             f = fresh[key]
             assert (r.cwc_ms, r.simulations, r.bogie, r.status) == (f.cwc_ms, f.simulations, f.bogie, f.status)
+
+
+def test_a_point_beyond_the_coefficient_table_is_flagged_not_a_crash(scenario):
+    """At 110 km/h and a 170° wind the relative wind's yaw angle passes 90° long before overturning."""
+    from crosswind.symbolic.cwc_table import PointTask, solve_point
+    from crosswind.symbolic.status import CwcStatus
+
+    point = GridPoint(0.0, 170.0, 110.0, "V")
+    result = solve_point(PointTask(_job(scenario), point, 30.0, 30.0))
+    assert result.status == CwcStatus.BEYOND_TABLE and result.cwc_ms is None

@@ -76,6 +76,42 @@ class Evaluation:
         return str(SimulationStatus.FAILED if failed else SimulationStatus.OK)
 
 
+class PendingEvaluations:
+    """Design points in flight: ``ready`` returns those whose last simulation has finished."""
+
+    def __init__(self, futures: set[Future], n_designs: int, n_points: int):
+        self._futures = set(futures)
+        self._t0 = time.perf_counter()
+        self._y = np.full((n_designs, n_points), np.nan)
+        self._status = [["failed"] * n_points for _ in range(n_designs)]
+        self._left = [n_points] * n_designs
+
+    @property
+    def finished(self) -> bool:
+        return not self._futures
+
+    def ready(self, wait: bool, first: bool = False) -> list[tuple[int, Evaluation]]:
+        """Completed design points: without ``wait`` only those already done; with it all of them, or with
+        ``first`` as soon as at least one simulation has come back."""
+        out = []
+        while self._futures:
+            if wait:
+                done, self._futures = first_completed(self._futures)
+            else:
+                done = {f for f in self._futures if f.done()}
+                self._futures -= done
+            for fut in done:
+                (i, k), value, st = fut.result()
+                self._y[i, k], self._status[i][k] = value, st
+                self._left[i] -= 1
+                if self._left[i] == 0:
+                    out.append((i, Evaluation(self._y[i].copy(), tuple(self._status[i]),
+                                              time.perf_counter() - self._t0)))
+            if not wait or (first and out):
+                break
+        return out
+
+
 class Evaluator:
     def __init__(self, space: DesignSpace, env: Environment, wind: WindModel, points: list[ResponsePoint],
                  executor: Executor, settings: SimulationSettings | None = None, model: str = "mbd"):
@@ -87,24 +123,20 @@ class Evaluator:
         return [SimulationTask((i, k), vehicle, self.env, self.wind, self.settings, rp.point, rp.gust_peak_ms,
                                self.model) for k, rp in enumerate(self.points)]
 
+    def submit(self, vehicles: list[Vehicle]) -> PendingEvaluations:
+        """Start the simulations of ``vehicles``; collect them with ``ready``."""
+        futures = {self.executor.submit(run_task, t) for i, v in enumerate(vehicles) for t in self._tasks(i, v)}
+        self.simulations += len(futures)
+        return PendingEvaluations(futures, len(vehicles), len(self.points))
+
+    def submit_units(self, units: list) -> PendingEvaluations:
+        return self.submit([self.space.vehicle(u) for u in units])
+
     def evaluate_vehicles(self, vehicles: list[Vehicle]) -> Iterator[tuple[int, Evaluation]]:
         """(index, evaluation) of each vehicle, in the order they finish."""
-        t0 = time.perf_counter()
-        n = len(self.points)
-        y = np.full((len(vehicles), n), np.nan)
-        status = [["failed"] * n for _ in vehicles]
-        left = [n] * len(vehicles)
-        pending: set[Future] = {self.executor.submit(run_task, t) for i, v in enumerate(vehicles)
-                                for t in self._tasks(i, v)}
-        self.simulations += len(pending)
-        while pending:
-            done, pending = first_completed(pending)
-            for fut in done:
-                (i, k), value, st = fut.result()
-                y[i, k], status[i][k] = value, st
-                left[i] -= 1
-                if left[i] == 0:
-                    yield i, Evaluation(y[i].copy(), tuple(status[i]), time.perf_counter() - t0)
+        pending = self.submit(vehicles)
+        while not pending.finished:
+            yield from pending.ready(wait=True, first=True)
 
     def evaluate_as_completed(self, units: list) -> Iterator[tuple[int, Evaluation]]:
         """(index, evaluation) of each unit-cube point, in the order they finish."""

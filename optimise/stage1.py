@@ -46,18 +46,28 @@ class Stage1Result:
         return self.space.vehicle(self.best_unit)
 
 
-def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings, log: EvaluationLog,
-              resume: bool = False, progress=None) -> Stage1Result:
-    def objective(points):
+class _Stage1Batch:
+    """A batch of design points in flight, seen by the BO loop as (position, J, extra fields) when done."""
+
+    def __init__(self, space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings, points):
+        self.space, self.settings, self.points = space, settings, list(points)
+        self.pending = evaluator.submit_units(self.points)
+
+    def ready(self, wait: bool):
         out = []
-        for u, ev in zip(points, evaluator.evaluate(points)):
-            j = stage1_objective(ev.y, settings.limit, settings.lam, settings.theta)
-            out.append((j if ev.status == "ok" else float("nan"), {
+        for k, ev in self.pending.ready(wait):
+            u, s = self.points[k], self.settings
+            j = stage1_objective(ev.y, s.limit, s.lam, s.theta)
+            out.append((k, j if ev.status == "ok" else float("nan"), {
                 "y": [None if not np.isfinite(v) else float(v) for v in ev.y], "statuses": list(ev.statuses),
-                "x": space.named_values(u), "frequency_hz": space.frequency_hz(u), "wall_s": ev.wall_s}))
+                "x": self.space.named_values(u), "frequency_hz": self.space.frequency_hz(u), "wall_s": ev.wall_s}))
         return out
 
+
+def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings, log: EvaluationLog,
+              resume: bool = False, progress=None) -> Stage1Result:
     # the baseline opens the initial design: it is feasible and usually not far off
-    result = run(objective, space.dim, settings.bo, log, space.feasible, space.violation,
-                 resume, progress, first_point=space.nominal_unit())
+    result = run(lambda points: _Stage1Batch(space, evaluator, settings, points), space.dim, settings.bo, log,
+                 space.feasible, space.violation, resume, progress, first_point=space.nominal_unit(),
+                 feasible_many=space.feasible_many)
     return Stage1Result(space, result, settings)

@@ -127,3 +127,85 @@ def calibration_report(d: CalibrationReportData) -> Report:
     ]
     return Report(f"Interoperable vehicle calibration: {d.name}",
                   d.subtitle or f"on '{d.baseline}' against '{d.targets}'", warnings, sections)
+
+
+# ---------------------------------------------------------------- stage 2, validation, final parameters
+@dataclass(frozen=True)
+class Stage2Summary:
+    best_j: float
+    best_violation: float
+    best_index: int
+    evaluations: int
+    initial: int
+    converged: bool
+    history: list[dict]  # iteration, J, violation, nlp, predicted_J
+    knots_deg: list[float]
+    factors: dict[str, list[float]]  # coefficient -> knot factors of the final vehicle
+    y_rows: list[list]  # a_nc, β_w, speed, mark, target gust, y_k (stage 1 point), y_k (final), status
+    cwc: list[CwcPoint]
+    convergence: Path
+    settings: str
+
+
+def stage2_section(s: Stage2Summary) -> tuple[str, list]:
+    state = ("every simulated y_k at or above 0.9: all 16 CWCs at or below their RCWC" if s.best_violation == 0
+             else f"NOT met: the smallest simulated shortfall reached is {s.best_violation:.4f} (y_k below 0.9)")
+    hist = [[h["iteration"], "--" if h["J"] is None else f"{h['J']:.3g}",
+             "--" if h.get("predicted_J") is None else f"{h['predicted_J']:.3g}",
+             "--" if h["violation"] is None else f"{h['violation']:.4f}", h["nlp"]] for h in s.history]
+    knots = [[c] + [f"{f:.3f}" for f in v] for c, v in s.factors.items()]
+    return ("Stage 2: constrained refinement over spline knots", [
+        f"Objective Σ(y_k − 0.9)² = {s.best_j:.3g} at evaluation {s.best_index + 1} of {s.evaluations} "
+        f"({s.initial} in the initial design around the stage-1 point, then one NLP optimum per verify iteration); "
+        f"hard constraints: {state}. The loop {'converged' if s.converged else 'ended at its iteration budget'}. "
+        f"Only simulated values are reported. Settings: {s.settings}.",
+        (s.convergence, "Stage 2: simulated objective, the GPs' prediction of it, and the worst simulated shortfall "
+                        "per verify iteration."),
+        Table("Verify iterations", ["iteration", "J simulated", "J predicted", "worst shortfall", "Ipopt"], hist,
+              "rrrrl"),
+        Table("Final knot factors on the stage-1 curves (held constant below the first and above the last knot)",
+              ["coefficient"] + [f"{b:g}°" for b in s.knots_deg], knots, "l" + "r" * len(s.knots_deg)),
+        Table("Responses y_k = max ΔQ/Q0 at the calibration points, driven by their target gusts",
+              ["a_nc", "β_w", "speed", "mark", "target gust [m/s]", "y_k start", "y_k final", "status"], s.y_rows,
+              "rrrlrrrl"),
+        Table("CWC of the final vehicle at the calibration points (goal: within [RCWC - 0.25, RCWC])",
+              ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC - RCWC", "status"], cwc_rows(s.cwc), "rrrlrrrl")])
+
+
+@dataclass(frozen=True)
+class ValidationSummary:
+    figure: Path  # six panels, Figure 2 layout
+    coefficients: Path  # six coefficients, Figure 3 layout
+    labels: list[str]  # vehicles compared, in column order
+    rows: list[list]  # one per grid point: a_nc, β_w, speed, mark, RCWC, CWC of each vehicle, last margin
+    extremes: list[list]  # vehicle, a_nc, β_w, smallest and largest validation margin
+    compliant: int  # calibration points of the final vehicle at or below the RCWC
+    calibration_points: int
+
+
+def validation_section(v: ValidationSummary) -> tuple[str, list]:
+    head = ["a_nc", "β_w", "speed", "mark", "RCWC"] + v.labels + [f"{v.labels[-1]} − RCWC"]
+    return ("Validation at every grid point", [
+        f"The full CWC table of each vehicle ({len(v.rows)} points). Calibration points (C) were fitted; the "
+        f"others validate. Final vehicle: {v.compliant} of {v.calibration_points} calibration CWCs at or below "
+        "the RCWC. Grey bands in the figure: speed ranges the standard requires.",
+        (v.figure, "CWCs of the nominal, stage-1 and stage-2 vehicles against the RCWC (Figure 2 layout); squares: "
+                   "calibration points, circles: validation points."),
+        (v.coefficients, "Aerodynamic coefficients of the baseline, stage-1 and stage-2 vehicles with the ±40 % "
+                         "envelope (Figure 3 layout)."),
+        Table("Smallest and largest CWC − RCWC at the validation points, per condition [m/s]",
+              ["vehicle", "a_nc", "β_w", "min", "max"], v.extremes, "lrrrr"),
+        Table("Compliance at all points: CWC [m/s] per vehicle (C: calibration, *: required by the standard)",
+              head, v.rows, "rrrlr" + "r" * len(v.labels) + "r")])
+
+
+def final_parameters_table(rows: list[VariableRow], knotted: list[str]) -> Table:
+    """Table 4 layout: every candidate with its nominal and final value and the change."""
+    body = []
+    for r in rows:
+        note = " (× knot factors)" if r.name in knotted else ""
+        body.append([r.name + note, f"{r.nominal:.6g}", f"{r.value:.6g}", f"{(r.value / r.nominal - 1) * 100:+.1f} %",
+                     r.rule, "yes" if r.moved else "no"])
+    return Table("Final parameters of the interoperable vehicle against nominal (Table 4 layout); aerodynamic rows "
+                 "are whole-curve scales, and the knotted curves carry the stage-2 factors on top",
+                 ["parameter", "nominal", "final", "change", "bounds", "calibrated"], body, "lrrrll")

@@ -117,14 +117,23 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Pa
 
 
 def coefficient_curves(beta_deg, curves: dict[str, dict[str, list]], path: Path, table: dict | None = None,
-                       title: str = "") -> Path:
-    """The six coefficients over yaw angle; ``curves`` maps a label to {name: values on beta_deg}."""
+                       title: str = "", envelope: float | None = None) -> Path:
+    """The six coefficients over yaw angle; ``curves`` maps a label to {name: values on beta_deg}.
+
+    With ``envelope`` (a fraction, 0.4 for ±40 %) the band allowed around the
+    first curve (the baseline) is shaded.
+    """
     names = ("C_Fx", "C_Fy", "C_Fz", "C_Mx", "C_My", "C_Mz")
     fig = Figure(figsize=(12, 6.5))
     axes = fig.subplots(2, 3).ravel()
+    styles = ("k-", "-", "--", ":")
     for ax, name in zip(axes, names):
-        for label, values in curves.items():
-            ax.plot(beta_deg, values[name], label=label)
+        if envelope is not None:
+            base = np.asarray(next(iter(curves.values()))[name], dtype=float)
+            ax.fill_between(beta_deg, (1 - envelope) * base, (1 + envelope) * base, color="0.9",
+                            label=f"±{envelope * 100:g} % of baseline")
+        for (label, values), style in zip(curves.items(), styles):
+            ax.plot(beta_deg, values[name], style, lw=1.3, label=label)
         if table is not None:
             ax.plot(table["beta_deg"], table[name], "k.", ms=5, label="table points")
         ax.set_title(name)
@@ -156,6 +165,32 @@ def mu_star_bars(rows: list[dict], retained: list[str], path: Path, title: str =
     if title:
         ax.set_title(title)
     fig.tight_layout()
+    return _save(fig, path)
+
+
+def stage2_convergence(history: list[dict], path: Path) -> Path:
+    """Per verify iteration: the simulated objective, the NLP's predicted one, and the worst shortfall."""
+    fig = Figure(figsize=(8, 4.5))
+    ax = fig.subplots()
+    it = [h["iteration"] for h in history]
+    j = [np.nan if h["J"] is None else h["J"] for h in history]
+    pred = [np.nan if h.get("predicted_J") is None else h["predicted_J"] for h in history]
+    viol = [np.nan if h["violation"] is None else h["violation"] for h in history]
+    ax.semilogy(it, np.maximum(j, 1e-12), "o-", color="tab:blue", label="objective Σ(y_k − 0.9)², simulated")
+    ax.semilogy(it, np.maximum(pred, 1e-12), "x:", color="tab:blue", alpha=0.6, label="objective, GP prediction")
+    ax.set_xlabel("verify iteration")
+    ax.set_ylabel("objective")
+    ax.grid(alpha=0.3, which="both")
+    ax2 = ax.twinx()
+    ax2.plot(it, viol, "s--", color="tab:red", label="worst shortfall max(0.9 − y_k), simulated")
+    ax2.set_ylabel("worst shortfall (0: compliant)", color="tab:red")
+    ax2.set_ylim(bottom=0.0, top=max([v for v in viol if np.isfinite(v)] + [1e-3]) * 1.2)
+    lines = ax.get_legend_handles_labels()
+    lines2 = ax2.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=8, loc="upper right")
+    ax.set_title("Stage 2: verify loop")
+    if not it:
+        ax.text(0.5, 0.5, "no verify iteration ran", transform=ax.transAxes, ha="center")
     return _save(fig, path)
 
 

@@ -26,6 +26,7 @@ from crosswind.reports.calibration_report import (
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.parameters import Provenance, Vehicle
+from crosswind.symbolic.status import CwcStatus
 
 from .calibration import CalibrationSpec
 from .cwc_run import progress_bar
@@ -43,11 +44,16 @@ class Stage1Run:
     report: ReportFiles | None
     wall_s: float
     simulations: int
+    key: str = ""
+    skipped: bool = False  # complete results for the same inputs were found: nothing was recomputed
+    main_s: float = 0.0  # CPU time of the main process over the stage
 
     def summary(self) -> dict:
         best = self.result.best
         bo = self.result.bo
-        return {"evaluations": len(bo.entries), "failed": bo.failed, "best_J": best["J"],
+        return {"stage": 1, "inputs_key": self.key, "budget": self.result.settings.bo.budget,
+                "skipped": self.skipped, "main_process_share": round(self.main_s / max(self.wall_s, 1e-9), 3),
+                "evaluations": len(bo.entries), "failed": bo.failed, "best_J": best["J"],
                 "best_index": best["index"], "y": best["y"], "x": best["x"],
                 "vehicle": str(self.files["vehicle"]), "run": str(self.files["run"]),
                 "log": str(self.files["log"]), "wall_s": round(self.wall_s, 3), "simulations": self.simulations,
@@ -58,7 +64,7 @@ class Stage1Run:
 
 
 def calibration_cwc_rows(points: list[CwcPoint]) -> list[dict]:
-    return [{"anc_ms2": p.anc_ms2, "wind_angle_deg": p.wind_angle_deg, "speed_kmh": p.speed_kmh,
+    return [{"anc_ms2": p.anc_ms2, "wind_angle_deg": p.wind_angle_deg, "speed_kmh": p.speed_kmh, "mark": p.mark,
              "cwc_ms": p.cwc_ms, "rcwc_ms": p.rcwc_ms, "margin_ms": p.margin_ms, "status": str(p.status)}
             for p in points]
 
@@ -96,10 +102,24 @@ def write_calibrated(spec: CalibrationSpec, vehicle: Vehicle, out_dir: Path, sta
     return {"vehicle": vehicle_path, "run": run_path}
 
 
+def read_summary(out_dir: Path) -> dict | None:
+    """A stage's summary.json, or None when it is missing or unreadable (then the stage runs)."""
+    try:
+        data = json.loads((Path(out_dir) / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def points_of(rows: list[dict]) -> list[CwcPoint]:
+    return [CwcPoint(r["anc_ms2"], r["wind_angle_deg"], r["speed_kmh"], r.get("mark", "C"), r["cwc_ms"], r["rcwc_ms"],
+                     r["margin_ms"], 0, 0, CwcStatus(r["status"])) for r in rows]
+
+
 def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screening_file: Path,
                budget: int | None = None, batch: int | None = None, seed: int | None = None, resume: bool = False,
                progress: bool = False, report: bool = True) -> Stage1Run:
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     screening = read_screening(screening_file, spec)
     space = spec.space.with_active(screening.retained)
     bo = spec.stage1.bo
@@ -112,11 +132,18 @@ def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screeni
     out_dir.mkdir(parents=True, exist_ok=True)
     # the schedule does not depend on the budget: resuming with a larger one continues the run
     key_settings = dataclasses.replace(settings, bo=dataclasses.replace(bo, budget=0))
-    log = EvaluationLog(out_dir / "evaluations.jsonl",
-                        fingerprint(space, evaluator.points, evaluator.settings, key_settings))
+    key = fingerprint(space, evaluator.points, evaluator.settings, key_settings)
+    log = EvaluationLog(out_dir / "evaluations.jsonl", key)
     check_log(log, resume)
-    with progress_bar(bo.budget, progress, "stage 1", "eval") as bar:
+    before = read_summary(out_dir) if resume else None
+    complete = before is not None and before.get("inputs_key") == key and before.get("budget") == bo.budget
+    with progress_bar(bo.budget, progress and not complete, "stage 1", "eval") as bar:
         result = calibrate(space, evaluator, settings, log, resume, lambda n, total: bar.update(n - bar.n))
+    if complete and len(result.bo.entries) >= bo.budget:  # nothing new: the files written then stand
+        files = {k: Path(before[k]) for k in ("log", "vehicle", "run")} | {"convergence": out_dir / "convergence.png"}
+        return Stage1Run(result, files, points_of(before["calibration_cwc"]), None, before["wall_s"],
+                         before["simulations"], key, skipped=True,
+                         main_s=before.get("main_process_share", 0.0) * before["wall_s"])
     files = {"log": log.path}
     files["convergence"] = figures.convergence([e["J"] for e in result.bo.entries], out_dir / "convergence.png",
                                                bo.n_initial(space.dim), "Stage 1: Bayesian optimisation")
@@ -125,7 +152,8 @@ def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screeni
                               "evaluations", calibration_record(vehicle, {"stage1": result.best_values}))
     cwc = cwc_at_calibration_points(spec, vehicle, executor)
     run = Stage1Run(result, files, cwc, None, time.perf_counter() - t0,
-                    evaluator.simulations + sum(p.simulations for p in cwc))
+                    evaluator.simulations + sum(p.simulations for p in cwc), key,
+                    main_s=time.process_time() - cpu0)
     atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
     if report:
         data = stage1_report_data(spec, run, screening)

@@ -9,19 +9,22 @@ from crosswind.optimise.bayesopt import BOSettings
 from crosswind.optimise.evaluation import ResponsePoint
 from crosswind.optimise.space import DesignSpace, DesignVariable, nominal_value
 from crosswind.optimise.stage1 import Stage1Settings
+from crosswind.optimise.stage2 import Stage2Settings
 from crosswind.symbolic.grid import Grid, GridPoint, TargetSet
 from crosswind.symbolic.parameters import Provenance, Vehicle
 
 from .api import Scenario, load_scenario
 from .errors import ScenarioError
-from .fields import check_keys, mapping, number, provenance, whole_number
+from .fields import check_keys, in_range, mapping, number, number_list, provenance, whole_number
 from .loader import DATA
 from .runfile import RunSpec, load_run
 from .tables import load_grid, load_targets
 from .yamlio import read_yaml
 
 DEFAULT_CALIBRATION = Path(str(DATA)).parent / "calibration" / "interoperable.yaml"
-_TOP_KEYS = ("name", "provenance", "run", "variables", "frequency_band_hz", "screening", "stage1")
+_TOP_KEYS = ("name", "provenance", "run", "variables", "frequency_band_hz", "screening", "stage1", "stage2")
+_STAGE2_KEYS = ("coefficients", "knots_deg", "half_width", "initial_points", "iterations", "kappa", "margin",
+                "tighten", "improvement_tol", "patience", "seed")
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,7 @@ class CalibrationSpec:
     space: DesignSpace
     screening: ScreeningSpec
     stage1: Stage1Settings
+    stage2: Stage2Settings
     grid: Grid
     targets: TargetSet
     calibration_points: list[ResponsePoint] = field(default_factory=list)
@@ -137,6 +141,52 @@ def _stage1(data: dict, limit: float, path: Path) -> Stage1Settings:
                           number(s1.get("theta", 10.0), path, "stage1.theta", "", "non-negative"), limit)
 
 
+def _max_change(space: DesignSpace, coefficients, path: Path) -> float:
+    """The Table-2 range of the knotted curves: the relative bound of their stage-1 scale factors."""
+    spans = set()
+    for coef in coefficients:
+        var = next((v for v in space.variables if v.field == f"aero_scale.{coef}"), None)
+        if var is None:
+            raise ScenarioError(path, "stage2.coefficients", "coefficients whose scale is a design variable "
+                                "(their bounds give the stage-2 range)", coef)
+        spans.add(round((var.upper - var.lower) / (2 * var.nominal), 9))
+    if len(spans) != 1:
+        raise ScenarioError(path, "stage2.coefficients", "coefficients with one relative range", sorted(spans))
+    return spans.pop()
+
+
+def _stage2(data: dict, space: DesignSpace, limit: float, path: Path) -> Stage2Settings:
+    s2 = mapping(data.get("stage2"), path, "stage2")
+    check_keys(s2, _STAGE2_KEYS, path, "stage2.")
+    base = Stage2Settings()
+    coefficients = s2.get("coefficients", list(base.coefficients))
+    if not isinstance(coefficients, list) or not coefficients or len(set(coefficients)) != len(coefficients):
+        raise ScenarioError(path, "stage2.coefficients", "a list of distinct coefficient names", coefficients)
+    knots = number_list(s2.get("knots_deg", list(base.knots_deg)), path, "stage2.knots_deg")
+    if len(knots) < 2 or any(b <= a for a, b in zip(knots, knots[1:])) or knots[0] < 0 or knots[-1] > 90:
+        raise ScenarioError(path, "stage2.knots_deg", "at least two increasing yaw angles within 0-90 deg",
+                            list(knots))
+    tighten = s2.get("tighten", base.tighten)
+    if not isinstance(tighten, bool):
+        raise ScenarioError(path, "stage2.tighten", "true or false", tighten)
+    init = s2.get("initial_points")
+    half = in_range(number(s2.get("half_width", base.half_width), path, "stage2.half_width", "", "positive"),
+                    1e-3, 0.4, path, "stage2.half_width")
+    return Stage2Settings(
+        knots_deg=tuple(float(k) for k in knots), coefficients=tuple(coefficients), half_width=half,
+        initial_points=None if init is None else whole_number(init, path, "stage2.initial_points", 2, 100_000),
+        iterations=whole_number(s2.get("iterations", base.iterations), path, "stage2.iterations", 1, 1000),
+        kappa=number(s2.get("kappa", base.kappa), path, "stage2.kappa", "", "non-negative"),
+        margin=in_range(number(s2.get("margin", base.margin), path, "stage2.margin", "", "non-negative"), 0.0, 0.05,
+                        path, "stage2.margin"),
+        tighten=tighten,
+        improvement_tol=number(s2.get("improvement_tol", base.improvement_tol), path, "stage2.improvement_tol", "",
+                               "non-negative"),
+        patience=whole_number(s2.get("patience", base.patience), path, "stage2.patience", 1, 1000),
+        seed=whole_number(s2.get("seed", base.seed), path, "stage2.seed", 0, 2**32 - 1), limit=limit,
+        max_change=_max_change(space, coefficients, path))
+
+
 def load_calibration(path=DEFAULT_CALIBRATION) -> CalibrationSpec:
     path = Path(path).resolve()
     data = read_yaml(path)
@@ -154,6 +204,7 @@ def load_calibration(path=DEFAULT_CALIBRATION) -> CalibrationSpec:
     targets = load_targets(run.targets, grid)
     screening = _screening(data, [v.name for v in space.variables], targets, path)
     stage1 = _stage1(data, scenario.env.unloading_limit, path)
+    stage2 = _stage2(data, space, scenario.env.unloading_limit, path)
     points = [ResponsePoint(p, targets.target(p)) for p in grid.select("calibration")]
     return CalibrationSpec(str(data.get("name", path.stem)), path, provenance(data, path), run, scenario, space,
-                           screening, stage1, grid, targets, points)
+                           screening, stage1, stage2, grid, targets, points)

@@ -134,14 +134,24 @@ def _calibration_parsers(sub) -> None:
                      help="model screened (default: mbd; quasi-static for an instant check)")
     scr.set_defaults(func=cmd_screen)
 
-    cal = sub.add_parser("calibrate", help="calibrate the interoperable vehicle (stage 1: Bayesian optimisation)",
-                         description=("Stage 1: Bayesian optimisation (GPy) of the retained variables so that max "
-                                      "ΔQ/Q0 at the 16 calibration points, driven by their target gusts, sits at the "
-                                      "limit or just above it. Every evaluation is appended to evaluations.jsonl; "
-                                      "--resume continues a killed run. Writes the best vehicle as a complete YAML "
-                                      "file and a run file for 'crosswind cwc'. " + PROVENANCE_NOTE))
+    cal = sub.add_parser("calibrate", help="calibrate the interoperable vehicle (stage 1, stage 2, or all)",
+                         description=(
+                             "Stage 1: Bayesian optimisation (GPy) of the retained multibody and aerodynamic "
+                             "variables so that max ΔQ/Q0 at the 16 calibration points, driven by their target "
+                             "gusts, sits at the limit. Stage 2: from stage 1's best vehicle, an Ipopt NLP over "
+                             "factor knots of C_Fy, C_Fz, C_Mx, C_Mz (cumulative change and topology kept) with hard "
+                             "constraints y_k >= 0.9 (CWC <= RCWC), on GP models checked by simulation until the "
+                             "simulated responses comply. 'all': screening, stage 1, stage 2 and the 77-point "
+                             "validation of the nominal, stage-1 and stage-2 vehicles, with one report; each stage "
+                             "continues from results of the same inputs. Every evaluation is logged as it "
+                             "finishes; --resume continues a killed stage. Writes the vehicle as a complete YAML "
+                             "file and a run file for 'crosswind cwc'. Exit 1 when stage 2 cannot meet the "
+                             "constraints. " + PROVENANCE_NOTE))
     common(cal)
-    cal.add_argument("--stage", type=int, choices=(1,), required=True, help="calibration stage (1)")
+    cal.add_argument("--stage", choices=("1", "2", "all"), required=True,
+                     help="1: Bayesian optimisation; 2: constrained refinement (reads OUT/stage1); all: the pipeline")
+    cal.add_argument("--iterations", type=at_least(1, 1000), default=None,
+                     help="stage-2 verify iterations (default: the file's)")
     cal.add_argument("--budget", type=at_least(2, 100_000), default=None,
                      help="objective evaluations (default: the file's, 150)")
     cal.add_argument("--batch", type=int, choices=(1, 2), default=None, help="points per BO step (default: the file's)")

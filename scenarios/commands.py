@@ -172,10 +172,19 @@ def screen(args) -> int:
 
 
 def calibrate(args) -> int:
-    from .calibrate_run import run_stage1
     from .calibration import DEFAULT_CALIBRATION, load_calibration
 
     spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
+    if args.stage == "1":
+        return _calibrate_stage1(args, spec)
+    if args.stage == "2":
+        return _calibrate_stage2(args, spec)
+    return _calibrate_all(args, spec)
+
+
+def _calibrate_stage1(args, spec) -> int:
+    from .calibrate_run import run_stage1
+
     out = args.out / "stage1"
     screening = args.screening or args.out / "screening" / "retained.yaml"
     with claimed(out, command_line()), executor_for(args) as executor:
@@ -184,7 +193,7 @@ def calibrate(args) -> int:
     s = run.summary()
     print(f"crosswind calibrate --stage 1 — {spec.name}: {s['evaluations']} evaluations ({s['failed']} failed), "
           f"best J = {s['best_J']:.4g} (evaluation {s['best_index'] + 1}), {s['simulations']} simulations, "
-          f"{s['wall_s']:.1f} s")
+          f"{s['wall_s']:.1f} s, main-process share {s['main_process_share']:.2f}")
     print("  y_k at the best point: " + " ".join("--" if y is None else f"{y:.3f}" for y in s["y"]))
     print_calibration_cwc(s["calibration_cwc"])
     for kind in ("log", "vehicle", "run"):
@@ -193,6 +202,67 @@ def calibrate(args) -> int:
     if args.json:
         print_json(s)
     return EXIT_OK
+
+
+def _calibrate_stage2(args, spec) -> int:
+    from .stage2_run import run_stage2
+
+    out = args.out / "stage2"
+    with claimed(out, command_line()), executor_for(args) as executor:
+        run = run_stage2(spec, out, executor, args.out / "stage1", args.resume, progress_wanted(args),
+                         args.iterations)
+    s = run.summary()
+    print(f"crosswind calibrate --stage 2 — {spec.name}: {s['evaluations']} evaluations, {s['iterations']} verify "
+          f"iterations ({'converged' if s['converged'] else 'iteration budget used'}), best objective "
+          f"{s['best_J']:.4g}, {s['simulations']} simulations, {s['wall_s']:.1f} s, main-process share "
+          f"{s['main_process_share']:.2f}")
+    _print_compliance(s)
+    for kind in ("log", "vehicle", "run"):
+        print(f"  {kind}: {s[kind]}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK if s["compliant"] and s["max_violation_ms"] <= 0 else EXIT_FAILED
+
+
+def _print_compliance(s: dict) -> None:
+    print_calibration_cwc(s["calibration_cwc"])
+    if s["compliant"] and s["max_violation_ms"] <= 0:
+        print("  compliant: every calibration CWC at or below its RCWC (simulated)")
+    else:
+        print(f"  NOT compliant within the budget: smallest simulated shortfall of y_k below 0.9 reached "
+              f"{s['best_violation']:.4f}; worst calibration CWC above its RCWC by {s['max_violation_ms']:.3f} m/s; "
+              "the compliant-most vehicle was written")
+
+
+def _calibrate_all(args, spec) -> int:
+    from contextlib import ExitStack
+
+    from .pipeline_run import run_all
+
+    with ExitStack() as held:
+        # the pipeline's folder and each stage's: a single-stage run into one of them must wait too
+        for folder in (args.out, *(args.out / name for name in ("screening", "stage1", "stage2", "validation"))):
+            held.enter_context(claimed(folder, command_line()))
+        executor = held.enter_context(executor_for(args))
+        run = run_all(spec, args.out, executor, progress_wanted(args), report=not args.no_report)
+    s = run.summary()
+    print(f"crosswind calibrate --stage all — {spec.name}: {s['simulations']} simulations, {s['wall_s']:.1f} s")
+    for name, st in s["stages"].items():
+        print(f"  {name}: {st['wall_s']:.1f} s, {st['simulations']} simulations, main-process share "
+              f"{st['main_process_share']:.2f}{' (complete results reused)' if st['skipped'] else ''}")
+    _print_compliance(run.stage2.summary())
+    for label, v in s["validation"].items():
+        for c in v["per_condition"]:
+            lo, hi = c["min_margin_ms"], c["max_margin_ms"]
+            text = "--" if lo is None else f"{lo:+.2f} .. {hi:+.2f}"
+            print(f"  validation {label}: a_nc {c['anc_ms2']:g} β_w {c['wind_angle_deg']:g}°: CWC − RCWC {text} m/s "
+                  f"over {c['points']} points")
+    print(f"  vehicle: {s['vehicle']}")
+    print(f"  run: {s['run']}")
+    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + '); LaTeX source: ' + str(s['tex'])}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK if s["compliant"] else EXIT_FAILED
 
 
 def print_calibration_cwc(rows: list[dict]) -> None:

@@ -33,6 +33,8 @@ class ScreeningRun:
     wall_s: float
     simulations: int
     model: str = "mbd"
+    computed: int = 0  # simulations run in this invocation (the others were resumed from the log)
+    main_s: float = 0.0  # CPU time of the main process
 
     @property
     def no_equilibrium(self) -> int:
@@ -55,7 +57,7 @@ def point_text(spec: CalibrationSpec) -> str:
 def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, trajectories: int | None = None,
                   seed: int | None = None, model: str = "mbd", progress: bool = False,
                   resume: bool = False) -> ScreeningRun:
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     sc = spec.screening
     trajectories = trajectories or sc.trajectories
     seed = sc.seed if seed is None else seed
@@ -73,7 +75,8 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, traj
     result = morris.analyze(space, x, y, statuses, sc.levels, seed)
     retained = result.retained(sc.fix_smallest, sc.force_fix)
     files = write_screening(spec, result, retained, out_dir, model, len(x))
-    return ScreeningRun(result, retained, {"log": log.path, **files}, time.perf_counter() - t0, len(x), model)
+    return ScreeningRun(result, retained, {"log": log.path, **files}, time.perf_counter() - t0, len(x), model,
+                        evaluator.simulations, time.process_time() - cpu0)
 
 
 def write_screening(spec: CalibrationSpec, result: morris.ScreeningResult, retained: list[str], out_dir: Path,

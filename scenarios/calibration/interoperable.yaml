@@ -54,3 +54,17 @@ stage1:
   lambda: 1.0            # weight of the worst-point penalty P1
   theta: 10.0            # weight of the non-conservative penalty P2
   acquisition: ei        # ei | lcb
+stage2:
+  # factor knots on the stage-1 curves of these coefficients (C_Fx, C_My keep their stage-1 scale);
+  # the factor is held below the first and above the last knot
+  coefficients: [C_Fy, C_Fz, C_Mx, C_Mz]
+  knots_deg: [7.5, 10, 12.5, 15, 17.5, 20, 22.5, 25, 27.5, 30, 32.5]
+  half_width: 0.04       # knot box around the stage-1 curves (±4 %): where the GPs are fitted
+  initial_points: null   # null: 2·d + 1 (the stage-1 point and a Latin hypercube in the box)
+  iterations: 12         # verify iterations: NLP solve, then 16 simulations of its optimum
+  kappa: 0.0             # robust constraint: GP mean - kappa·sigma >= 0.9 (0: rely on verify-and-tighten)
+  margin: 0.001          # required y_k - 0.9 in the NLP, a hair on the safe side
+  tighten: true          # raise a point's constraint by its simulated shortfall
+  improvement_tol: 0.02  # progress: a compliant optimum improving the best objective by more than 2 %
+  patience: 2            # stop after this many iterations without progress (once compliant)
+  seed: 11

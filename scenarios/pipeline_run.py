@@ -1,0 +1,119 @@
+"""`crosswind calibrate --stage all`: screening → stage 1 → stage 2 → validation → one report.
+
+Every stage writes into its own folder under OUT and continues from results
+already there for the same inputs (exact resume; a stage whose complete
+results exist is not recomputed).  Results of other inputs are replaced.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+from crosswind.reports.calibration_report import (
+    CalibrationReportData,
+    calibration_report,
+    final_parameters_table,
+    screening_section,
+    stage1_section,
+    stage2_section,
+    validation_section,
+)
+from crosswind.reports.latex import ReportFiles, build
+
+from .calibrate_run import Stage1Run, input_data, run_stage1, stage1_summary
+from .calibration import CalibrationSpec
+from .calibration_reporting import final_rows, stage2_summary, validation_summary
+from .outdir import atomic_write_text
+from .results import ResumeMismatch
+from .screening_run import read_screening, run_screening
+from .stage2_run import Stage2Run, run_stage2, stage1_vehicle
+from .validation_run import ValidationTable, condition_extremes, validation_table
+
+
+@dataclass(frozen=True)
+class PipelineRun:
+    stages: dict[str, dict]  # per stage: wall_s, simulations, main_process_share, skipped
+    stage1: Stage1Run
+    stage2: Stage2Run
+    validation: list[ValidationTable]
+    report: ReportFiles | None
+    wall_s: float
+
+    @property
+    def compliant(self) -> bool:
+        return self.stage2.result.compliant and self.stage2.max_violation_ms <= 0.0
+
+    def summary(self) -> dict:
+        s2 = self.stage2.summary()
+        return {"vehicle": s2["vehicle"], "run": s2["run"], "stages": self.stages, "wall_s": round(self.wall_s, 3),
+                "simulations": sum(s["simulations"] for s in self.stages.values()),
+                "calibration_cwc": s2["calibration_cwc"], "max_violation_ms": s2["max_violation_ms"],
+                "compliant": self.compliant, "best_J": s2["best_J"], "stage1_best_J": self.stage1.result.best["J"],
+                "validation": {t.label: {"csv": str(t.csv), "per_condition": condition_extremes(t)}
+                               for t in self.validation},
+                "report": str(self.report.pdf) if self.report and self.report.pdf else None,
+                "report_reason": self.report.reason if self.report else None,
+                "tex": str(self.report.tex) if self.report else None}
+
+
+def _resuming(run, *args, **kwargs):
+    """Continue from results of the same inputs; results of other inputs are replaced."""
+    try:
+        return run(*args, resume=True, **kwargs)
+    except ResumeMismatch:
+        return run(*args, resume=False, **kwargs)
+
+
+def _stage_record(wall_s: float, simulations: int, main_s: float, skipped: bool) -> dict:
+    return {"wall_s": round(wall_s, 3), "simulations": simulations,
+            "main_process_share": round(main_s / max(wall_s, 1e-9), 3), "skipped": skipped}
+
+
+def run_all(spec: CalibrationSpec, out: Path, executor: Executor, progress: bool = False,
+            report: bool = True) -> PipelineRun:
+    t0 = time.perf_counter()
+    out = Path(out)
+    scr = _resuming(run_screening, spec, out / "screening", executor, progress=progress)
+    stages = {"screening": _stage_record(scr.wall_s, scr.computed, scr.main_s, scr.computed == 0)}
+    s1 = _resuming(run_stage1, spec, out / "stage1", executor, scr.files["retained"], progress=progress,
+                   report=False)
+    stages["stage1"] = _stage_record(s1.wall_s, 0 if s1.skipped else s1.simulations, s1.main_s, s1.skipped)
+    s2 = _resuming(run_stage2, spec, out / "stage2", executor, out / "stage1", progress=progress)
+    stages["stage2"] = _stage_record(s2.wall_s, 0 if s2.skipped else s2.simulations, s2.main_s, s2.skipped)
+    t1, cpu1 = time.perf_counter(), time.process_time()
+    stage1, _ = stage1_vehicle(spec, out / "stage1")
+    vehicles = {"nominal": spec.scenario.vehicle, "stage 1": stage1, "stage 2": s2.vehicle}
+    tables = [validation_table(spec, label, v, out / "validation" / label.replace(" ", ""), executor, progress)
+              for label, v in vehicles.items()]
+    stages["validation"] = _stage_record(time.perf_counter() - t1, sum(t.simulations for t in tables if t.computed),
+                                         time.process_time() - cpu1, all(t.computed == 0 for t in tables))
+    run = PipelineRun(stages, s1, s2, tables, None, time.perf_counter() - t0)
+    if report:
+        data = _report_data(spec, run, vehicles, out, scr.files["retained"])
+        run = dataclasses.replace(run, report=build(calibration_report(data), out, "calibration-report"))
+    atomic_write_text(out / "summary.json", json.dumps(run.summary(), indent=2, default=str))
+    return run
+
+
+def _report_data(spec: CalibrationSpec, run: PipelineRun, vehicles: dict, out: Path,
+                 screening_file: Path) -> CalibrationReportData:
+    screening = read_screening(screening_file, spec)
+    moved = set(run.stage1.result.space.active)
+    knotted = list(run.stage2.result.settings.coefficients)
+    validation = validation_summary(spec, run.validation, vehicles, out)
+    sections = [screening_section(screening), stage1_section(stage1_summary(spec, run.stage1)),
+                stage2_section(stage2_summary(spec, run.stage2)), validation_section(validation),
+                ("Final parameters", [final_parameters_table(final_rows(spec, run.stage2.vehicle, moved), knotted)])]
+    stage_text = "; ".join(f"{name}: {s['wall_s']:.1f} s, {s['simulations']} simulations, main-process share "
+                           f"{s['main_process_share']:.2f}{' (complete results reused)' if s['skipped'] else ''}"
+                           for name, s in run.stages.items())
+    return CalibrationReportData(
+        spec.name, spec.scenario.vehicle.name, spec.targets.name, input_data(spec), sections,
+        {"wall time": f"{run.wall_s:.1f} s", "stages": stage_text, "final vehicle": str(run.stage2.files["vehicle"]),
+         "run file": str(run.stage2.files["run"])},
+        f"screening, stage 1, stage 2 and validation of '{spec.scenario.vehicle.name}' against '{spec.targets.name}'")

@@ -1,0 +1,60 @@
+"""Validation of a calibration (calibration.md §5): the full CWC table of each vehicle, CWC − RCWC everywhere."""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+from crosswind.symbolic.cwc_table import CwcJob, CwcPoint
+from crosswind.symbolic.parameters import Vehicle
+
+from .calibration import CalibrationSpec
+from .cwc_run import compute_table
+from .results import ResumeMismatch
+
+
+@dataclass(frozen=True)
+class ValidationTable:
+    label: str  # nominal, stage 1, stage 2
+    vehicle: str
+    points: list[CwcPoint]
+    csv: Path
+    computed: int
+    wall_s: float
+
+    @property
+    def simulations(self) -> int:
+        return sum(p.simulations for p in self.points)
+
+    def margins(self, calibration: bool) -> list[float]:
+        return [p.margin_ms for p in self.points if p.margin_ms is not None
+                and p.mark.startswith("C") == calibration]
+
+
+def validation_table(spec: CalibrationSpec, label: str, vehicle: Vehicle, out_dir: Path, executor: Executor,
+                     progress: bool = False) -> ValidationTable:
+    """All grid points of one vehicle into ``out_dir/cwc.csv``; rows already there for the same inputs are kept."""
+    t0 = time.perf_counter()
+    sc = spec.scenario
+    job = CwcJob(vehicle, sc.env, sc.wind, sc.settings, spec.run.tolerance_ms, spec.run.bracket_top_ms)
+    points = list(spec.grid.select("all"))
+    csv = Path(out_dir) / "cwc.csv"
+    try:
+        rows, computed = compute_table(job, points, spec.targets, csv, executor, True, progress)
+    except ResumeMismatch:  # an earlier table of another vehicle (e.g. before stage 2 ran again): start afresh
+        rows, computed = compute_table(job, points, spec.targets, csv, executor, False, progress)
+    return ValidationTable(label, vehicle.name, rows, csv, computed, time.perf_counter() - t0)
+
+
+def condition_extremes(table: ValidationTable) -> list[dict]:
+    """Per condition, the largest and smallest margin CWC − RCWC at the validation points."""
+    out = []
+    conditions = dict.fromkeys((p.anc_ms2, p.wind_angle_deg) for p in table.points)
+    for anc, angle in conditions:
+        m = [p.margin_ms for p in table.points if (p.anc_ms2, p.wind_angle_deg) == (anc, angle)
+             and not p.mark.startswith("C") and p.margin_ms is not None]
+        out.append({"anc_ms2": anc, "wind_angle_deg": angle, "points": len(m),
+                    "min_margin_ms": min(m) if m else None, "max_margin_ms": max(m) if m else None})
+    return out

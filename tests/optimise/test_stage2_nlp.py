@@ -1,0 +1,139 @@
+"""Stage 2's pieces without the vehicle model: the closed-form GP, the knot constraints and the NLP."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+from crosswind.optimise.stage2 import gp
+from crosswind.optimise.stage2.knots import DENSE_GRID_DEG, curve_constraints, knot_space, knotted_vehicle
+from crosswind.optimise.stage2.nlp import NlpProblem, objective_gradient, solve
+from crosswind.symbolic import splines
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    rng = np.random.default_rng(3)
+    z = rng.uniform(-1, 1, (40, 6))
+    y = 0.9 + z @ np.array([0.02, -0.01, 0.005, 0.0, 0.03, -0.004]) + 0.003 * np.sin(3 * z[:, 0]) * z[:, 1]
+    return z, y, gp.fit(z, y)
+
+
+def test_casadi_gp_equals_gpy_noiseless_prediction(fitted):
+    z, _, fit = fitted
+    f = gp.casadi_function(fit.model)
+    rng = np.random.default_rng(4)
+    query = np.vstack([rng.uniform(-1.2, 1.2, (12, 6)), z[:3]])  # include training points (r = 0)
+    mean, var = fit.model.predict_noiseless(query)
+    for q, m, v in zip(query, mean[:, 0], var[:, 0]):
+        cm, cv = (float(a) for a in f(q))
+        assert abs(cm - m) < 1e-8
+        assert abs(cv - v) < 1e-8
+
+
+def test_gp_rebuilt_from_hyperparameters_is_the_fitted_one(fitted):
+    z, y, fit = fitted
+    again = gp.rebuild(z, y, fit.hyper)
+    q = np.random.default_rng(5).uniform(-1, 1, (5, 6))
+    assert np.allclose(again.predict_noiseless(q)[0], fit.model.predict_noiseless(q)[0], atol=1e-12)
+
+
+def test_gp_derivatives_are_finite_at_a_training_point(fitted):
+    z, _, fit = fitted
+    f = gp.casadi_function(fit.model)
+    s = ca.SX.sym("z", 6)
+    mean, var = f(s)
+    jac = ca.Function("j", [s], [ca.jacobian(ca.vertcat(mean, var), s)])(z[0])
+    assert np.all(np.isfinite(np.asarray(jac)))
+
+
+@pytest.fixture(scope="module")
+def start(scenario):
+    return knotted_vehicle(scenario.vehicle)
+
+
+def _problem(start, models, half_width=0.08):
+    space = knot_space(start, half_width)
+    lo, hi = space.to_physical(np.zeros(space.dim)), space.to_physical(np.ones(space.dim))
+    return space, NlpProblem(tuple(models), curve_constraints(start), lo, hi - lo)
+
+
+def test_nlp_gradient_with_respect_to_the_knots_matches_finite_differences(start):
+    # a GP fitted on responses of the knot factors: the NLP must see its slope (not a silent zero)
+    space = knot_space(start, 0.08)
+    rng = np.random.default_rng(6)
+    u = rng.random((3 * space.dim, space.dim))
+    w = rng.normal(size=space.dim) * 0.01
+    y = 0.9 + (2 * u - 1) @ w + 0.002 * np.cos(4 * u[:, 0])
+    fit = gp.fit(2 * u - 1, y)
+    _, problem = _problem(start, [gp.casadi_function(fit.model)])
+    at = rng.random(space.dim)
+    grad = objective_gradient(problem, at)
+    assert np.linalg.norm(grad) > 1e-4
+
+    def f(x):
+        return float(np.sum((fit.model.predict_noiseless(2 * x[None, :] - 1)[0] - 0.9) ** 2))
+
+    h = 1e-6
+    fd = np.array([(f(at + h * e) - f(at - h * e)) / (2 * h) for e in np.eye(space.dim)])
+    assert np.allclose(grad, fd, rtol=1e-4, atol=1e-9)
+
+
+def _linear_model(space, coefficient_knot: str, offset: float, slope: float) -> ca.Function:
+    """y = offset + slope·(c − 1) of one knot factor, as a z -> (mean, variance) function."""
+    j = space.active.index(coefficient_knot)
+    var = space.active_variables[j]
+    z = ca.SX.sym("z", space.dim)
+    c = var.lower + (z[j] + 1) / 2 * var.span
+    return ca.Function("lin", [z], [offset + slope * (c - 1.0), ca.SX(0)])
+
+
+def test_nlp_reaches_the_known_optimum_and_keeps_bounds_and_topology(start):
+    """Two responses: one reachable exactly (y = 0.9), one held off by the −40 % bound (known optimum)."""
+    space = knot_space(start, 0.45)
+    # needs C_Mx at 20° raised by 20 %: its neighbours must follow or the curve stops rising
+    reach = _linear_model(space, "C_Mx@20", 0.8, 0.5)
+    # wants C_Fy above 32.5° at 0.5, but −40 % is the floor: optimum at 0.6, y = 1.0 − 0.2·0.4 = 0.92
+    floor = _linear_model(space, "C_Fy@32.5", 1.0, 0.2)
+    lo, hi = space.to_physical(np.zeros(space.dim)), space.to_physical(np.ones(space.dim))
+    problem = NlpProblem((reach, floor), curve_constraints(start), lo, hi - lo)
+    sol = solve(problem, np.full(space.dim, 0.5), np.zeros(2))
+    assert sol.success, sol.status
+    assert sol.predicted[0] == pytest.approx(0.9, abs=2e-5)  # weakly active: Ipopt stays ~√μ inside
+    assert sol.predicted[1] == pytest.approx(0.92, abs=1e-4)  # the bound: 0.9 if it were ignored
+    assert sol.objective == pytest.approx(0.02**2, rel=1e-2)
+    c = space.to_physical(sol.unit)
+    assert problem.curves.violation(c) < 1e-7
+    # check the curves themselves, independently of the constraint matrices: bounds and slope signs
+    vehicle = space.vehicle(sol.unit)
+    final, base = vehicle.final_coefficients(), start.aerodynamics
+    beta = np.asarray(DENSE_GRID_DEG)
+    for coef in ("C_Fy", "C_Mx"):
+        g, b = final.values_at(coef, beta), base.values_at(coef, beta)
+        inside = b > 1e-9
+        assert np.all(g[inside] >= 0.6 * b[inside] - 1e-6) and np.all(g[inside] <= 1.4 * b[inside] + 1e-6)
+        dg = splines.evaluate(beta, final.beta_deg, final.curves[coef], derivative=True)
+        db = splines.evaluate(beta, base.beta_deg, base.curves[coef], derivative=True)
+        clear = np.abs(db) > 1e-3 * np.max(np.abs(db))
+        assert np.all(np.sign(dg[clear]) * np.sign(db[clear]) >= -1e-9)
+
+
+def test_nlp_tightening_moves_the_optimum_to_the_safe_side(start):
+    space = knot_space(start, 0.45)
+    reach = _linear_model(space, "C_Mx@20", 0.8, 0.5)
+    lo, hi = space.to_physical(np.zeros(space.dim)), space.to_physical(np.ones(space.dim))
+    problem = dataclasses.replace(NlpProblem((reach,), curve_constraints(start), lo, hi - lo), margin=0.001)
+    sol = solve(problem, np.full(space.dim, 0.5), np.array([0.01]))
+    assert sol.predicted[0] == pytest.approx(0.911, abs=2e-5)
+
+
+def test_curve_constraints_hold_at_identity_and_catch_a_new_extremum(start):
+    space = knot_space(start, 0.45)
+    lc = curve_constraints(start)
+    assert lc.violation(np.ones(space.dim)) == 0.0
+    bumped = np.ones(space.dim)
+    bumped[space.active.index("C_Mx@20")] = 1.3  # a local bump: C_Mx would fall after 20°
+    assert lc.violation(bumped) > 0.0
+    assert any("C_Mx slope" in label for label, row in zip(lc.labels, lc.matrix @ bumped - lc.lower) if row < 0)

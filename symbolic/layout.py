@@ -95,12 +95,17 @@ def body_group(body: str) -> str:
     return body.rstrip("1234")
 
 
-def dof_inertia(structure: ModelStructure, p_values) -> list[float]:
-    """Mass or inertia of every coordinate (kg, kg·m²), from a numeric parameter vector."""
-    values = parameter_layout(structure).unpack(p_values)
+def dof_inertia_names() -> list[str]:
+    """The parameter holding the mass or inertia of every coordinate, in layout.COORDINATES order."""
     out = []
     for body, dofs in BODIES:
         group = body_group(body)
         for dof in dofs:
-            out.append(values[f"{group}.mass_kg"] if dof in ("y", "z") else values[f"{group}.{dof}_inertia_kgm2"])
+            out.append(f"{group}.mass_kg" if dof in ("y", "z") else f"{group}.{dof}_inertia_kgm2")
     return out
+
+
+def dof_inertia(structure: ModelStructure, p_values) -> list[float]:
+    """Mass or inertia of every coordinate (kg, kg·m²), from a numeric parameter vector."""
+    values = parameter_layout(structure).unpack(p_values)
+    return [values[name] for name in dof_inertia_names()]

@@ -41,6 +41,9 @@ class WindModel(ABC):
     provenance: Provenance
     #: True when histories depend on a seed as well as on the gust peak
     stochastic: bool = False
+    #: the name of this model's C implementation in the exported C package
+    #: (``crosswind export c``), None when it has none; its constants are ``constants()``
+    c_export: str | None = None
 
     @abstractmethod
     def gust_factor(self) -> float:

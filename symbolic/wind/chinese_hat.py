@@ -30,6 +30,7 @@ class ChineseHatGust(WindModel):
     provenance: Provenance = Provenance("method.md §2 reconstruction", "reconstructed")
 
     key = "chinese-hat"
+    c_export = "chinese-hat"  # cw_gust.c of the C package implements this profile
     #: fields that may be zero (all other constants must be positive)
     NON_NEGATIVE = ("tail_s",)
 

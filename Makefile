@@ -8,7 +8,7 @@ OUT    ?= out
 TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra \
                 texlive-fonts-recommended latexmk poppler-utils
 
-.PHONY: run test setup tex bench lint clean
+.PHONY: run test setup tex cmake bench lint clean
 
 # the main job: CWCs of the embedded baseline over all 77 points, figures and the PDF report
 run: setup
@@ -17,7 +17,7 @@ run: setup
 test: setup
 	$(PY) -m pytest
 
-setup: $(STAMP) tex
+setup: $(STAMP) tex cmake
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -38,10 +38,21 @@ tex:
 	  echo "  sudo apt-get install $(TEX_PACKAGES)"; \
 	fi
 
+# cmake for the exported C package's CMake build test (crosswind export c); make is already here.
+cmake:
+	@if command -v cmake >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "Installing cmake with apt-get (once)..."; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends cmake >/dev/null; \
+	else \
+	  echo "cmake not found: the CMake leg of the C-export test is skipped. To run it: sudo apt-get install cmake"; \
+	fi
+
 bench: setup
 	$(PY) benchmarks/b1_simulation.py
 	$(PY) benchmarks/b2_cwc_table.py
 	$(PY) benchmarks/b3_calibration.py
+	$(PY) benchmarks/b4_export.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -18,10 +18,12 @@ from crosswind.symbolic.model import structure_for
 fmpy = pytest.importorskip("fmpy", reason="fmpy (a development dependency) is needed to import the FMU")
 
 GUST_MS = 30.0
-#: FMPy integrates with CVode (rtol 1e-8) where crosswind uses fixed-step RK4 with loads interpolated over
-#: each 10 ms sample, and interpolates the wind samples linearly: the unfiltered ΔQ/Q0 histories agree to
-#: this much (seen: 3.3e-3 at the peak of a 30 m/s gust, whose ΔQ/Q0 is 0.86)
-HISTORY_TOL = 0.01
+#: FMPy integrates with CVode (rtol 1e-8) where crosswind uses fixed-step RK4 (converged: 1 ms steps move
+#: ΔQ/Q0 by 1e-7) with loads interpolated over each 10 ms sample; FMPy holds each input over one output
+#: interval, so the comparison runs at 1 ms intervals (at 10 ms the hold alone costs 3.3e-3). Seen: 4.4e-4
+#: over the history of a 30 m/s gust whose raw ΔQ/Q0 peaks at 0.86, 2.5e-5 at the peak.
+HISTORY_TOL = 2e-3
+OUTPUT_INTERVAL_S = 1e-3
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +70,7 @@ def _simulate(path, t_s, wind_ms, angle_rad, outputs):
     signals = np.array(list(zip(t_s - t_s[0], wind_ms, np.full(len(t_s), angle_rad))),
                        dtype=[("time", float), ("wind_speed_ms", float), ("wind_angle_rad", float)])
     return fmpy.simulate_fmu(str(path), start_time=0.0, stop_time=float(t_s[-1] - t_s[0]), input=signals,
-                             output=outputs, output_interval=0.01, relative_tolerance=1e-8)
+                             output=outputs, output_interval=OUTPUT_INTERVAL_S, relative_tolerance=1e-8)
 
 
 def test_gust_history_reproduces_python(gust_fmu, sim):

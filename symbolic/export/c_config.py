@@ -14,6 +14,7 @@ from scipy.signal import butter, sosfilt_zi
 from ..conventions import AERO_LOADS, GRAVITY_MS2, WINDWARD_SIDE
 from ..equilibrium import TOL_ACC
 from ..layout import N_DOF, N_STATES, WHEEL_LOADS, parameter_layout
+from ..model import structure_for
 from ..parameters import MIN_SPEED_MS, Environment
 from ..status import NO_EQUILIBRIUM_DQ_Q0
 from ..structure import ModelStructure
@@ -84,7 +85,7 @@ def parameter_statuses(vehicle, wind) -> list[str]:
     """Provenance status of every model parameter, in vector order (vector parameters repeated)."""
     prov = vehicle.provenance
     out = []
-    for v in parameter_layout(_structure_of(vehicle)).variables:
+    for v in parameter_layout(structure_for(vehicle)).variables:
         group = v.name.split(".")[0]
         if group == "aero":
             status = vehicle.aerodynamics.provenance.status
@@ -96,9 +97,3 @@ def parameter_statuses(vehicle, wind) -> list[str]:
             status = prov.field_status.get(v.name) or prov.field_status.get(group) or prov.status
         out += [status] * v.size
     return out
-
-
-def _structure_of(vehicle):
-    from ..model import structure_for
-
-    return structure_for(vehicle)

@@ -42,6 +42,10 @@ def test_export_c_of_a_calibrated_vehicle_builds_and_agrees(tmp_path, calibratio
     py = Simulator(load_vehicle(files["vehicle"]), scenario.env, scenario.wind).simulate(
         OperatingPoint.from_kmh(300, 90), 28.0)
     assert abs(value - py.max_dq_q0) <= 1e-9
+    fmu = tmp_path / "interoperable.fmu"
+    assert main(["export", "fmu", str(files["vehicle"]), "--out", str(fmu), "--mean-wind-ms", "20"]) == 0
+    validation = pytest.importorskip("fmpy.validation", reason="fmpy (a development dependency) validates the FMU")
+    assert validation.validate_fmu(str(fmu)) == []
 
 
 def test_export_fmu_refuses_a_path_that_is_not_an_fmu(tmp_path, capsys):

@@ -152,6 +152,8 @@ def test_full_precision_agreement_and_no_equilibrium(built, scenario, sim):
         if py.status == "ok":
             assert abs(float(t_max) - py.t_max_s) < 1e-12
     assert out[-1][0] == "no-equilibrium" and float(out[-1][1]) == 1.0
+    ex = _run(["./example", "300", "90", "0", "50"], folder)
+    assert ex.stdout == "max_dq_q0=1 bogie=0 status=no-equilibrium\n" and ex.returncode == 1
 
 
 def test_cwc_agrees_with_python_from_the_same_guess(built, scenario, sim):

@@ -12,7 +12,7 @@ from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.export import ExportInfo
 from crosswind.symbolic.export.fmu import build_fmu
 from crosswind.symbolic.export.fmu_model import UNLOADING_OUTPUTS, WHEEL_OUTPUTS
-from crosswind.symbolic.layout import parameter_layout
+from crosswind.symbolic.layout import parameter_layout, state_layout
 from crosswind.symbolic.model import structure_for
 
 fmpy = pytest.importorskip("fmpy", reason="fmpy (a development dependency) is needed to import the FMU")
@@ -64,6 +64,13 @@ def test_variables_names_units_and_provenance(gust_fmu, scenario):
     assert "UNFILTERED" in variables["dq_q0_bogie_1"].get("description")
     state = variables["car_body.roll"]
     assert state.get("initial") == "exact" and float(state.get("start")) < 0  # at rest, leaning leeward
+
+
+def test_states_start_at_the_equilibrium_of_the_export_point(gust_fmu, sim, scenario):
+    eq = sim.equilibrium(OperatingPoint.from_kmh(300, 90), scenario.wind.mean_wind_ms(GUST_MS))
+    variables = {v.get("name"): v for v in _description(gust_fmu.path).find("ModelVariables")}
+    starts = np.array([float(variables[v.name].get("start")) for v in state_layout().variables])
+    assert np.array_equal(starts, eq.state)
 
 
 def _simulate(path, t_s, wind_ms, angle_rad, outputs):

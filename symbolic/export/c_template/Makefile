@@ -2,7 +2,7 @@
 # shared library and the example.  Warnings on; the build has none.
 CC      ?= cc
 CFLAGS  ?= -O2
-CFLAGS  += -Wall -Wextra -fPIC
+override CFLAGS += -Wall -Wextra -fPIC
 LDLIBS  = -lm
 
 MODEL   = crosswind_model.o

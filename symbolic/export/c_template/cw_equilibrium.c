@@ -93,7 +93,6 @@ static int newton(cw_ctx *ctx, double *q, const double *loads, const double *wei
     for (it = 0; it < CW_NEWTON_MAX_ITER; it++) {
         double res = max_abs(acc, N), norm0, step = 1.0;
         int i, ls;
-        *iterations += 0;
         if (!isfinite(res)) {
             *iterations += it;
             return 0;

@@ -138,7 +138,9 @@ def build_fmu(vehicle: Vehicle, env: Environment, wind: WindModel, op: Operating
             files = dict(dae.compile_fmu(files, {"include_dirs": [str(fmi3_include_dir())]}))
             tmp = work / "out.fmu"
             _pack(dae, files, tmp)
-        os.replace(tmp, path) if tmp.parent.stat().st_dev == path.parent.stat().st_dev else shutil.move(tmp, path)
+        staged = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # beside the target: the rename is atomic
+        shutil.copyfile(tmp, staged)
+        os.replace(staged, path)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return FmuExport(path, _counts(xml), point | wind_start, method)

@@ -187,7 +187,7 @@ def test_cwc_from_the_quasi_static_guess_is_within_the_table_tolerance(built, sc
         assert line.startswith("cwc_ms=") and ex.returncode == 0
         assert abs(float(line.split("=")[1]) - table.cwc_ms) <= job.tolerance_ms
         c_guess = float(_harness(folder, [f"q {_point(scenario, 300, deg, anc)[1]}"])[0])
-        assert abs(c_guess - py_guess) < 1e-3  # the guess itself is ported
+        assert abs(c_guess - py_guess) <= 1e-6  # the guess itself is ported (seen: bit for bit)
 
 
 def test_two_threads_give_the_sequential_results(built):

@@ -226,3 +226,14 @@ def test_only_exportable_wind_models_are_exported(scenario, tmp_path):
     info = ExportInfo.of(scenario.vehicle, scenario.wind, "pytest")
     with pytest.raises(ExportUnsupported, match="wind model 'other' has no C export"):
         write_c_package(scenario.vehicle, scenario.env, _OtherWind(), 1, tmp_path, info)
+
+
+def test_the_library_never_prints_exits_or_keeps_state(built):
+    """No output or exit calls among the library's imports, and no writable globals (bss) of its own."""
+    if shutil.which("nm") is None:
+        pytest.skip("nm (binutils) is not installed")
+    folder, _ = built
+    symbols = _run(["nm", "libcrosswind_vehicle.a"], folder).stdout.split("\n")
+    undefined = {line.split()[-1] for line in symbols if " U " in line}
+    assert not undefined & {"printf", "puts", "fprintf", "putchar", "fwrite", "exit", "abort", "_exit"}, undefined
+    assert not [line for line in symbols if line[17:19] in ("B ", "b ")]

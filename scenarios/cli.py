@@ -162,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     _simulate_parser(sub)
     _cwc_parser(sub)
     _calibration_parsers(sub)
-    __import__("crosswind.scenarios.export_commands", fromlist=["_"]).add_export_parsers(sub)
+    __import__("crosswind.scenarios.export_commands", fromlist=["_"]).add_export_parsers(sub)  # it imports cli
     return parser
 
 

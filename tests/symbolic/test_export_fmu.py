@@ -12,7 +12,7 @@ from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.export import ExportInfo
 from crosswind.symbolic.export.fmu import build_fmu
 from crosswind.symbolic.export.fmu_model import UNLOADING_OUTPUTS, WHEEL_OUTPUTS
-from crosswind.symbolic.layout import parameter_layout, state_layout
+from crosswind.symbolic.layout import COORDINATES, parameter_layout, state_layout
 from crosswind.symbolic.model import structure_for
 
 fmpy = pytest.importorskip("fmpy", reason="fmpy (a development dependency) is needed to import the FMU")
@@ -100,3 +100,21 @@ def test_without_wind_the_wheel_loads_carry_the_weight(tmp_path, scenario):
     total = sum(res[n] for n in WHEEL_OUTPUTS)
     weight = scenario.vehicle.total_mass_kg * scenario.env.gravity_ms2
     assert np.max(np.abs(total - weight)) <= 1e-9 * weight
+
+
+def test_a_curve_start_is_at_rest_and_matches_python(tmp_path, scenario, sim):
+    """In a canted curve the FMU's own track geometry (from speed, a_nc and cant) holds the Python equilibrium."""
+    op = OperatingPoint.from_kmh(250, 90, 0.5, scenario.env.default_cant_m)
+    mean = 15.0
+    info = ExportInfo.of(scenario.vehicle, scenario.wind, "pytest curve")
+    fmu = build_fmu(scenario.vehicle, scenario.env, scenario.wind, op, mean, tmp_path / "curve.fmu", info)
+    t = np.linspace(0.0, 0.5, 51)
+    res = _simulate(fmu.path, t, np.full(len(t), mean), math.pi / 2, ["car_body_roll_rad", *UNLOADING_OUTPUTS])
+    steady, eq = sim.steady_unloading(op, mean)
+    roll = eq.q[COORDINATES.index("car_body.roll")]
+    # exact at t = 0; the equilibrium's residual accelerations (< 1e-8) let it creep by a few 1e-9 in 0.5 s,
+    # where a wrong curvature or cant angle would move ΔQ/Q0 by 1e-2
+    assert res[UNLOADING_OUTPUTS[0]][0] == pytest.approx(steady[0], abs=1e-12)
+    assert np.max(np.abs(res["car_body_roll_rad"] - roll)) <= 1e-7
+    for j, name in enumerate(UNLOADING_OUTPUTS):
+        assert np.max(np.abs(res[name] - steady[j])) <= 1e-7

@@ -34,6 +34,11 @@ def c_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+def c_comment(text: str) -> str:
+    """Text safe inside a C block comment."""
+    return text.replace("*/", "* /")
+
+
 def filter_sections(env: Environment, structure: ModelStructure) -> tuple[np.ndarray, np.ndarray, int]:
     """(sos, sosfilt_zi, padding) of the low-pass filter exactly as symbolic.assessment.lowpass builds it."""
     if env.filter_hz is None:

@@ -20,7 +20,7 @@ from ..layout import parameter_layout
 from ..model import FUNCTIONS, parameter_values, structure_for, symbolic_functions
 from ..parameters import MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
 from ..wind import WIND_MODELS, WindModel
-from .c_config import config_header, parameter_statuses
+from .c_config import c_comment, c_string, config_header, parameter_statuses
 from .c_parameters import parameters_source
 from .c_readme import readme
 from .provenance import ExportInfo, ExportUnsupported
@@ -76,8 +76,9 @@ def write_c_package(vehicle: Vehicle, env: Environment, wind: WindModel, wind_po
     model_c = sources[0]
     model_c.write_text(GENERATED_PRAGMA + model_c.read_text())
     p = default_parameter_vector(vehicle, env)
-    values = {"FIRST_LINE": info.first_line(), "VEHICLE_NAME": vehicle.name,
-              "CROSSWIND_VERSION": info.crosswind_version, "N_PARAMETERS": len(p),
+    values = {"FIRST_LINE": c_comment(info.first_line()), "VEHICLE_NAME": c_comment(vehicle.name),
+              "CROSSWIND_VERSION": c_comment(info.crosswind_version), "VEHICLE_NAME_STRING": c_string(vehicle.name),
+              "CROSSWIND_VERSION_STRING": c_string(info.crosswind_version), "N_PARAMETERS": len(p),
               "UNLOADING_LIMIT": repr(float(env.unloading_limit)), "DEFAULT_CANT_M": repr(float(env.default_cant_m)),
               "TOLERANCE_MS": repr(float(_DEFAULTS["tolerance_ms"]))}
     written = {HEADER: _fill(template(HEADER), values),

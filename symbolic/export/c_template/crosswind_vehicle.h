@@ -24,8 +24,8 @@
 extern "C" {
 #endif
 
-#define CW_VERSION "@CROSSWIND_VERSION@"
-#define CW_VEHICLE_NAME "@VEHICLE_NAME@"
+#define CW_VERSION @CROSSWIND_VERSION_STRING@
+#define CW_VEHICLE_NAME @VEHICLE_NAME_STRING@
 /** number of entries of the parameter vector */
 #define CW_N_PARAMETERS @N_PARAMETERS@
 /** the unloading limit dQ/Q0 a CWC is the root of (from the exported wind file) */

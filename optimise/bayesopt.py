@@ -40,6 +40,7 @@ from scipy.stats import qmc
 from .acquisition import acquisition, maximise_acquisition
 from .log import EvaluationLog
 from .surrogate import Surrogate, fit_surrogate, unique_rows
+from .threads import single_thread_blas
 
 __all__ = ["BOResult", "BOSettings", "Surrogate", "acquisition", "fit_surrogate", "propose_batch", "run",
            "unique_rows"]
@@ -182,6 +183,11 @@ def run(objective: Callable, dim: int, settings: BOSettings, log: EvaluationLog,
     ``first_point`` (a known, feasible point such as the baseline) opens the
     initial design.
     """
+    with single_thread_blas():
+        return _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many)
+
+
+def _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many):
     t0, cpu0 = time.perf_counter(), time.process_time()
     entries = log.read() if resume else []
     log.reset(entries)  # also drops a half-written line

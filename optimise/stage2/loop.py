@@ -29,6 +29,7 @@ from scipy.stats import qmc
 from ..bayesopt import unique_rows
 from ..evaluation import Evaluation, Evaluator
 from ..log import EvaluationLog
+from ..threads import single_thread_blas
 from . import gp
 from .knots import DEFAULT_KNOTS_DEG, KNOTTED, LinearConstraints
 from .nlp import NlpProblem, solve
@@ -144,7 +145,8 @@ def initial_design(start_unit: np.ndarray, n: int, seed: int) -> list[np.ndarray
 
 
 def _fit_task(z: np.ndarray, y: np.ndarray, start) -> tuple[float, ...]:
-    return gp.fit(z, y, start).hyper
+    with single_thread_blas():  # runs in a worker, beside the other worker
+        return gp.fit(z, y, start).hyper
 
 
 def fit_models(entries: list[dict], starts: list, executor: Executor) -> tuple[list, list[tuple]]:
@@ -162,6 +164,11 @@ def fit_models(entries: list[dict], starts: list, executor: Executor) -> tuple[l
 
 def refine(space, evaluator: Evaluator, curves: LinearConstraints, settings: Stage2Settings, log: EvaluationLog,
            resume: bool = False, progress: Callable[[int, int], None] | None = None) -> Stage2Result:
+    with single_thread_blas():
+        return _refine(space, evaluator, curves, settings, log, resume, progress)
+
+
+def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2Result:
     t0, cpu0 = time.perf_counter(), time.process_time()
     entries = log.read() if resume else []
     log.reset(entries)  # also drops a half-written line

@@ -57,6 +57,7 @@ class BOSettings:
     log_objective: bool = True
     restarts: int = 3  # random restarts of the first fit
     warm_iters: int = 100  # iterations of a warm-started refit
+    warm_start: bool = True  # refit from the last hyperparameters (False: random restarts at every refit)
     refit_growth: float = 1.15  # refit hyperparameters once the data have grown by this factor
     overlap: bool = True  # propose batch b while batch b − 1 runs
     acq_starts: int = 8
@@ -132,7 +133,8 @@ def propose_batch(history: list[dict], size: int, dim: int, settings: BOSettings
         pts = [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(50 * size) if feasible(p)]
         return pts[:size], 0, gp
     refit = _needs_refit(gp, len(ok), settings)
-    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=None if gp is None else gp["params"],
+    warm = gp is not None and (settings.warm_start or not refit)
+    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=gp["params"] if warm else None,
                                        optimise=refit)
     record = {"params": [float(v) for v in surrogate.model.param_array], "n": len(ok) if refit else gp["n"]}
     best = float(np.min(surrogate.model.Y))

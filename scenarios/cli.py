@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UsageError
+from .risk_commands import risk_parser
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -162,6 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     _simulate_parser(sub)
     _cwc_parser(sub)
     _calibration_parsers(sub)
+    risk_parser(sub)
     return parser
 
 

@@ -60,9 +60,12 @@ def cwc_job(run: RunSpec, scenario: Scenario) -> CwcJob:
 
 
 def compute_table(job: CwcJob, points: list, targets: TargetSet, csv_path: Path, executor: Executor,
-                  resume: bool, progress: bool = False) -> tuple[list[CwcPoint], int]:
-    """CWCs of ``points`` into ``csv_path`` as they finish; (requested rows in grid order, points computed now)."""
-    key = fingerprint(job, targets.rcwc_ms)
+                  resume: bool, progress: bool = False, key: str | None = None) -> tuple[list[CwcPoint], int]:
+    """CWCs of ``points`` into ``csv_path`` as they finish; (requested rows in grid order, points computed now).
+
+    ``key`` records the inputs in the file (default: the job and the targets, names included).
+    """
+    key = key or fingerprint(job, targets.rcwc_ms)
     known = resumable(csv_path, key) if resume else {}
     writer = ResultsWriter(csv_path, key, known)
     computed = 0

@@ -53,7 +53,7 @@ def _parse(row: dict) -> CwcPoint | None:
         cwc = num("cwc_unrounded_ms") if row.get("cwc_unrounded_ms") else num("cwc_ms")
         return CwcPoint(anc_ms2=float(row["anc_ms2"]), wind_angle_deg=float(row["wind_angle_deg"]),
                         speed_kmh=float(row["speed_kmh"]), mark=row["mark"], cwc_ms=cwc,
-                        rcwc_ms=float(row["rcwc_ms"]), margin_ms=num("margin_ms"),
+                        rcwc_ms=num("rcwc_ms"), margin_ms=num("margin_ms"),  # no target: a surface node
                         simulations=int(row["simulations"]), bogie=int(row["bogie"]),
                         status=CwcStatus(row["status"]), wall_s=float(row.get("wall_s") or 0.0))
     except (KeyError, TypeError, ValueError):

@@ -1,0 +1,166 @@
+"""The line-risk report: provenance box, summary, figures, method and assumptions, per-section table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from crosswind.symbolic.parameters import Provenance
+
+from .latex import Report, Table
+from .provenance import provenance_rows, provenance_table, run_rows
+
+#: rows of the summary's "worst sections" table
+WORST_ROWS = 8
+
+
+@dataclass(frozen=True)
+class RiskReportData:
+    """Everything the risk report shows, as plain data (rows as risk.csv holds them)."""
+
+    line_name: str
+    vehicle: str
+    compare: str | None
+    provenance: list[tuple[str, str, Provenance]]
+    files: list[tuple[str, str]]
+    rows: list[dict]
+    threshold: str | None
+    threshold_per: str | None
+    line_annual_exceedances: float
+    compare_annual_exceedances: float | None
+    figures: dict[str, Path]
+    not_assessed: list[tuple]  # (cant, a_nc, speed, angle, status)
+    compare_not_assessed: list[tuple]
+    gust_factors: list[tuple[str, float, str, str]]  # (climate, G, source, status)
+    floor_kmh: float
+    bracket_top_ms: float
+    surface_nodes: int
+    computed: int
+    wall_s: float
+    executor: str
+    extra_run_rows: dict[str, str] = field(default_factory=dict)
+
+
+def _p(v) -> str:
+    return "--" if v is None or v != v else f"{v:.2e}"
+
+
+def _km(r: dict) -> str:
+    return f"{r['from_km']:g}-{r['to_km']:g}"
+
+
+def _speed(r: dict) -> str:
+    if r["restriction"] == "restricted":
+        gap = r["restricted_unassessed_sectors"]
+        return f"{r['restricted_speed_kmh']:g}" + (f" ({gap} sectors n.a.)" if gap else "")
+    return {"not met at the floor": "below floor", "none needed": "--"}.get(r["restriction"], "")
+
+
+def worst_table(d: RiskReportData) -> Table:
+    rows = sorted(d.rows, key=lambda r: -r["p_per_passage"])[:WORST_ROWS]
+    header = ["km", "dir.", "speed", "a_nc", "exposure", "barrier", "worst sector", "β_w", "CWC [m/s]",
+              "p per passage", "per year"]
+    body = [[_km(r), r["direction"], f"{r['speed_kmh']:g}", f"{r['anc_ms2']:g}", f"{r['exposure']:g}",
+             f"{r['barrier']:g}", f"{r['worst_sector_from_deg']:g}°", f"{r['worst_wind_angle_deg']:g}°",
+             f"{r['worst_cwc_ms']:.1f}", _p(r["p_per_passage"]), _p(r["exceedances_per_year"])] for r in rows]
+    return Table(f"The {len(rows)} worst sections and directions (vehicle '{d.vehicle}')", header, body,
+                 "lllrrrrrrrr")
+
+
+def over_table(d: RiskReportData) -> Table | str:
+    key = "p_per_passage" if d.threshold_per == "passage" else "exceedances_per_year"
+    rows = [r for r in d.rows if r["restriction"] in ("restricted", "not met at the floor")]
+    if not rows:
+        return f"No section exceeds the threshold ({d.threshold})."
+    body = [[_km(r), r["direction"], f"{r['speed_kmh']:g}", _p(r[key]), _speed(r)] for r in rows]
+    return Table(f"Sections over the threshold {d.threshold} and their restricted speeds (10 km/h steps, floor "
+                 f"{d.floor_kmh:g} km/h)", ["km", "direction", "line speed", key.replace("_", " "),
+                                            "restricted speed"], body, "llrrr")
+
+
+def section_table(d: RiskReportData) -> Table:
+    header = ["km", "dir.", "km/h", "a_nc", "curve", "bearing", "exp.", "barr.", "sector", "β_w", "CWC", "p",
+              "p w/o barrier", "per year", "n.a."]
+    if d.compare:
+        header += ["p compared", "ratio"]
+    body = []
+    for r in d.rows:
+        row = [_km(r), r["direction"], f"{r['speed_kmh']:g}", f"{r['anc_ms2']:g}", r["curve"],
+               f"{r['bearing_deg']:g}", f"{r['exposure']:g}", f"{r['barrier']:g}", f"{r['worst_sector_from_deg']:g}",
+               f"{r['worst_wind_angle_deg']:g}", f"{r['worst_cwc_ms']:.1f}", _p(r["p_per_passage"]),
+               _p(r["p_per_passage_without_barrier"]), _p(r["exceedances_per_year"]), str(r["unassessed_sectors"])]
+        if d.compare:
+            ratio = r["p_ratio_compare"]
+            row += [_p(r["p_per_passage_compare"]), "--" if ratio != ratio else f"{ratio:.3g}"]
+        body.append(row)
+    return Table("Every section and direction (n.a.: wind sectors not assessed)", header, body, "l" * len(header))
+
+
+def assumptions(d: RiskReportData) -> list[str]:
+    g = "; ".join(f"climate '{n}': G = {v:.3g} from the {src} ({st})" for n, v, src, st in d.gust_factors)
+    return [
+        "Per sector s of the wind climate (the wind from θ_s), the local gust peak is c·ū with c = exposure × "
+        "barrier × G and ū Weibull(A_s, k_s); the probability per passage is p = sum over s of f_s·exp(-(CWC/(c·A_s))^k_s), "
+        "the CWC taken at the section's speed, the wind angle β_w = |θ_s - heading| and the a_nc below.",
+        f"Gust factor (gust peak over mean wind): {g}.",
+        "One independent wind state per passage (an assumption): successive trains are not correlated.",
+        "a_nc: the section's value when the wind pushes the train towards the outside of the curve, 0 (the "
+        "straight-track CWC) otherwise: conservative, since the cant's inward tilt then helps the vehicle.",
+        "The vehicle's coefficients (a leading car's) are used for both travel directions: an assumption.",
+        "Below β_w = 10° or above 170° a gust cannot overturn the vehicle at a finite speed within the bracket: "
+        "no CWC, probability 0.",
+        f"Surface nodes below the limit at the bracket top use the bracket top ({d.bracket_top_ms:g} m/s), a lower "
+        "bound of the CWC (conservative); nodes beyond the coefficient table's yaw range are not assessed: a "
+        "sector touching one counts 0, a non-conservative gap listed below, not a zero risk.",
+        "Interpolation on the surface: linear in speed and β_w, linear between the computed a_nc values. A "
+        "restricted speed keeps the curve's radius and cant: a_nc falls with the square of the speed "
+        "(not below 0). Sectors not assessed at a restricted speed count 0 there; their number is given beside "
+        "the speed (n.a.): such a restriction rests partly on the gap.",
+        "Expected exceedances per year: trains per year × p, per direction; line totals sum sections and "
+        "directions."]
+
+
+def not_assessed_table(nodes: list[tuple], vehicle: str) -> Table | str:
+    if not nodes:
+        return f"Every surface node of '{vehicle}' was assessed."
+    body = [[f"{c * 1000:g}", f"{a:g}", f"{s:g}", f"{b:g}", st] for c, a, s, b, st in nodes]
+    return Table(f"Surface nodes of '{vehicle}' not assessed ({len(nodes)}): a non-conservative gap",
+                 ["cant [mm]", "a_nc", "speed [km/h]", "β_w [deg]", "status"], body, "rrrrl")
+
+
+def risk_report(d: RiskReportData) -> Report:
+    extra = [("gust factor", n, Provenance(src, st)) for n, _, src, st in d.gust_factors]
+    prov_rows, warnings = provenance_rows(d.provenance + extra)
+    worst = max(d.rows, key=lambda r: r["p_per_passage"])
+    unassessed = sum(r["unassessed_sectors"] > 0 for r in d.rows)
+    summary = [f"Line total: {d.line_annual_exceedances:.3g} expected exceedances of the vehicle's CWC per year "
+               f"(vehicle '{d.vehicle}', {len(d.rows) // 2} sections, both directions). Worst: km {_km(worst)} "
+               f"{worst['direction']}, p = {worst['p_per_passage']:.2e} per passage.",
+               f"{len(d.not_assessed)} surface nodes not assessed; {unassessed} section-directions have wind sectors "
+               "not assessed (column n.a.)."]
+    if d.compare:
+        summary.append(f"Compared vehicle '{d.compare}': {d.compare_annual_exceedances:.3g} exceedances per year on "
+                       "the line; per-section probabilities and ratios (compared / assessed) in the table below.")
+    summary.append(worst_table(d))
+    if d.threshold:
+        summary.append(over_table(d))
+    figures = [(d.figures["along_line"], "Along the line: speed profile (restricted speeds where the threshold "
+                "asks), probability per passage of the worse direction on a log axis, exposure and barriers.")]
+    figures += [(p, f"Wind rose: {k.removeprefix('wind_rose_')}") for k, p in d.figures.items()
+                if k.startswith("wind_rose")]
+    figures += [(p, "CWC surface over speed and wind angle, one map per a_nc; crosses: not assessed.")
+                for k, p in d.figures.items() if k.startswith("surface")]
+    run = run_rows({"executor": d.executor, "wall time": f"{d.wall_s:.1f} s",
+                    "surface nodes": f"{d.surface_nodes} ({d.computed} computed now, the others from surface files)",
+                    **d.extra_run_rows})
+    return Report(
+        title=f"Line crosswind risk: {d.line_name}",
+        subtitle=f"vehicle '{d.vehicle}'" + (f" compared with '{d.compare}'" if d.compare else ""),
+        warnings=warnings,
+        sections=[("Summary", summary), ("Figures", figures), ("Method and assumptions", assumptions(d)),
+                  ("Inputs and data provenance", [Table("Input files", ["item", "path"], [list(f) for f in d.files],
+                                                        "lp{13cm}"), provenance_table(prov_rows)]),
+                  ("Every section", [section_table(d)]),
+                  ("Surface nodes not assessed", [not_assessed_table(d.not_assessed, d.vehicle)]
+                   + ([not_assessed_table(d.compare_not_assessed, d.compare)] if d.compare else [])),
+                  ("Run information", [Table("Run", ["item", "value"], run, "lp{12cm}")])])

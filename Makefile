@@ -42,6 +42,7 @@ bench: setup
 	$(PY) benchmarks/b1_simulation.py
 	$(PY) benchmarks/b2_cwc_table.py
 	$(PY) benchmarks/b3_calibration.py
+	$(PY) benchmarks/b5_line_risk.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

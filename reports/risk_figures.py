@@ -10,6 +10,10 @@ from matplotlib.figure import Figure
 from .figures import _save
 
 COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple")
+#: legends beside the panels, never over the curves
+LEGEND = {"fontsize": 8, "loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0}
+#: probabilities per passage below this are drawn at it (they are zero for any practical purpose)
+P_FLOOR = 1e-12
 
 
 def _steps(from_km, to_km, values):
@@ -27,7 +31,7 @@ def along_line(from_km, to_km, speed_kmh, p_by_vehicle: dict[str, np.ndarray], e
     ``p_by_vehicle`` maps a label to the per-section probability per passage
     (the worse direction); zeros are drawn at the bottom of the log axis.
     """
-    fig = Figure(figsize=(11, 8.5))
+    fig = Figure(figsize=(13, 8.5))
     ax_v, ax_p, ax_e = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [1, 2, 1]})
     ax_v.plot(*_steps(from_km, to_km, speed_kmh), color="k", lw=1.5, label="line speed")
     if restricted_kmh is not None and np.isfinite(restricted_kmh).any():
@@ -42,10 +46,13 @@ def along_line(from_km, to_km, speed_kmh, p_by_vehicle: dict[str, np.ndarray], e
         if bad.any():
             ax_v.fill_between([], [], color="tab:red", alpha=0.15, label=f"threshold not met even at {floor_kmh:g} km/h")
     ax_v.set_ylabel("speed [km/h]")
-    ax_v.legend(fontsize=8, loc="lower left")
+    shown = [np.min(speed_kmh)] + ([floor_kmh] if floor_kmh is not None and restricted_kmh is not None else [])
+    ax_v.set_ylim(min(shown) - 15.0, np.max(speed_kmh) + 15.0)
+    ax_v.legend(**LEGEND)
     ax_v.grid(alpha=0.3)
     positive = np.concatenate([np.asarray(p)[np.asarray(p) > 0] for p in p_by_vehicle.values()] + [np.array([])])
     floor = 10 ** np.floor(np.log10(positive.min())) / 10 if positive.size else 1e-12
+    floor = max(floor, min(P_FLOOR, threshold[0] * 1e-5 if threshold else P_FLOOR))  # lower values drawn at it
     for (label, p), color in zip(p_by_vehicle.items(), COLORS):
         ax_p.plot(*_steps(from_km, to_km, np.maximum(p, floor)), color=color, lw=1.4, label=label)
     if without_barrier is not None:
@@ -54,9 +61,10 @@ def along_line(from_km, to_km, speed_kmh, p_by_vehicle: dict[str, np.ndarray], e
     if threshold is not None and threshold[1] == "passage":
         ax_p.axhline(threshold[0], color="k", ls="--", lw=1, label=f"threshold {threshold[0]:.3g} per passage")
     ax_p.set_yscale("log")
-    ax_p.set_ylabel("probability per passage\n(worse direction)")
+    ax_p.set_ylabel(f"probability per passage\n(worse direction; < {floor:.0e} drawn at it)")
+    ax_p.set_ylim(bottom=floor / 2)
     ax_p.grid(alpha=0.3, which="both")
-    ax_p.legend(fontsize=8, loc="upper left")
+    ax_p.legend(**LEGEND)
     ax_e.plot(*_steps(from_km, to_km, exposure), color="tab:brown", lw=1.4, label="exposure (gust speed-up)")
     ax_e.plot(*_steps(from_km, to_km, np.asarray(exposure) * np.asarray(barrier)), color="tab:green", lw=1, ls="--",
               label="exposure × barrier")
@@ -65,7 +73,7 @@ def along_line(from_km, to_km, speed_kmh, p_by_vehicle: dict[str, np.ndarray], e
             ax_e.axvspan(a, b, color="tab:green", alpha=0.15)
     ax_e.set_ylabel("exposure [-]")
     ax_e.set_xlabel("chainage [km]")
-    ax_e.legend(fontsize=8, loc="upper left")
+    ax_e.legend(**LEGEND)
     ax_e.grid(alpha=0.3)
     if title:
         ax_v.set_title(title)
@@ -85,9 +93,13 @@ def wind_rose(frequency, weibull_a_ms, path: Path, title: str = "") -> Path:
     theta = np.radians(np.arange(12) * 30.0)
     a = np.asarray(weibull_a_ms, float)
     norm = Normalize(vmin=a.min() * 0.95, vmax=a.max() * 1.05)
-    bars = ax.bar(theta, frequency, width=np.radians(28), color=cm.viridis(norm(a)), edgecolor="k", lw=0.5)
-    for bar, value in zip(bars, a):
-        ax.text(bar.get_x(), bar.get_height() * 1.08 + 0.005, f"{value:.1f}", ha="center", va="center", fontsize=7)
+    ax.bar(theta, frequency, width=np.radians(28), color=cm.viridis(norm(a)), edgecolor="k", lw=0.5)
+    top = float(np.max(frequency)) if len(frequency) else 1.0
+    for t, f, value in zip(theta, frequency, a):
+        ax.text(t, f + 0.08 * top, f"{value:.1f}", ha="center", va="center", fontsize=7)
+    ax.set_rlabel_position(105)
+    ax.tick_params(axis="y", labelsize=7, colors="0.4")
+    ax.set_ylim(0, 1.18 * top)
     sm = cm.ScalarMappable(norm=norm, cmap="viridis")
     fig.colorbar(sm, ax=ax, shrink=0.7, pad=0.1, label="Weibull scale A [m/s] (labels)")
     ax.set_title(title or "wind rose", fontsize=10)

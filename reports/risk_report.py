@@ -121,11 +121,16 @@ def assumptions(d: RiskReportData) -> list[str]:
 
 
 def not_assessed_table(nodes: list[tuple], vehicle: str) -> Table | str:
+    """One row per (cant, a_nc, speed): the wind angles not assessed there."""
     if not nodes:
         return f"Every surface node of '{vehicle}' was assessed."
-    body = [[f"{c * 1000:g}", f"{a:g}", f"{s:g}", f"{b:g}", st] for c, a, s, b, st in nodes]
+    grouped: dict[tuple, list] = {}
+    for c, a, s, b, st in nodes:
+        grouped.setdefault((c, a, s, st), []).append(b)
+    body = [[f"{c * 1000:g}", f"{a:g}", f"{s:g}", ", ".join(f"{b:g}" for b in sorted(angles)), st]
+            for (c, a, s, st), angles in grouped.items()]
     return Table(f"Surface nodes of '{vehicle}' not assessed ({len(nodes)}): a non-conservative gap",
-                 ["cant [mm]", "a_nc", "speed [km/h]", "β_w [deg]", "status"], body, "rrrrl")
+                 ["cant [mm]", "a_nc", "speed [km/h]", "β_w [deg]", "status"], body, "rrrp{5cm}l")
 
 
 def risk_report(d: RiskReportData) -> Report:

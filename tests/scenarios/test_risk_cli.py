@@ -242,3 +242,21 @@ def test_yaml_syntax_error_in_a_line_file(tmp_path, capsys):
 
 def test_vehicle_file_loads_as_a_complete_vehicle(tmp_path):
     assert load_vehicle(_vehicle(tmp_path, "x")).car_body.mass_kg == 54840.0
+
+
+def test_the_surface_on_a_dask_cluster_equals_the_serial_one(small, tmp_path, capsys):
+    from distributed import LocalCluster
+
+    line, _, run = small
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        assert main(["risk", str(line), "--out", str(tmp_path / "dask"), "--dask", cluster.scheduler_address,
+                     "--no-report", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s["surface_nodes_computed"] == 68
+    (serial,) = run.vehicle.surface_files
+    def values(path):
+        return {k: (p.cwc_ms, p.status, p.simulations) for k, p in read_results(path).items()}
+
+    assert values(tmp_path / "dask" / serial.name) == values(serial)
+    assert s["line_annual_exceedances"] == run.vehicle.risk.line_annual_exceedances

@@ -221,3 +221,14 @@ def test_ten_thousand_sections_are_one_vectorised_evaluation(monkeypatch):
     for i in rng.choice(n, 5, replace=False):
         one = risk([many[i]])
         assert np.allclose(one.p_per_passage[:, 0], r.p_per_passage[:, i], rtol=1e-12, atol=0)
+
+
+def test_a_threshold_per_year_uses_the_expected_exceedances_of_each_direction():
+    sections = arrays(section(exposure=1.3, trains_per_year=50_000.0))
+    surfaces, clim = {0.15: surface()}, [climate()]
+    base = assess_line(sections, surfaces, clim)
+    per_year = float(base.exceedances_per_year.max())
+    speeds, _ = restricted_speeds(sections, surfaces, clim, Threshold(per_year / 10, "year"), 120.0, base)
+    assert np.all(np.isfinite(speeds)) and np.all(speeds < 300.0)
+    loose, _ = restricted_speeds(sections, surfaces, clim, Threshold(per_year * 2, "year"), 120.0, base)
+    assert np.isnan(loose).all()

@@ -143,6 +143,13 @@ def risk_report(d: RiskReportData) -> Report:
                f"{worst['direction']}, p = {worst['p_per_passage']:.2e} per passage.",
                f"{len(d.not_assessed)} surface nodes not assessed; {unassessed} section-directions have wind sectors "
                "not assessed (column n.a.)."]
+    for r in d.rows:
+        if r["barrier"] < 1 and r["direction"] == "up":
+            down = next(x for x in d.rows if x["from_km"] == r["from_km"] and x["direction"] == "down")
+            summary.append(f"Wind barrier at km {_km(r)} (factor {r['barrier']:g}): p per passage "
+                           f"{_p(max(r['p_per_passage_without_barrier'], down['p_per_passage_without_barrier']))} "
+                           f"without it, {_p(max(r['p_per_passage'], down['p_per_passage']))} with it "
+                           "(worse direction).")
     if d.compare:
         summary.append(f"Compared vehicle '{d.compare}': {d.compare_annual_exceedances:.3g} exceedances per year on "
                        "the line; per-section probabilities and ratios (compared / assessed) in the table below.")

@@ -131,9 +131,11 @@ def test_compare_two_vehicles(small, tmp_path, capsys):
     line, out, run = small
     light = _vehicle(tmp_path, "hs-baseline", 50000.0, "light.yaml")  # same name as the baseline, lighter body
     assert main(["risk", str(line), "--vehicle", str(light), "--compare", str(DATA / "vehicles" / "hs-baseline.yaml"),
-                 "--out", str(out), "--workers", "1", "--no-report", "--json"]) == 0
+                 "--out", str(out), "--workers", "1", "--json"]) == 0
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert s["surface_nodes_computed"] == 68 and s["compare"]["surface_nodes_computed"] == 0  # baseline reused
+    tex = (out / "risk-report.tex").read_text()
+    assert "compared with" in tex and "ratio" in tex and "cwc-surface-compare.png" in tex
     assert len(list(out.glob("cwc-surface-*.csv"))) == 2  # one per vehicle content
     assert s["line_annual_exceedances"] > s["compare"]["line_annual_exceedances"]  # the lighter body is weaker
     lines = Path(s["csv"]).read_text().splitlines()

@@ -12,6 +12,8 @@ from .provenance import provenance_rows, provenance_table, run_rows
 
 #: rows of the summary's "worst sections" table
 WORST_ROWS = 8
+#: most rows of the per-section table (a long line's full table stays in risk.csv)
+MAX_SECTION_ROWS = 400
 
 
 @dataclass(frozen=True)
@@ -83,8 +85,15 @@ def section_table(d: RiskReportData) -> Table:
               "p w/o barrier", "per year", "n.a."]
     if d.compare:
         header += ["p compared", "ratio"]
+    rows = d.rows
+    caption = "Every section and direction (n.a.: wind sectors not assessed)"
+    if len(rows) > MAX_SECTION_ROWS:
+        keep = set(map(id, sorted(rows, key=lambda r: -r["p_per_passage"])[:MAX_SECTION_ROWS]))
+        rows = [r for r in rows if id(r) in keep]
+        caption = (f"The {MAX_SECTION_ROWS} section-directions of highest probability, of {len(d.rows)} (all of "
+                   "them in risk.csv; n.a.: wind sectors not assessed)")
     body = []
-    for r in d.rows:
+    for r in rows:
         row = [_km(r), r["direction"], f"{r['speed_kmh']:g}", f"{r['anc_ms2']:g}", r["curve"],
                f"{r['bearing_deg']:g}", f"{r['exposure']:g}", f"{r['barrier']:g}", f"{r['worst_sector_from_deg']:g}",
                f"{r['worst_wind_angle_deg']:g}", f"{r['worst_cwc_ms']:.1f}", _p(r["p_per_passage"]),
@@ -93,7 +102,7 @@ def section_table(d: RiskReportData) -> Table:
             ratio = r["p_ratio_compare"]
             row += [_p(r["p_per_passage_compare"]), "--" if ratio != ratio else f"{ratio:.3g}"]
         body.append(row)
-    return Table("Every section and direction (n.a.: wind sectors not assessed)", header, body, "l" * len(header))
+    return Table(caption, header, body, "l" * len(header))
 
 
 def assumptions(d: RiskReportData) -> list[str]:

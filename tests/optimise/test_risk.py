@@ -232,3 +232,4 @@ def test_a_threshold_per_year_uses_the_expected_exceedances_of_each_direction():
     assert np.all(np.isfinite(speeds)) and np.all(speeds < 300.0)
     loose, _ = restricted_speeds(sections, surfaces, clim, Threshold(per_year * 2, "year"), 120.0, base)
     assert np.isnan(loose).all()
+

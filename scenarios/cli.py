@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UsageError
+from .risk_commands import risk_parser
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -173,6 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
     _cwc_parser(sub)
     _calibration_parsers(sub)
     __import__("crosswind.scenarios.export_commands", fromlist=["_"]).add_export_parsers(sub)  # it imports cli
+    risk_parser(sub)
     return parser
 
 

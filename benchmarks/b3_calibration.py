@@ -49,10 +49,11 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seeds", type=int, nargs="*", default=[], help="also run stage 1 alone for these seeds")
     ap.add_argument("--report", action="store_true", help="also build the PDF report (not timed by the spec)")
+    ap.add_argument("--keep", type=Path, default=None, help="write into this (new) folder and keep it")
     args = ap.parse_args()
     spec = load_calibration()
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp)
+        out = args.keep or Path(tmp)
         executor = LocalExecutor(args.workers)
         try:
             run = run_all(spec, out / "all", executor, report=args.report)

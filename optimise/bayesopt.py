@@ -15,9 +15,10 @@ Built for long, interruptible runs:
   b − 1's points as pending (constant liar), which keeps the workers busy
   while the main process searches;
 * the GP's hyperparameters are refitted only when the data have grown by
-  ``refit_growth`` since the last fit, warm-started from it; in between the GP
-  keeps them and conditions on the new data (cheap).  Each entry records the
-  hyperparameters that proposed it, so a resumed run continues the chain;
+  ``refit_growth`` since the last fit (one local optimisation from the default
+  start; ``warm_start`` would start from the last fit instead); in between the
+  GP keeps them and conditions on the new data (cheap).  Each entry records
+  the hyperparameters that proposed it, so a resumed run continues the chain;
 * failed evaluations (NaN objective) are logged, left out of the GP, and their
   neighbourhood is discouraged in the acquisition;
 * duplicates are dropped before fitting (and counted), so the GP never sees a
@@ -55,9 +56,11 @@ class BOSettings:
     acquisition: str = "ei"  # ei | lcb
     lcb_kappa: float = 2.0
     log_objective: bool = True
-    restarts: int = 3  # random restarts of the first fit
+    restarts: int = 1  # local fits per refit: the default start, then random ones
     warm_iters: int = 100  # iterations of a warm-started refit
-    warm_start: bool = True  # refit from the last hyperparameters (False: random restarts at every refit)
+    # refit from the default start rather than the last hyperparameters: warm starts got stuck in poor
+    # optima (best J 2.1e-4 and 2.2e-4 against 4.8e-5 at seed 1 on the same space)
+    warm_start: bool = False
     refit_growth: float = 1.15  # refit hyperparameters once the data have grown by this factor
     overlap: bool = True  # propose batch b while batch b − 1 runs
     acq_starts: int = 8

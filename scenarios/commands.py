@@ -235,6 +235,8 @@ def _print_compliance(s: dict) -> None:
 
 
 def _calibrate_all(args, spec) -> int:
+    if args.screening is not None:
+        raise UsageError("--screening names stage 1's input; --stage all runs its own screening into OUT/screening")
     from contextlib import ExitStack
 
     from .pipeline_run import run_all
@@ -244,7 +246,8 @@ def _calibrate_all(args, spec) -> int:
         for folder in (args.out, *(args.out / name for name in ("screening", "stage1", "stage2", "validation"))):
             held.enter_context(claimed(folder, command_line()))
         executor = held.enter_context(executor_for(args))
-        run = run_all(spec, args.out, executor, progress_wanted(args), report=not args.no_report)
+        run = run_all(spec, args.out, executor, progress_wanted(args), not args.no_report, args.budget, args.batch,
+                      args.seed, args.iterations)
     s = run.summary()
     print(f"crosswind calibrate --stage all — {spec.name}: {s['simulations']} simulations, {s['wall_s']:.1f} s")
     for name, st in s["stages"].items():

@@ -74,16 +74,19 @@ def _stage_record(wall_s: float, simulations: int, main_s: float, skipped: bool)
             "main_process_share": round(main_s / max(wall_s, 1e-9), 3), "skipped": skipped}
 
 
-def run_all(spec: CalibrationSpec, out: Path, executor: Executor, progress: bool = False,
-            report: bool = True) -> PipelineRun:
+def run_all(spec: CalibrationSpec, out: Path, executor: Executor, progress: bool = False, report: bool = True,
+            budget: int | None = None, batch: int | None = None, seed: int | None = None,
+            iterations: int | None = None) -> PipelineRun:
+    """The whole calibration; ``budget``, ``batch`` and ``seed`` override stage 1's, ``iterations`` stage 2's."""
     t0 = time.perf_counter()
     out = Path(out)
     scr = _resuming(run_screening, spec, out / "screening", executor, progress=progress)
     stages = {"screening": _stage_record(scr.wall_s, scr.computed, scr.main_s, scr.computed == 0)}
-    s1 = _resuming(run_stage1, spec, out / "stage1", executor, scr.files["retained"], progress=progress,
-                   report=False)
+    s1 = _resuming(run_stage1, spec, out / "stage1", executor, scr.files["retained"], budget, batch, seed,
+                   progress=progress, report=False)
     stages["stage1"] = _stage_record(s1.wall_s, 0 if s1.skipped else s1.simulations, s1.main_s, s1.skipped)
-    s2 = _resuming(run_stage2, spec, out / "stage2", executor, out / "stage1", progress=progress)
+    s2 = _resuming(run_stage2, spec, out / "stage2", executor, out / "stage1", progress=progress,
+                   iterations=iterations)
     stages["stage2"] = _stage_record(s2.wall_s, 0 if s2.skipped else s2.simulations, s2.main_s, s2.skipped)
     t1, cpu1 = time.perf_counter(), time.process_time()
     stage1, _ = stage1_vehicle(spec, out / "stage1")

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import csv
+import io
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
 
 from .cli import EXIT_FAILED, EXIT_OK, executor_for, print_json, progress_wanted
 from .errors import UsageError
-from .outdir import check_output_dir, claimed, command_line
+from .outdir import atomic_write_text, claimed, command_line
 
 #: limits a value has whether it comes from a file or from the command line
 SPEED_RANGE_KMH = (108.0, 600.0)
@@ -47,13 +49,20 @@ def operating_point(args, scenario):
 def simulate(args) -> int:
     from crosswind.reports.figures import gust_response
 
-    from .api import load_scenario, quasi_static_point
+    from .api import load_scenario
 
     scenario = load_scenario(args.vehicle, args.wind)
     op = operating_point(args, scenario)
     _within("--gust-peak-ms", args.gust_peak_ms, GUST_RANGE_MS, "m/s")
-    if args.out:
-        check_output_dir(args.out)
+    with claimed(args.out, command_line()) if args.out else nullcontext():
+        summary = _simulation(args, scenario, op, gust_response)
+    _print_simulation(summary, args.json)
+    return EXIT_OK if summary["status"] in ("ok", "no-equilibrium") else EXIT_FAILED
+
+
+def _simulation(args, scenario, op, plot) -> dict:
+    from .api import quasi_static_point
+
     limit = scenario.env.unloading_limit
     summary = {"speed_kmh": args.speed_kmh, "wind_angle_deg": args.wind_angle_deg, "anc_ms2": args.anc_ms2,
                "gust_peak_ms": args.gust_peak_ms, "mean_wind_ms": scenario.wind.mean_wind_ms(args.gust_peak_ms),
@@ -67,20 +76,19 @@ def simulate(args) -> int:
         result = scenario.simulator(args.backend).simulate(op, args.gust_peak_ms)
         summary.update(result.summary())
         if args.out and result.status == "ok":
-            summary["files"] = _write_time_series(result, args, limit, gust_response)
-    _print_simulation(summary, args.json)
-    return EXIT_OK if summary["status"] in ("ok", "no-equilibrium") else EXIT_FAILED
+            summary["files"] = _write_time_series(result, args, limit, plot)
+    return summary
 
 
 def _write_time_series(result, args, limit, plot) -> dict:
     out = Path(args.out)
-    csv_path = out / "time_series.csv"
-    with csv_path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        names = [f"Q_{i}{s}_n" for i in range(1, 5) for s in "ab"]
-        w.writerow(["t_s", "wind_ms", "dq_q0_front", "dq_q0_rear", "dq_q0_front_raw", "dq_q0_rear_raw", *names])
-        rows = np.vstack([result.t_s, result.wind_ms, result.dq_q0, result.dq_q0_raw, result.wheel_loads_n]).T
-        w.writerows([[f"{v:.6g}" for v in row] for row in rows])
+    buffer = io.StringIO(newline="")
+    w = csv.writer(buffer)
+    names = [f"Q_{i}{s}_n" for i in range(1, 5) for s in "ab"]
+    w.writerow(["t_s", "wind_ms", "dq_q0_front", "dq_q0_rear", "dq_q0_front_raw", "dq_q0_rear_raw", *names])
+    rows = np.vstack([result.t_s, result.wind_ms, result.dq_q0, result.dq_q0_raw, result.wheel_loads_n]).T
+    w.writerows([[f"{v:.6g}" for v in row] for row in rows])
+    csv_path = atomic_write_text(out / "time_series.csv", buffer.getvalue())
     title = (f"{args.speed_kmh:g} km/h, wind {args.wind_angle_deg:g}°, a_nc {args.anc_ms2:g} m/s², "
              f"gust {args.gust_peak_ms:g} m/s")
     png = plot(result.t_s, result.wind_ms, result.dq_q0, limit, out / "time_series.png", title, result.dq_q0_raw)
@@ -91,7 +99,8 @@ def _print_simulation(s: dict, as_json: bool) -> None:
     if s["status"] == "no-equilibrium":
         line = "no equilibrium under the mean wind: the vehicle overturns (assessed as ΔQ/Q0 = 1.0)"
     elif s["status"] != "ok":
-        line = f"simulation {s['status']}"
+        line = f"simulation {s['status']}" + (f": {s['reason']}" if s.get("reason") else "")
+        print(f"crosswind simulate: {line}", file=sys.stderr)
     else:
         bogie = {1: "front", 2: "rear"}.get(s["bogie"], "?")
         at = f" at t = {s['t_max_s']:.2f} s" if s.get("t_max_s") is not None else ""

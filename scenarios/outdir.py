@@ -25,15 +25,20 @@ LOCK_NAME = ".crosswind.lock"
 def check_output_dir(path: Path, what: str = "--out") -> Path:
     """The folder exists (or is created) and is writable; a UsageError otherwise."""
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise UsageError(f"{what} {path} is an existing file, not a folder")
     try:
+        if path.exists() and not path.is_dir():
+            raise UsageError(f"{what} {path} is an existing file, not a folder")
         path.mkdir(parents=True, exist_ok=True)
         probe = tempfile.NamedTemporaryFile(dir=path, prefix=".crosswind-probe-", delete=True)
         probe.close()
     except OSError as exc:
-        raise UsageError(f"{what} {path} cannot be written ({exc.strerror or exc})") from None
+        raise UsageError(f"{what} {_short(path)} cannot be written ({exc.strerror or exc})") from None
     return path
+
+
+def _short(path: Path) -> str:
+    text = str(path)
+    return text if len(text) <= 120 else f"{text[:60]}...{text[-40:]}"
 
 
 @contextmanager

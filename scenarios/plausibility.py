@@ -37,6 +37,8 @@ RANGES: dict[str, tuple[float, float]] = {
     "contact.flange_stiffness_n_m": (1e5, 1e10), "contact.kalker.f11_n": (1e5, 1e9), "contact.kalker.f22_n": (1e5, 1e9),
     "contact.kalker.f23_nm": (0, 1e6), "contact.kalker.f33_nm2": (0, 1e4), "contact.kalker.reference_load_n": (1e3, 5e5),
 }
+#: factors on the coefficient table (calibration moves them by tens of per cent)
+AERO_SCALE_RANGE = (0.01, 100.0)
 #: bounds on the entries of vector fields
 VECTOR_RANGES = {"bump_stop.deflection_m": (0.0, 0.5), "bump_stop.force_n": (0.0, 1e7)}
 
@@ -59,6 +61,10 @@ def check_vehicle(vehicle: Vehicle, file) -> None:
                     raise ScenarioError(file, field, f"entries within {low:g}-{high:g} {unit_of(field)}", bad)
             elif field in RANGES:
                 check_value(field, value, file)
+    low, high = AERO_SCALE_RANGE
+    for c, factor in vehicle.aero_scale.items():
+        if not low <= factor <= high:
+            raise ScenarioError(file, f"aero_scale.{c}", f"a factor within {low:g}-{high:g}", factor)
     b = vehicle.bogie
     if b.centre_spacing_m < b.wheelbase_m:
         raise ScenarioError(file, "bogie.centre_spacing_m", f"a bogie spacing of at least the wheelbase "

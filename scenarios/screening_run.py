@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import datetime
+import io
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -79,13 +80,13 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, traj
 def write_screening(spec: CalibrationSpec, result: morris.ScreeningResult, retained: list[str], out_dir: Path,
                     model: str, simulations: int) -> dict[str, Path]:
     rows = result.rows()
-    csv_path = out_dir / "morris.csv"
-    with csv_path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"])
-        w.writeheader()
-        for r in rows:
-            w.writerow({**{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()},
-                        "retained": r["name"] in retained})
+    buffer = io.StringIO(newline="")
+    w = csv.DictWriter(buffer, fieldnames=["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"])
+    w.writeheader()
+    for r in rows:
+        w.writerow({**{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()},
+                    "retained": r["name"] in retained})
+    csv_path = atomic_write_text(out_dir / "morris.csv", buffer.getvalue())
     bars = figures.mu_star_bars(rows, retained, out_dir / "mu_star.png",
                                 f"Morris screening, r = {result.trajectories}, {spec.screening.point.speed_kmh:g} "
                                 f"km/h, β_w {spec.screening.point.wind_angle_deg:g}°")

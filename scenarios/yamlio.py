@@ -77,13 +77,17 @@ def read_yaml(path: Path) -> dict:
     """The top-level mapping of a YAML file."""
     path = Path(path)
     text = _text(path)
-    loader = _Loader(text)
+    loader = None
     try:
+        loader = _Loader(text)
         node = loader.get_single_node()
         if node is not None and _expanded_size(node, {}, MAX_EXPANDED_NODES) > MAX_EXPANDED_NODES:
             raise ScenarioError(path, "", f"a document of at most {MAX_EXPANDED_NODES} values once aliases are "
                                 "expanded", "aliases that expand past that (an alias bomb?)")
         data = loader.construct_document(node) if node is not None else None
+    except yaml.reader.ReaderError as exc:
+        raise ScenarioError(path, "", "YAML text (printable characters)", f"character #x{exc.character:04x} at "
+                            f"character {exc.position + 1}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else "the file"
@@ -92,8 +96,11 @@ def read_yaml(path: Path) -> dict:
             raise ScenarioError(path, "", "each key once in a mapping", problem) from None
         raise ScenarioError(path, "", "valid YAML", f"a syntax error at {where}" + (f" ({problem})" if problem else "")
                             ) from None
+    except RecursionError:
+        raise ScenarioError(path, "", "YAML nested at most a few hundred levels deep", "deeper nesting") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     if not isinstance(data, dict):
         raise ScenarioError(path, "", "a mapping of fields", type(data).__name__)
     return data

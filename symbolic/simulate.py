@@ -52,9 +52,10 @@ class GustResult:
     dq_q0_raw: np.ndarray = field(repr=False)
     wheel_loads_n: np.ndarray = field(repr=False)
     states: np.ndarray | None = field(default=None, repr=False)
+    reason: str = ""  # why a simulation has no result (status FAILED), in words
 
     def summary(self) -> dict:
-        keep = ("max_dq_q0", "bogie", "t_max_s", "gust_peak_ms", "mean_wind_ms", "status", "backend")
+        keep = ("max_dq_q0", "bogie", "t_max_s", "gust_peak_ms", "mean_wind_ms", "status", "backend", "reason")
         return {k: (str(v) if k == "status" else v) for k, v in asdict(self).items() if k in keep}
 
 
@@ -132,8 +133,11 @@ class Simulator:
         if eq.status != SimulationStatus.OK:
             empty = np.zeros((2, 0))
             value = NO_EQUILIBRIUM_DQ_Q0 if eq.status == SimulationStatus.NO_EQUILIBRIUM else math.nan
+            why = "" if eq.status == SimulationStatus.NO_EQUILIBRIUM else (
+                f"no static equilibrium found under the starting wind {mean:.2f} m/s ({eq.method}, "
+                f"{eq.iterations} iterations): check the vehicle's stiffnesses and geometry")
             return GustResult(value, 0, math.nan, gust_peak_ms, mean, eq.status, backend, np.zeros(0), np.zeros(0),
-                              empty, empty, np.zeros((8, 0)))
+                              empty, empty, np.zeros((8, 0)), reason=why)
         h = self.model.structure.macro_dt_s
         t = self.time_grid_s(history, duration_s)
         wind = history.wind_ms(t, self.offsets_m)
@@ -141,8 +145,12 @@ class Simulator:
         t, wind = t[: wheel.shape[1]], wind[: wheel.shape[1]]
         raw = unloading(wheel, self.q0_n)
         if not np.all(np.isfinite(raw)):
+            bad = np.flatnonzero(~np.all(np.isfinite(raw), axis=0))
+            at = t[bad[0]] if bad.size else t[-1]
+            why = (f"the integration blew up at t = {at:.2f} s (non-finite wheel loads): the vehicle is unstable or "
+                   f"too stiff for the {h * 1000:g} ms step; check its masses, stiffnesses and dampings")
             return GustResult(math.nan, 0, math.nan, gust_peak_ms, mean, SimulationStatus.FAILED, backend, t, wind,
-                              raw, raw, wheel)
+                              raw, raw, wheel, reason=why)
         filtered = lowpass(raw, 1.0 / h, self.env.filter_hz, self.env.filter_order)
         peak, bogie, t_max = governing(filtered, t)
         return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, backend, t, wind, filtered,

@@ -1,0 +1,113 @@
+"""A results folder belongs to one run; resume accepts only rows of the same inputs; --out is checked first.
+
+Real processes throughout: a run is paused with SIGSTOP while it holds its
+folder (so "two runs at once" does not depend on timing), killed with
+SIGKILL, resumed.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+
+import pytest
+from crosswind.scenarios.cli import main
+from crosswind.scenarios.outdir import claimed
+from crosswind.scenarios.results import read_results
+
+from .reliability_helpers import crosswind, heavier_vehicle, lock_holder, one_line, run_file, start, wait_for
+
+THREE = [{"anc_ms2": 0.0, "wind_angle_deg": 90, "marks": {250: "V", 300: "C*", 350: "V*"}}]
+
+
+def _rows(path):
+    """Every column of every row except the wall time, by point."""
+    lines = [line for line in path.read_text().splitlines() if not line.startswith("#")]
+    return {(r["anc_ms2"], r["wind_angle_deg"], r["speed_kmh"]): {k: v for k, v in r.items() if k != "wall_s"}
+            for r in csv.DictReader(lines)}
+
+
+def test_a_second_run_into_a_held_folder_stops_at_once_naming_the_holder_and_never_takes_its_rows(tmp_path):
+    """The issue's case: run A, a heavier vehicle B into the same folder (killed), A finishes, resume B."""
+    out = tmp_path / "shared"
+    run_a = run_file(tmp_path, THREE, "a")
+    run_b = run_file(tmp_path, THREE, "b", heavier_vehicle(tmp_path))
+    a = start("cwc", run_a, "--out", out, "--workers", "1", "--no-report")
+    try:
+        holder = wait_for(lambda: lock_holder(out), what="run A to hold its folder", proc=a)
+        assert holder["pid"] == a.pid
+        os.kill(a.pid, signal.SIGSTOP)  # A holds the folder for as long as the test needs
+        b = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", timeout=60)
+        line = one_line(b.stderr)
+        assert b.returncode == 2 and f"in use by pid {a.pid}" in line and "--out" in line
+        b_resume = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", "--resume", timeout=60)
+        assert b_resume.returncode == 2 and f"pid {a.pid}" in one_line(b_resume.stderr)
+        os.kill(a.pid, signal.SIGCONT)
+        _, err = a.communicate(timeout=180)
+        assert a.returncode == 0, err
+    finally:
+        if a.poll() is None:
+            a.kill()
+        a.communicate()
+    a_rows = read_results(out / "cwc.csv")
+    assert len(a_rows) == 3 and lock_holder(out) is None  # the lock file is emptied when the run ends
+
+    # B resumed in A's folder must refuse A's rows, not "resume" them as the heavier vehicle's
+    b = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", "--resume", timeout=60)
+    line = one_line(b.stderr)
+    assert b.returncode == 2 and "cannot resume" in line and "another vehicle" in line
+    assert read_results(out / "cwc.csv") == a_rows  # and the refusal touched nothing
+
+    # without the key line there is no record of the inputs: say exactly that
+    text = (out / "cwc.csv").read_text().splitlines(keepends=True)
+    (out / "cwc.csv").write_text("".join(text[1:]))
+    b = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", "--resume", timeout=60)
+    line = one_line(b.stderr)
+    assert b.returncode == 2 and "cannot resume" in line and "no record of the inputs" in line
+    assert "another vehicle" not in line
+
+
+def test_screen_and_calibrate_refuse_a_folder_another_run_holds(tmp_path):
+    for command, sub in (("screen", "screening"), ("calibrate", "stage1")):
+        with claimed(tmp_path / sub, "crosswind test-holder"):
+            extra = ["--trajectories", "2", "--model", "quasi-static"] if command == "screen" else [
+                "--stage", "1", "--budget", "2"]
+            r = crosswind(command, "--out", tmp_path, "--workers", "1", *extra, timeout=60)
+        line = one_line(r.stderr)
+        assert r.returncode == 2 and f"in use by pid {os.getpid()}" in line and "crosswind test-holder" in line
+        assert not (tmp_path / sub / "trajectories.jsonl").exists()
+
+
+def test_resume_never_deletes_rows_and_computes_only_what_is_missing(tmp_path):
+    run = run_file(tmp_path, THREE, "keep")
+    out = tmp_path / "keep-out"
+    first = crosswind("cwc", run, "--out", out, "--workers", "1", "--no-report", "--json")
+    assert first.returncode == 0, first.stderr
+    before = _rows(out / "cwc.csv")
+    assert len(before) == 3
+    again = crosswind("cwc", run, "--out", out, "--points", "required", "--workers", "1", "--no-report",
+                      "--resume", "--json")
+    assert again.returncode == 0, again.stderr
+    assert '"computed": 0' in again.stdout and '"points": 2' in again.stdout
+    assert _rows(out / "cwc.csv") == before  # all three rows kept, none recomputed
+
+
+@pytest.mark.parametrize("command", ["simulate", "cwc", "screen", "calibrate"])
+def test_an_unusable_out_is_refused_before_any_simulation(tmp_path, command, capsys, monkeypatch):
+    import crosswind.symbolic.simulate as simulate
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("a simulation ran before --out was checked")
+
+    monkeypatch.setattr(simulate.Simulator, "simulate", no_simulation)
+    afile = tmp_path / "a-file"
+    afile.write_text("not a folder\n")
+    extra = {"simulate": ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "30"],
+             "cwc": ["--workers", "1"], "screen": ["--workers", "1", "--trajectories", "2"],
+             "calibrate": ["--stage", "1", "--budget", "2", "--workers", "1"]}[command]
+    for out in (afile, afile / "sub", tmp_path / ("x" * 300)):
+        assert main([command, *extra, "--out", str(out)]) == 2
+        line = one_line(capsys.readouterr().err)
+        assert "--out" in line and ("existing file" in line or "cannot be written" in line)
+    assert afile.read_text() == "not a folder\n"

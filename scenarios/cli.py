@@ -58,6 +58,9 @@ def executor_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=at_least(1, 256), default=None, help="local worker processes (default: all cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead "
                    "(e.g. tcp://host:8786); an unreachable address fails within a few seconds")
+    p.add_argument("--dask-wait-s", type=finite_float, default=60.0, metavar="SECONDS",
+                   help="with --dask: how long to wait for a worker when every worker is gone before stopping "
+                        "with the results so far (default 60)")
 
 
 def operating_point_args(p: argparse.ArgumentParser, required: bool = True) -> None:
@@ -189,7 +192,10 @@ def executor_for(args):
     """The executor the arguments ask for, closed when the command is done."""
     from .executors import close, make_executor
 
-    executor = make_executor(args.workers, args.dask)
+    if args.dask_wait_s < 0:
+        raise UsageError(f"--dask-wait-s must not be negative, found {args.dask_wait_s:g}")
+    options = {"wait_for_workers_s": args.dask_wait_s} if args.dask is not None else {}
+    executor = make_executor(args.workers, args.dask, **options)
     try:
         yield executor
     finally:

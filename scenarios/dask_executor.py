@@ -10,10 +10,55 @@ reached at the start, or goes away, gives the same one-line error.
 
 from __future__ import annotations
 
+import logging
+import socket
 import sys
 import threading
 import time
 from concurrent.futures import Executor, Future
+
+from .errors import UsageError
+
+
+def check_address(address: str) -> tuple[str, int]:
+    """(host, port) of a scheduler address such as tcp://host:8786 or host:8786; a UsageError otherwise."""
+    from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
+
+    expected = "an address tcp://HOST:PORT (or tls://HOST:PORT, or HOST:PORT)"
+    try:
+        scheme, location = parse_address(address.strip())
+        host, port = parse_host_port(location)
+    except (ValueError, TypeError):
+        raise UsageError(f"--dask: expected {expected}, found {address!r}") from None
+    if scheme not in ("tcp", "tls") or not host:
+        raise UsageError(f"--dask: expected {expected}, found {address!r}")
+    if not isinstance(port, int) or not 0 < port < 65536:
+        raise UsageError(f"--dask: expected a port within 1-65535, found {port} in {address!r}")
+    return host, port
+
+
+def _handshake(address: str, timeout_s: float) -> None:
+    """Ask whatever listens at ``address`` who it is; a UsageError unless a Dask scheduler answers in time."""
+    import asyncio
+
+    from distributed.core import rpc
+
+    async def identity():
+        r = rpc(address, timeout=timeout_s)
+        try:
+            return await r.identity()
+        finally:
+            await r.close_rpc()
+
+    try:
+        info = asyncio.run(asyncio.wait_for(identity(), timeout_s))
+    except Exception as exc:  # noqa: BLE001 - whatever went wrong, nothing there speaks Dask
+        raise UsageError(f"--dask {address}: no Dask scheduler answers there within {timeout_s:g} s "
+                         f"({type(exc).__name__})") from None
+    if not isinstance(info, dict) or info.get("type") != "Scheduler":
+        kind = info.get("type") if isinstance(info, dict) else type(info).__name__
+        raise UsageError(f"--dask {address}: expected a Dask scheduler, found a {kind}")
 
 
 class ClusterLost(RuntimeError):
@@ -36,17 +81,28 @@ class DaskExecutor(Executor):
         self._watcher.start()
 
     @classmethod
-    def connect(cls, address: str, timeout_s: float = 5.0, wait_for_workers_s: float = 60.0) -> DaskExecutor:
-        """Connect to a scheduler; an unreachable or malformed address fails within ``timeout_s``."""
+    def connect(cls, address: str, timeout_s: float = 5.0, wait_for_workers_s: float = 60.0,
+                poll_s: float = 1.0) -> DaskExecutor:
+        """Connect to a scheduler; a malformed or unreachable address is a UsageError within ``timeout_s``."""
         from distributed import Client
 
+        host, port = check_address(address)
+        # the run reports a lost scheduler or worker in one line of its own; distributed's log would add tracebacks
+        for name in ["distributed", *[n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]]:
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        try:  # a plain TCP probe first: a Client that cannot connect lingers and complains at exit
+            socket.create_connection((host, port), timeout=timeout_s).close()
+        except OSError as exc:
+            raise UsageError(f"--dask {address}: cannot reach a Dask scheduler there within {timeout_s:g} s "
+                             f"({exc.strerror or type(exc).__name__})") from None
+        _handshake(address, timeout_s)
         try:
             client = Client(address, timeout=f"{timeout_s}s", set_as_default=False)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
-            raise ClusterLost(f"cannot reach a Dask scheduler at '{address}' within {timeout_s:g} s "
-                              f"({type(exc).__name__}: {str(exc).splitlines()[0][:120] if str(exc) else 'no answer'})"
-                              ) from None
-        return cls(client, own=True, wait_for_workers_s=wait_for_workers_s)
+            first = str(exc).splitlines()[0][:120] if str(exc) else "no answer"
+            raise UsageError(f"--dask {address}: no Dask scheduler answers there within {timeout_s:g} s "
+                             f"({type(exc).__name__}: {first})") from None
+        return cls(client, own=True, wait_for_workers_s=wait_for_workers_s, poll_s=poll_s)
 
     # ---------------------------------------------------------------- Executor
     def submit(self, fn, /, *args, **kwargs) -> Future:
@@ -75,11 +131,16 @@ class DaskExecutor(Executor):
             if dask_future.status == "finished":
                 out.set_result(dask_future.result())
             elif dask_future.status == "cancelled":
-                out.set_exception(ClusterLost(self._lost or "the Dask task was cancelled (cluster lost?)"))
+                out.set_exception(ClusterLost(self._lost or self._cancelled_why()))
             else:
                 out.set_exception(dask_future.exception())
         except Exception as exc:  # noqa: BLE001 - whatever the scheduler connection says, it is a lost cluster
             out.set_exception(ClusterLost(f"the Dask cluster went away ({type(exc).__name__})"))
+
+    def _cancelled_why(self) -> str:
+        if getattr(self.client, "status", "running") != "running":
+            return f"the Dask scheduler {self.name[6:-1]} went away"
+        return "the Dask scheduler cancelled a task (its workers or the scheduler were lost)"
 
     def _fail_all(self, message: str) -> None:
         self._lost = message
@@ -107,7 +168,7 @@ class DaskExecutor(Executor):
                 continue
             n = self._workers()
             if n is None and getattr(self.client, "status", "running") in ("closed", "closing"):
-                self._fail_all("the Dask scheduler went away")
+                self._fail_all(f"the Dask scheduler {self.name[6:-1]} went away")
                 continue
             if n == 0:
                 if since is None:

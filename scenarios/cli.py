@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -257,6 +258,25 @@ def main(argv: list[str] | None = None) -> int:
         print(f"crosswind {args.command}: interrupted; the results written so far are kept (--resume continues)",
               file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - the last safety net: one line, never a traceback
+        if os.environ.get("CROSSWIND_TRACEBACK"):
+            raise
+        print(f"crosswind {args.command}: {failure_line(exc)}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+def failure_line(exc: BaseException) -> str:
+    """One line for a failure no check foresaw (CROSSWIND_TRACEBACK=1 shows the traceback instead)."""
+    text = " ".join(str(exc).split())[:300] or type(exc).__name__
+    if isinstance(exc, MemoryError):
+        return "failed: out of memory; the results written so far are kept (--resume continues)"
+    if isinstance(exc, OSError):
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        return f"failed: {exc.strerror or text}{where}; the results written so far are kept (--resume continues)"
+    if isinstance(exc, RuntimeError):
+        return f"failed: {text}; the results written so far are kept (--resume continues)"
+    return (f"internal error ({type(exc).__name__}: {text}); the results written so far are kept (--resume "
+            "continues); CROSSWIND_TRACEBACK=1 shows where")
 
 
 if __name__ == "__main__":

@@ -58,6 +58,7 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, traj
                   resume: bool = False) -> ScreeningRun:
     t0 = time.perf_counter()
     sc = spec.screening
+    check_screening(spec)
     trajectories = trajectories or sc.trajectories
     seed = sc.seed if seed is None else seed
     space = spec.space  # all candidates active
@@ -75,6 +76,18 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, traj
     retained = result.retained(sc.fix_smallest, sc.force_fix)
     files = write_screening(spec, result, retained, out_dir, model, len(x))
     return ScreeningRun(result, retained, {"log": log.path, **files}, time.perf_counter() - t0, len(x), model)
+
+
+def check_screening(spec: CalibrationSpec) -> None:
+    """Settings whose consequence is impossible, refused before any simulation."""
+    sc = spec.screening
+    if sc.levels % 2:
+        raise ScenarioError(spec.file, "screening.levels", "an even number of Morris levels (odd levels bias the "
+                            "sample)", sc.levels)
+    names = [v.name for v in spec.space.variables]
+    if not set(names) - set(sc.force_fix):
+        raise ScenarioError(spec.file, "screening.force_fix", "at least one variable left to calibrate",
+                            f"all {len(names)} fixed")
 
 
 def write_screening(spec: CalibrationSpec, result: morris.ScreeningResult, retained: list[str], out_dir: Path,
@@ -112,13 +125,21 @@ def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
     names = data.get("retained")
     if not isinstance(names, list) or not names or any(n not in known for n in names) or len(set(names)) != len(names):
         raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", names)
-    rows = data.get("rows") or []
-    if not isinstance(rows, list) or any(not isinstance(r, dict) or r.get("name") not in known for r in rows):
+    rows = data.get("rows")
+    if not isinstance(rows, list) or not rows or any(not isinstance(r, dict) or not isinstance(r.get("name"), str)
+                                                     or r.get("name") not in known for r in rows):
         raise ScenarioError(path, "rows", "the ranked screening rows written by 'crosswind screen'", rows)
+    missing = [n for n in names if n not in {r["name"] for r in rows}]
+    if missing:
+        raise ScenarioError(path, "rows", "a row for every retained variable", f"none for {', '.join(missing)}")
     for i, r in enumerate(rows):
         for k in ("mu_star", "mu", "sigma"):
             r[k] = number(r.get(k), path, f"rows[{i}].{k}")
+        if "rank" in r:
+            r["rank"] = whole_number(r["rank"], path, f"rows[{i}].rank", 1)
     figure = data.get("figure")
+    if figure is not None and (not isinstance(figure, str) or Path(figure).name != figure):
+        raise ScenarioError(path, "figure", "the file name of the figure beside this file", figure)
     return ScreeningSummary(
         rows, names, whole_number(data.get("trajectories", 0), path, "trajectories"),
         whole_number(data.get("levels", 4), path, "levels"), whole_number(data.get("seed", 0), path, "seed"),

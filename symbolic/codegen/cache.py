@@ -22,7 +22,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from .compiler import Compiler
+from .compiler import Compiler, CompilerUnavailable
 from .generate import generate_sources
 
 LIBRARY = "lib.so"
@@ -108,7 +108,12 @@ def cached_entry(functions: list[ca.Function], compiler: Compiler, root: Path) -
     clean_stale_builds(root)
     build = root / f"{_BUILD_PREFIX}{os.getpid()}-{uuid.uuid4().hex[:8]}"
     try:
-        build_entry(functions, compiler, build, key)
+        try:
+            build_entry(functions, compiler, build, key)
+        except CompilerUnavailable:
+            if not build.is_dir():  # the folder went away under the compiler: a cache problem, not a compiler one
+                raise OSError(f"cache folder {root} was removed during the build") from None
+            raise
         if entry.exists() and not valid_entry(entry):  # damaged: set it aside (never rewrite in place)
             try:
                 os.rename(entry, root / f"crosswind-damaged-{uuid.uuid4().hex[:8]}")

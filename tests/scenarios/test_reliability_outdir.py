@@ -13,8 +13,11 @@ import signal
 
 import pytest
 from crosswind.scenarios.cli import main
+from crosswind.scenarios.cwc_run import run_cwc
+from crosswind.scenarios.executors import SerialExecutor
 from crosswind.scenarios.outdir import claimed
 from crosswind.scenarios.results import read_results
+from crosswind.scenarios.runfile import load_run
 
 from .reliability_helpers import crosswind, heavier_vehicle, lock_holder, one_line, run_file, start, wait_for
 
@@ -111,3 +114,32 @@ def test_an_unusable_out_is_refused_before_any_simulation(tmp_path, command, cap
         line = one_line(capsys.readouterr().err)
         assert "--out" in line and ("existing file" in line or "cannot be written" in line)
     assert afile.read_text() == "not a folder\n"
+
+
+TEN = [{"anc_ms2": 0.0, "wind_angle_deg": 90, "marks": {s: "V" for s in (160, 200, 250, 300, 350)}},
+       {"anc_ms2": 1.0, "wind_angle_deg": 90, "marks": {s: "V" for s in (250, 280, 300, 330, 350)}}]
+
+
+def test_a_killed_and_resumed_table_equals_an_uninterrupted_one_in_every_column_but_wall_time(tmp_path):
+    run = run_file(tmp_path, TEN, "exact")
+    killed_out, fresh_out = tmp_path / "killed", tmp_path / "fresh"
+    proc = start("cwc", run, "--out", killed_out, "--workers", "1", "--no-report")
+    try:
+        wait_for(lambda: len(read_results(killed_out / "cwc.csv")) >= 1, what="a first row", proc=proc)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    before = _rows(killed_out / "cwc.csv")
+    assert 1 <= len(before) < 10
+    resumed = crosswind("cwc", run, "--out", killed_out, "--workers", "1", "--no-report", "--resume", "--json")
+    assert resumed.returncode == 0, resumed.stderr
+    assert f'"computed": {10 - len(before)}' in resumed.stdout
+    run_cwc(load_run(run), fresh_out, executor=SerialExecutor(), report=False)  # uninterrupted, in this process
+    after, uninterrupted = _rows(killed_out / "cwc.csv"), _rows(fresh_out / "cwc.csv")
+    assert len(uninterrupted) == 10 and all(r["status"] == "ok" for r in uninterrupted.values())
+    assert after == uninterrupted
+    assert list(after) == list(uninterrupted)  # and in the same (grid) order
+    assert {k: after[k] for k in before} == before  # the rows on disk before the kill were kept as they were

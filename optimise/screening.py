@@ -73,13 +73,28 @@ def sample(space: DesignSpace, trajectories: int, levels: int, seed: int) -> np.
     raise RuntimeError(f"only {len(kept)} of {trajectories} feasible Morris trajectories found")
 
 
+def _matches(entry: dict, trajectories: np.ndarray) -> bool:
+    """A logged trajectory that is this run's trajectory ``index``, with a response at every point."""
+    i = entry.get("index")
+    if not isinstance(i, int) or not 0 <= i < len(trajectories):
+        return False
+    x, y, st = entry.get("x_unit"), entry.get("y"), entry.get("statuses")
+    n = trajectories.shape[1]
+    try:
+        same = np.shape(x) == trajectories[i].shape and np.allclose(np.asarray(x, dtype=float), trajectories[i])
+        complete = (isinstance(y, list) and len(y) == n and all(isinstance(v, (int, float)) for v in y)
+                    and isinstance(st, list) and len(st) == n and all(isinstance(s, str) for s in st))
+    except (TypeError, ValueError):
+        return False
+    return bool(same and complete)
+
+
 def evaluate(evaluator: Evaluator, x: np.ndarray, log: EvaluationLog, resume: bool = False,
              progress: Callable[[int, int], None] | None = None) -> tuple[np.ndarray, list[str]]:
     """Responses at every sampled point; a log line per trajectory as soon as it is complete."""
     d = evaluator.space.dim
     trajectories = x.reshape(-1, d + 1, d)
-    entries = {e["index"]: e for e in (log.read() if resume else [])
-               if e.get("x_unit") is not None and np.allclose(e["x_unit"], trajectories[e["index"]].tolist())}
+    entries = {e["index"]: e for e in (log.read() if resume else []) if _matches(e, trajectories)}
     log.reset(sorted(entries.values(), key=lambda e: e["index"]))
     todo = [t for t in range(len(trajectories)) if t not in entries]
     points = [p for t in todo for p in trajectories[t]]

@@ -46,7 +46,11 @@ def claimed(path: Path, command: str):
     """Hold ``path`` for this run; refuses (UsageError) when another live run holds it."""
     path = check_output_dir(path)
     lock_path = path / LOCK_NAME
-    fh = open(lock_path, "a+")
+    try:
+        fh = open(lock_path, "a+")
+    except OSError as exc:
+        raise UsageError(f"output folder {path}: cannot use its lock file {LOCK_NAME} ({exc.strerror or exc}); "
+                         "remove it or choose another --out") from None
     try:
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:

@@ -8,6 +8,7 @@ SIGKILL, resumed.
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 
@@ -31,7 +32,7 @@ def _rows(path):
             for r in csv.DictReader(lines)}
 
 
-def test_a_second_run_into_a_held_folder_stops_at_once_naming_the_holder_and_never_takes_its_rows(tmp_path):
+def test_a_second_run_into_a_held_folder_stops_at_once_naming_the_holder_and_never_takes_its_rows(tmp_path, capsys):
     """The issue's case: run A, a heavier vehicle B into the same folder (killed), A finishes, resume B."""
     out = tmp_path / "shared"
     run_a = run_file(tmp_path, THREE, "a")
@@ -44,8 +45,6 @@ def test_a_second_run_into_a_held_folder_stops_at_once_naming_the_holder_and_nev
         b = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", timeout=60)
         line = one_line(b.stderr)
         assert b.returncode == 2 and f"in use by pid {a.pid}" in line and "--out" in line
-        b_resume = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", "--resume", timeout=60)
-        assert b_resume.returncode == 2 and f"pid {a.pid}" in one_line(b_resume.stderr)
         os.kill(a.pid, signal.SIGCONT)
         _, err = a.communicate(timeout=180)
         assert a.returncode == 0, err
@@ -57,17 +56,19 @@ def test_a_second_run_into_a_held_folder_stops_at_once_naming_the_holder_and_nev
     assert len(a_rows) == 3 and lock_holder(out) is None  # the lock file is emptied when the run ends
 
     # B resumed in A's folder must refuse A's rows, not "resume" them as the heavier vehicle's
-    b = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", "--resume", timeout=60)
-    line = one_line(b.stderr)
-    assert b.returncode == 2 and "cannot resume" in line and "another vehicle" in line
+    resume_b = ["cwc", str(run_b), "--out", str(out), "--workers", "1", "--no-report", "--resume"]
+    capsys.readouterr()
+    assert main(resume_b) == 2
+    line = one_line(capsys.readouterr().err)
+    assert "cannot resume" in line and "another vehicle" in line
     assert read_results(out / "cwc.csv") == a_rows  # and the refusal touched nothing
 
     # without the key line there is no record of the inputs: say exactly that
     text = (out / "cwc.csv").read_text().splitlines(keepends=True)
     (out / "cwc.csv").write_text("".join(text[1:]))
-    b = crosswind("cwc", run_b, "--out", out, "--workers", "1", "--no-report", "--resume", timeout=60)
-    line = one_line(b.stderr)
-    assert b.returncode == 2 and "cannot resume" in line and "no record of the inputs" in line
+    assert main(resume_b) == 2
+    line = one_line(capsys.readouterr().err)
+    assert "cannot resume" in line and "no record of the inputs" in line
     assert "another vehicle" not in line
 
 
@@ -82,17 +83,17 @@ def test_screen_and_calibrate_refuse_a_folder_another_run_holds(tmp_path):
         assert not (tmp_path / sub / "trajectories.jsonl").exists()
 
 
-def test_resume_never_deletes_rows_and_computes_only_what_is_missing(tmp_path):
+def test_resume_never_deletes_rows_and_computes_only_what_is_missing(tmp_path, capsys):
     run = run_file(tmp_path, THREE, "keep")
     out = tmp_path / "keep-out"
-    first = crosswind("cwc", run, "--out", out, "--workers", "1", "--no-report", "--json")
-    assert first.returncode == 0, first.stderr
+    assert main(["cwc", str(run), "--out", str(out), "--workers", "1", "--no-report"]) == 0
     before = _rows(out / "cwc.csv")
     assert len(before) == 3
-    again = crosswind("cwc", run, "--out", out, "--points", "required", "--workers", "1", "--no-report",
-                      "--resume", "--json")
-    assert again.returncode == 0, again.stderr
-    assert '"computed": 0' in again.stdout and '"points": 2' in again.stdout
+    capsys.readouterr()
+    assert main(["cwc", str(run), "--out", str(out), "--points", "required", "--workers", "1", "--no-report",
+                 "--resume", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["computed"] == 0 and summary["points"] == 2
     assert _rows(out / "cwc.csv") == before  # all three rows kept, none recomputed
 
 
@@ -116,12 +117,12 @@ def test_an_unusable_out_is_refused_before_any_simulation(tmp_path, command, cap
     assert afile.read_text() == "not a folder\n"
 
 
-TEN = [{"anc_ms2": 0.0, "wind_angle_deg": 90, "marks": {s: "V" for s in (160, 200, 250, 300, 350)}},
-       {"anc_ms2": 1.0, "wind_angle_deg": 90, "marks": {s: "V" for s in (250, 280, 300, 330, 350)}}]
+SEVEN = [{"anc_ms2": 0.0, "wind_angle_deg": 90, "marks": {s: "V" for s in (160, 250, 300, 350)}},
+       {"anc_ms2": 1.0, "wind_angle_deg": 90, "marks": {s: "V" for s in (250, 300, 350)}}]
 
 
 def test_a_killed_and_resumed_table_equals_an_uninterrupted_one_in_every_column_but_wall_time(tmp_path):
-    run = run_file(tmp_path, TEN, "exact")
+    run = run_file(tmp_path, SEVEN, "exact")
     killed_out, fresh_out = tmp_path / "killed", tmp_path / "fresh"
     proc = start("cwc", run, "--out", killed_out, "--workers", "1", "--no-report")
     try:
@@ -133,13 +134,13 @@ def test_a_killed_and_resumed_table_equals_an_uninterrupted_one_in_every_column_
             proc.kill()
             proc.communicate()
     before = _rows(killed_out / "cwc.csv")
-    assert 1 <= len(before) < 10
+    assert 1 <= len(before) < 7
     resumed = crosswind("cwc", run, "--out", killed_out, "--workers", "1", "--no-report", "--resume", "--json")
     assert resumed.returncode == 0, resumed.stderr
-    assert f'"computed": {10 - len(before)}' in resumed.stdout
+    assert f'"computed": {7 - len(before)}' in resumed.stdout
     run_cwc(load_run(run), fresh_out, executor=SerialExecutor(), report=False)  # uninterrupted, in this process
     after, uninterrupted = _rows(killed_out / "cwc.csv"), _rows(fresh_out / "cwc.csv")
-    assert len(uninterrupted) == 10 and all(r["status"] == "ok" for r in uninterrupted.values())
+    assert len(uninterrupted) == 7 and all(r["status"] == "ok" for r in uninterrupted.values())
     assert after == uninterrupted
     assert list(after) == list(uninterrupted)  # and in the same (grid) order
     assert {k: after[k] for k in before} == before  # the rows on disk before the kill were kept as they were

@@ -79,6 +79,8 @@ def load_targets(path, grid: Grid) -> TargetSet:
     values = {}
     for field, entry, anc, angle in condition_entries(data, "curves", path, ("anc_ms2", "wind_angle_deg", "rcwc_ms",
                                                                              "gust_ms")):
+        if "rcwc_ms" in entry and "gust_ms" in entry:
+            raise ScenarioError(path, field, "rcwc_ms or its earlier name gust_ms, not both", "both")
         key = "rcwc_ms" if "rcwc_ms" in entry or "gust_ms" not in entry else "gust_ms"  # gust_ms: earlier name
         table = speed_table(entry.get(key), path, f"{field}.{key}",
                             lambda v, f: number(v, path, f, "m/s", "positive"))

@@ -59,7 +59,8 @@ def _expanded_size(node, memo: dict, limit: int) -> int:
 
 def _text(path: Path) -> str:
     if not path.is_file():
-        raise ScenarioError(path, "", "an existing YAML file", "no such file" if not path.exists() else "a folder")
+        found = "no such file" if not path.exists() else "a folder" if path.is_dir() else "not a regular file"
+        raise ScenarioError(path, "", "an existing YAML file", found)
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:

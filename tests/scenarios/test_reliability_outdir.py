@@ -144,3 +144,31 @@ def test_a_killed_and_resumed_table_equals_an_uninterrupted_one_in_every_column_
     assert after == uninterrupted
     assert list(after) == list(uninterrupted)  # and in the same (grid) order
     assert {k: after[k] for k in before} == before  # the rows on disk before the kill were kept as they were
+
+
+def test_a_killed_and_resumed_screening_equals_an_uninterrupted_one(tmp_path, capsys):
+    argv = ["screen", "--trajectories", "2", "--seed", "5", "--workers", "1"]
+    log = tmp_path / "killed" / "screening" / "trajectories.jsonl"
+    proc = start(*argv, "--out", tmp_path / "killed")
+    try:
+        wait_for(lambda: log.exists() and len(log.read_text().splitlines()) >= 2, what="a first trajectory",
+                 proc=proc)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    logged = log.read_text().splitlines()
+    assert len(logged) == 2  # the key and one of the two trajectories
+    resumed = crosswind(*argv, "--out", tmp_path / "killed", "--resume", "--json", timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert log.read_text().splitlines()[:2] == logged  # the logged trajectory was kept, not recomputed
+    assert main([*argv, "--out", str(tmp_path / "fresh")]) == 0
+    capsys.readouterr()
+    for name in ("morris.csv", "trajectories.jsonl"):
+        resumed_text = (tmp_path / "killed" / "screening" / name).read_text()
+        fresh_text = (tmp_path / "fresh" / "screening" / name).read_text()
+        if name == "trajectories.jsonl":  # the same entries, whatever order they finished in
+            resumed_text, fresh_text = sorted(resumed_text.splitlines()), sorted(fresh_text.splitlines())
+        assert resumed_text == fresh_text, name

@@ -16,6 +16,7 @@ from .api import Scenario, load_scenario
 from .errors import ScenarioError
 from .fields import check_keys, mapping, number, provenance, whole_number
 from .loader import DATA
+from .plausibility import check_bounds
 from .runfile import RunSpec, load_run
 from .tables import load_grid, load_targets
 from .yamlio import read_yaml
@@ -79,6 +80,7 @@ def _variable(name: str, spec, vehicle: Vehicle, path: Path) -> DesignVariable:
         lo, hi, rule = min(values), max(values), "fleet min-max"
     if hi <= lo:
         raise ScenarioError(path, where, "bounds with some width (the fleet values all equal the nominal)", [lo, hi])
+    check_bounds(fld, lo, hi, path, where)
     return DesignVariable(name, fld, nominal, lo, hi, rule)
 
 

@@ -72,3 +72,16 @@ def check_vehicle(vehicle: Vehicle, file) -> None:
     if b.centre_spacing_m + b.wheelbase_m > 1.5 * vehicle.car_body.length_m:
         raise ScenarioError(file, "bogie.centre_spacing_m", f"bogies within the car body "
                             f"({vehicle.car_body.length_m:g} m long)", b.centre_spacing_m)
+
+
+def check_bounds(field: str, low: float, high: float, file, where: str) -> None:
+    """Design-variable bounds on ``field`` stay within its plausible range (a fleet value in grams is a typo)."""
+    if field.startswith("aero_scale."):
+        lo, hi = AERO_SCALE_RANGE
+    elif field in RANGES:
+        lo, hi = RANGES[field]
+    else:
+        return
+    if low < lo or high > hi:
+        raise ScenarioError(file, where, f"bounds within {lo:g}-{hi:g} {unit_of(field)} (plausible for a railway "
+                            f"vehicle)", f"{low:g} to {high:g}")

@@ -96,6 +96,7 @@ def test_an_alias_bomb_is_refused_cheaply_in_a_child_with_little_memory(tmp_path
 @pytest.mark.parametrize("kind", ["vehicle", "run", "calibration"])
 def test_missing_and_folder_and_oversized_files(kind, tmp_path, capsys):
     _refused(_feed(kind, tmp_path / "nowhere.yaml", tmp_path), capsys, "nowhere.yaml", "no such file")
+    _refused(_feed(kind, "/dev/null", tmp_path), capsys, "/dev/null", "not a regular file")
     _refused(_feed(kind, tmp_path, tmp_path), capsys, "expected", "a folder")
     big = tmp_path / "big.yaml"
     big.write_bytes(b"#" * 6_000_000 + b"\n")
@@ -150,6 +151,14 @@ def test_wind_settings_with_impossible_consequences(key, value, words, tmp_path,
     _refused(["simulate", "--wind", str(path), *QS], capsys, "wind.yaml", *words)
 
 
+def test_a_target_curve_with_both_names_for_its_values(tmp_path, capsys):
+    targets = yaml.safe_load((DATA / "targets" / "tsi-hs-illustrative.yaml").read_text())
+    targets["curves"][0]["gust_ms"] = dict(targets["curves"][0]["rcwc_ms"])
+    path = tmp_path / "targets.yaml"
+    path.write_text(yaml.safe_dump(targets))
+    _refused(_feed("targets", path, tmp_path), capsys, "targets.yaml", "curves[0]", "not both")
+
+
 def test_the_same_limits_for_command_line_and_file_values(tmp_path, capsys):
     _refused(["simulate", *QS, "--anc-ms2", "-0.5"], capsys, "--anc-ms2", "must not be negative", "-0.5")
     _refused(["simulate", *QS, "--anc-ms2", "5"], capsys, "--anc-ms2", "0-3")
@@ -175,6 +184,7 @@ def _calibration(tmp_path, mutate):
     (lambda d: d["screening"].update(seed=-1), ["screening.seed", "whole number >= 0", "-1"]),
     (lambda d: d["screening"].update(levels=3), ["screening.levels", "even"]),
     (lambda d: d["screening"].update(force_fix=list(d["variables"])), ["screening.force_fix", "at least one"]),
+    (lambda d: d["variables"]["M_b"].update(fleet=[1e9]), ["variables.M_b", "bounds within 300-20000 kg", "1e+09"]),
 ])
 def test_bad_screening_settings(mutate, words, tmp_path, capsys):
     argv = ["screen", str(_calibration(tmp_path, mutate)), "--model", "quasi-static", "--workers", "1", "--out",

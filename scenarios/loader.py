@@ -19,7 +19,7 @@ from crosswind.symbolic.structure import Integration
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 
 from .errors import ScenarioError
-from .fields import build, check_keys, mapping, name, number, number_list, provenance, whole_number
+from .fields import build, check_keys, in_range, mapping, name, number, number_list, provenance, whole_number
 from .plausibility import check_vehicle
 from .yamlio import read_yaml
 
@@ -58,10 +58,12 @@ def coefficients_from_mapping(data: dict, file) -> prm.AeroCoefficients:
         big = next((v for v in curves[c] if abs(v) > 100), None)
         if big is not None:
             raise ScenarioError(file, c, "coefficients within ±100 (quasi-steady values are of order 1-10)", big)
+    area = number(data.get("reference_area_m2", 10.0), file, "reference_area_m2", "m2", "positive")
+    length = number(data.get("reference_length_m", 3.0), file, "reference_length_m", "m", "positive")
     return prm.AeroCoefficients(
         name=name(data, file), beta_deg=beta, curves=curves,
-        reference_area_m2=number(data.get("reference_area_m2", 10.0), file, "reference_area_m2", "m2", "positive"),
-        reference_length_m=number(data.get("reference_length_m", 3.0), file, "reference_length_m", "m", "positive"),
+        reference_area_m2=in_range(area, 0.5, 100.0, file, "reference_area_m2", "m2"),
+        reference_length_m=in_range(length, 0.1, 50.0, file, "reference_length_m", "m"),
         provenance=provenance(data, file))
 
 

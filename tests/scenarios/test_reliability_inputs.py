@@ -133,6 +133,11 @@ def test_an_absurd_aerodynamic_factor_is_refused(tmp_path, capsys):
     path = tmp_path / "vehicle.yaml"
     path.write_text(yaml.safe_dump(data))
     _refused(["simulate", str(path), *QS], capsys, "aero_scale.C_Mx", "within 0.01-100")
+    coefficients = yaml.safe_load((DATA / "coefficients" / "hs-generic-leading-car.yaml").read_text())
+    coefficients["reference_area_m2"] = 1e-300
+    path = tmp_path / "coefficients.yaml"
+    path.write_text(yaml.safe_dump(coefficients))
+    _refused(_feed("coefficients", path, tmp_path), capsys, "coefficients.yaml", "reference_area_m2", "0.5-100")
 
 
 @pytest.mark.parametrize("key,value,words", [

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -59,6 +60,9 @@ def executor_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=at_least(1, 256), default=None, help="local worker processes (default: all cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead "
                    "(e.g. tcp://host:8786); an unreachable address fails within a few seconds")
+    p.add_argument("--dask-wait-s", type=finite_float, default=60.0, metavar="SECONDS",
+                   help="with --dask: how long to wait for a worker when every worker is gone before stopping "
+                        "with the results so far (default 60)")
 
 
 def operating_point_args(p: argparse.ArgumentParser, required: bool = True) -> None:
@@ -202,7 +206,10 @@ def executor_for(args):
     """The executor the arguments ask for, closed when the command is done."""
     from .executors import close, make_executor
 
-    executor = make_executor(args.workers, args.dask)
+    if args.dask_wait_s < 0:
+        raise UsageError(f"--dask-wait-s must not be negative, found {args.dask_wait_s:g}")
+    options = {"wait_for_workers_s": args.dask_wait_s} if args.dask is not None else {}
+    executor = make_executor(args.workers, args.dask, **options)
     try:
         yield executor
     finally:
@@ -264,6 +271,25 @@ def main(argv: list[str] | None = None) -> int:
         print(f"crosswind {args.command}: interrupted; the results written so far are kept (--resume continues)",
               file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - the last safety net: one line, never a traceback
+        if os.environ.get("CROSSWIND_TRACEBACK"):
+            raise
+        print(f"crosswind {args.command}: {failure_line(exc)}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+def failure_line(exc: BaseException) -> str:
+    """One line for a failure no check foresaw (CROSSWIND_TRACEBACK=1 shows the traceback instead)."""
+    text = " ".join(str(exc).split())[:300] or type(exc).__name__
+    if isinstance(exc, MemoryError):
+        return "failed: out of memory; the results written so far are kept (--resume continues)"
+    if isinstance(exc, OSError):
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        return f"failed: {exc.strerror or text}{where}; the results written so far are kept (--resume continues)"
+    if isinstance(exc, RuntimeError):
+        return f"failed: {text}; the results written so far are kept (--resume continues)"
+    return (f"internal error ({type(exc).__name__}: {text}); the results written so far are kept (--resume "
+            "continues); CROSSWIND_TRACEBACK=1 shows where")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import datetime
+import io
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -59,6 +60,7 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, traj
                   resume: bool = False) -> ScreeningRun:
     t0, cpu0 = time.perf_counter(), time.process_time()
     sc = spec.screening
+    check_screening(spec)
     trajectories = trajectories or sc.trajectories
     seed = sc.seed if seed is None else seed
     space = spec.space  # all candidates active
@@ -79,16 +81,28 @@ def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, traj
                         evaluator.simulations, time.process_time() - cpu0)
 
 
+def check_screening(spec: CalibrationSpec) -> None:
+    """Settings whose consequence is impossible, refused before any simulation."""
+    sc = spec.screening
+    if sc.levels % 2:
+        raise ScenarioError(spec.file, "screening.levels", "an even number of Morris levels (odd levels bias the "
+                            "sample)", sc.levels)
+    names = [v.name for v in spec.space.variables]
+    if not set(names) - set(sc.force_fix):
+        raise ScenarioError(spec.file, "screening.force_fix", "at least one variable left to calibrate",
+                            f"all {len(names)} fixed")
+
+
 def write_screening(spec: CalibrationSpec, result: morris.ScreeningResult, retained: list[str], out_dir: Path,
                     model: str, simulations: int) -> dict[str, Path]:
     rows = result.rows()
-    csv_path = out_dir / "morris.csv"
-    with csv_path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"])
-        w.writeheader()
-        for r in rows:
-            w.writerow({**{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()},
-                        "retained": r["name"] in retained})
+    buffer = io.StringIO(newline="")
+    w = csv.DictWriter(buffer, fieldnames=["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"])
+    w.writeheader()
+    for r in rows:
+        w.writerow({**{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()},
+                    "retained": r["name"] in retained})
+    csv_path = atomic_write_text(out_dir / "morris.csv", buffer.getvalue())
     bars = figures.mu_star_bars(rows, retained, out_dir / "mu_star.png",
                                 f"Morris screening, r = {result.trajectories}, {spec.screening.point.speed_kmh:g} "
                                 f"km/h, β_w {spec.screening.point.wind_angle_deg:g}°")
@@ -114,13 +128,21 @@ def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
     names = data.get("retained")
     if not isinstance(names, list) or not names or any(n not in known for n in names) or len(set(names)) != len(names):
         raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", names)
-    rows = data.get("rows") or []
-    if not isinstance(rows, list) or any(not isinstance(r, dict) or r.get("name") not in known for r in rows):
+    rows = data.get("rows")
+    if not isinstance(rows, list) or not rows or any(not isinstance(r, dict) or not isinstance(r.get("name"), str)
+                                                     or r.get("name") not in known for r in rows):
         raise ScenarioError(path, "rows", "the ranked screening rows written by 'crosswind screen'", rows)
+    missing = [n for n in names if n not in {r["name"] for r in rows}]
+    if missing:
+        raise ScenarioError(path, "rows", "a row for every retained variable", f"none for {', '.join(missing)}")
     for i, r in enumerate(rows):
         for k in ("mu_star", "mu", "sigma"):
             r[k] = number(r.get(k), path, f"rows[{i}].{k}")
+        if "rank" in r:
+            r["rank"] = whole_number(r["rank"], path, f"rows[{i}].rank", 1)
     figure = data.get("figure")
+    if figure is not None and (not isinstance(figure, str) or Path(figure).name != figure):
+        raise ScenarioError(path, "figure", "the file name of the figure beside this file", figure)
     return ScreeningSummary(
         rows, names, whole_number(data.get("trajectories", 0), path, "trajectories"),
         whole_number(data.get("levels", 4), path, "levels"), whole_number(data.get("seed", 0), path, "seed"),

@@ -68,6 +68,13 @@ def test_stage1_without_screening_says_so(tmp_path, capsys):
     (lambda d: d["screening"].update({"force_fix": ["nope"]}), "names of design variables"),
     (lambda d: d.update({"frequency_band_hz": [1.3, 1.4]}), "containing the baseline's frequency"),
     (lambda d: d["stage1"].update({"acquisition": "pi"}), "ei or lcb"),
+    (lambda d: d["stage2"].update({"knots_deg": [10, 20, 15]}), "increasing yaw angles"),
+    (lambda d: d["stage2"].update({"knots_deg": [10]}), "at least two"),
+    (lambda d: d["stage2"].update({"coefficients": ["C_Qx"]}), "scale is a design variable"),
+    (lambda d: d["stage2"].update({"half_width": 0.9}), "within 0.001-0.4"),
+    (lambda d: d["stage2"].update({"tighten": "yes"}), "true or false"),
+    (lambda d: d["stage2"].update({"iterations": 0}), "whole number >= 1"),
+    (lambda d: d["stage2"].update({"sigma": 2}), "unknown key"),
 ])
 def test_bad_calibration_file(tmp_path, mutate, words):
     data = yaml.safe_load(DEFAULT_CALIBRATION.read_text())

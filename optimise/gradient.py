@@ -1,0 +1,335 @@
+"""Gradient calibration: SLSQP on the unit cube with simulated responses and exact (or finite-difference) Jacobians.
+
+    minimise   Σ_k (y_k(u) − limit)²
+    subject to y_k(u) ≥ limit + margin   (every calibration point: CWC at or below the RCWC)
+               f_lo ≤ f_bounce(u) ≤ f_hi (car-body vertical frequency band, calibration.md §1)
+               0 ≤ u ≤ 1                 (the calibration file's bounds)
+
+Why SLSQP rather than Ipopt: the problem is small and dense (≤ 40
+variables, 16 + 2 constraints) and every function value is a batch of 16
+simulations; SLSQP is an SQP whose iterates may touch the active constraints
+y_k = limit exactly (where the optimum lies), asks for Jacobians only at its
+iterates, and its quasi-Newton Hessian needs nothing else.  Ipopt's barrier
+keeps iterates strictly inside y_k > limit and spends more function values
+per iteration; wrapping simulations in a ``casadi.Callback`` would add
+nothing that SLSQP does not already receive.
+
+Every response set (values, and Jacobians with their values) is one line in
+the append-only ``EvaluationLog`` the moment it is known.  SLSQP is
+deterministic, so a killed run resumes by replaying: the optimiser is
+restarted from the same start, every request already in the log is answered
+from it, and the run continues where it stopped, losing at most the batch in
+flight.  Nothing is random.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import pickle
+import time
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+
+import numpy as np
+from crosswind.symbolic.grid import GridPoint
+from crosswind.symbolic.parameters import Environment
+from crosswind.symbolic.sensitivity import response_gradient
+from crosswind.symbolic.simulate import SimulationSettings, cached_simulator
+from crosswind.symbolic.status import NO_EQUILIBRIUM_DQ_Q0, SimulationStatus
+from crosswind.symbolic.wind import WindModel
+from scipy.optimize import minimize
+
+from .evaluation import Evaluator
+from .log import EvaluationLog
+from .space import DesignSpace
+from .threads import single_thread_blas
+
+JACOBIANS = ("exact", "fd")
+
+
+@dataclass(frozen=True)
+class GradientSettings:
+    jacobian: str = "exact"  # exact (adjoint sensitivities) | fd (forward differences, one batch per Jacobian)
+    max_iterations: int = 40
+    ftol: float = 1e-12  # SLSQP's tolerance on the scaled objective
+    fd_step: float = 1e-3  # forward-difference step in the unit cube
+    limit: float = 0.9
+    margin: float = 2e-4  # y_k ≥ limit + margin: keeps the simulated CWCs at or below the RCWCs
+    objective_scale: float = 1e3  # J ~ 1e-4: scaled so that SLSQP's tolerances bite
+    constraint_scale: float = 1e3  # y_k − limit in thousandths: SLSQP's feasibility tolerance is its ftol
+    rel_tol: float = 0.02  # stop once a feasible iterate's J improved by less than this over `patience` iterations
+    patience: int = 3
+
+
+# ---------------------------------------------------------------- worker side
+@dataclass(frozen=True)
+class GradientTask:
+    index: int  # response point
+    space: DesignSpace
+    unit: tuple[float, ...]
+    env: Environment
+    wind: WindModel
+    settings: SimulationSettings
+    point: GridPoint
+    gust_peak_ms: float
+    packing_step: float = 1e-3
+
+
+_DESIGN_JACOBIANS: dict = {}
+
+
+def cached_design_jacobian(space: DesignSpace, env: Environment, op, model, step: float):
+    """``design_jacobian`` once per (space, env, point) and worker: the map is affine, its Jacobian constant."""
+    key = hashlib.sha256(pickle.dumps((space, env, op, step))).hexdigest()
+    if key not in _DESIGN_JACOBIANS:
+        if len(_DESIGN_JACOBIANS) > 256:
+            _DESIGN_JACOBIANS.clear()
+        _DESIGN_JACOBIANS[key] = design_jacobian(space, space.nominal_unit(), env, op, model, step)
+    return _DESIGN_JACOBIANS[key]
+
+
+def design_jacobian(space: DesignSpace, unit, env: Environment, op, model, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """(dp/du, dQ0/du): the parameter vector's and the static wheel load's derivatives in the unit cube.
+
+    The packing is affine in every design variable (fields are copied, scale
+    factors are entries, knot factors multiply the curves linearly; Q0 is
+    linear in the masses), so a central difference is exact to rounding.
+    """
+    u = np.asarray(unit, dtype=float)
+    dp, dq0 = [], []
+    for i in range(u.size):
+        pair = []
+        for s in (1.0, -1.0):
+            w = u.copy()
+            w[i] += s * step
+            v = space.vehicle(w)
+            pair.append((model.parameter_vector(v, env, op), v.static_wheel_load_n))
+        dp.append((pair[0][0] - pair[1][0]) / (2 * step))
+        dq0.append((pair[0][1] - pair[1][1]) / (2 * step))
+    return np.array(dp).T, np.array(dq0)
+
+
+def run_gradient_task(task: GradientTask) -> tuple[int, float, list[float], str]:
+    """(point index, y, dy/du, status) of one sensitivity simulation; runs in a worker."""
+    op = task.point.operating_point(task.env.default_cant_m)
+    vehicle = task.space.vehicle(np.asarray(task.unit))
+    d = len(task.unit)
+    try:
+        sim = cached_simulator(vehicle, task.env, task.wind, task.settings)
+        g = response_gradient(sim, op, task.gust_peak_ms)
+    except (ArithmeticError, ValueError, RuntimeError) as exc:
+        return task.index, float("nan"), [float("nan")] * d, f"{SimulationStatus.FAILED}: {type(exc).__name__}"
+    status = g.result.status
+    if status == SimulationStatus.NO_EQUILIBRIUM:
+        return task.index, NO_EQUILIBRIUM_DQ_Q0, [0.0] * d, str(status)
+    if status != SimulationStatus.OK or not np.isfinite(g.y):
+        return task.index, float("nan"), [float("nan")] * d, str(SimulationStatus.FAILED)
+    dp, dq0 = cached_design_jacobian(task.space, task.env, op, sim.model, task.packing_step)
+    grad = g.dy_dp @ dp + g.dy_dq0_n * dq0
+    return task.index, float(g.y), [float(x) for x in grad], str(status)
+
+
+# ---------------------------------------------------------------- responses with a log
+@dataclass
+class Responses:
+    """y(u) and its Jacobian by simulation, every result logged, logged results answered from the log."""
+
+    evaluator: Evaluator
+    executor: Executor
+    log: EvaluationLog
+    settings: GradientSettings
+    entries: list[dict] = field(default_factory=list)
+    simulations: int = 0  # response simulations run by this process
+    sensitivity_simulations: int = 0  # simulations with an adjoint sweep (counted apart)
+    _values: dict = field(default_factory=dict)
+    _jacobians: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        for e in self.entries:
+            self._store(e)
+
+    def _store(self, e: dict) -> None:
+        key = tuple(e["x_unit"])
+        self._values[key] = (np.array(e["y"], dtype=float), e["statuses"])
+        if e.get("jacobian") is not None:
+            self._jacobians[key] = np.array(e["jacobian"], dtype=float)
+
+    def _record(self, u: np.ndarray, kind: str, y, statuses, jac, wall_s: float, sims: int) -> None:
+        e = {"index": len(self.entries), "kind": kind, "x_unit": [float(x) for x in u],
+             "y": [float(v) for v in y], "statuses": list(statuses), "J": objective(y, self.settings.limit),
+             "jacobian": None if jac is None else [[float(x) for x in row] for row in jac],
+             "wall_s": round(wall_s, 4), "simulations": sims}
+        self.log.append(e)
+        self.entries.append(e)
+        self._store(e)
+
+    def evaluated(self) -> dict[tuple, np.ndarray]:
+        """Every simulated response set so far: unit-cube point -> y."""
+        return {k: v[0] for k, v in self._values.items()}
+
+    def values(self, u) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        key = tuple(float(x) for x in u)
+        if key not in self._values:
+            t0 = time.perf_counter()
+            ev = self.evaluator.evaluate([u])[0]
+            self.simulations += len(ev.y)
+            self._record(u, "value", capped(ev.y), ev.statuses, None, time.perf_counter() - t0, len(ev.y))
+        return self._values[key][0]
+
+    def jacobian(self, u) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        key = tuple(float(x) for x in u)
+        if key not in self._jacobians:
+            t0 = time.perf_counter()
+            y, statuses, jac, sims = (self._exact(u) if self.settings.jacobian == "exact" else self._fd(u))
+            self._record(u, f"jacobian-{self.settings.jacobian}", y, statuses, jac, time.perf_counter() - t0, sims)
+        return self._jacobians[key]
+
+    def _exact(self, u: np.ndarray):
+        ev = self.evaluator
+        tasks = [GradientTask(k, ev.space, tuple(float(x) for x in u), ev.env, ev.wind, ev.settings, rp.point,
+                              rp.gust_peak_ms) for k, rp in enumerate(ev.points)]
+        n = len(tasks)
+        y, jac, statuses = np.full(n, np.nan), np.zeros((n, u.size)), ["failed"] * n
+        for k, value, grad, status in (f.result() for f in [self.executor.submit(run_gradient_task, t)
+                                                            for t in tasks]):
+            y[k], jac[k], statuses[k] = value, np.nan_to_num(grad), status
+        self.sensitivity_simulations += n
+        return capped(y), statuses, jac, n
+
+    def _fd(self, u: np.ndarray):
+        y0 = self.values(u)
+        statuses = self._values[tuple(float(x) for x in u)][1]
+        h = self.settings.fd_step
+        steps = [h if u[i] + h <= 1.0 else -h for i in range(u.size)]
+        points = [u + s * e for s, e in zip(steps, np.eye(u.size))]
+        evs = self.evaluator.evaluate(points)
+        self.simulations += sum(len(e.y) for e in evs)
+        jac = np.array([(capped(e.y) - y0) / s for e, s in zip(evs, steps)]).T
+        return y0, statuses, jac, sum(len(e.y) for e in evs)
+
+
+def capped(y) -> np.ndarray:
+    """Responses with a failed simulation read as total unloading (1.0, the no-equilibrium rule) so SLSQP
+    is pushed away from it instead of stopping on a NaN."""
+    y = np.asarray(y, dtype=float)
+    return np.where(np.isfinite(y), y, NO_EQUILIBRIUM_DQ_Q0)
+
+
+def objective(y, limit: float = 0.9) -> float:
+    """Σ_k (y_k − limit)² (the stage-2 MSE without the 1/M)."""
+    return float(np.sum((np.asarray(y, dtype=float) - limit) ** 2))
+
+
+# ---------------------------------------------------------------- the optimiser
+@dataclass(frozen=True)
+class Iteration:
+    J: float  # Σ (y_k − limit)² at the iterate
+    worst_violation: float  # max(0, limit − min y_k)
+    frequency_hz: float
+
+
+@dataclass(frozen=True)
+class GradientResult:
+    unit: np.ndarray  # best feasible evaluated point (simulated), else the last iterate
+    y: np.ndarray
+    J: float
+    feasible: bool
+    iterations: list[Iteration]
+    message: str
+    evaluations: int  # response sets (values or Jacobians) in the log
+
+
+def _band_constraint(frequency: Callable, band_hz: tuple[float, float]):
+    """f − f_lo ≥ 0 and f_hi − f ≥ 0 with a central-difference gradient (a closed form, cheap and smooth)."""
+    lo, hi = band_hz
+
+    def fun(u):
+        f = frequency(u)
+        return np.array([f - lo, hi - f])
+
+    def jac(u, h=1e-6):
+        g = np.array([(frequency(u + h * e) - frequency(u - h * e)) / (2 * h) for e in np.eye(len(u))])
+        return np.vstack([g, -g])
+
+    return {"type": "ineq", "fun": fun, "jac": jac}
+
+
+def solve(responses, x0, settings: GradientSettings, frequency: Callable | None = None,
+          band_hz: tuple[float, float] = (0.75, 1.40)) -> GradientResult:
+    """SLSQP from ``x0`` on [0, 1]^d; ``responses`` offers ``values(u)`` and ``jacobian(u)`` (16 × d)."""
+    s = settings
+    scale, floor = s.objective_scale, s.limit + s.margin
+    history: list[Iteration] = []
+    x0 = np.clip(np.asarray(x0, dtype=float), 0.0, 1.0)
+
+    def fun(u):
+        return scale * objective(responses.values(u), s.limit)
+
+    def grad(u):
+        return scale * 2.0 * (responses.values(u) - s.limit) @ responses.jacobian(u)
+
+    def record(u):
+        y = responses.values(u)
+        history.append(Iteration(objective(y, s.limit), max(0.0, s.limit - float(np.min(y))),
+                                 float(frequency(u)) if frequency else float("nan")))
+
+    def step(u):
+        record(u)
+        if converged(history, s, band_hz):
+            raise StopIteration  # SLSQP's own ftol would crawl on for a per-mille of J
+
+    cs = s.constraint_scale
+    constraints = [{"type": "ineq", "fun": lambda u: cs * (responses.values(u) - floor),
+                    "jac": lambda u: cs * responses.jacobian(u)}]
+    if frequency is not None:
+        constraints.append(_band_constraint(frequency, band_hz))
+    record(x0)
+    with single_thread_blas():
+        res = minimize(fun, x0, jac=grad, method="SLSQP", bounds=[(0.0, 1.0)] * x0.size, constraints=constraints,
+                       callback=step, options={"maxiter": s.max_iterations, "ftol": s.ftol})
+    return _best(responses, res, s, frequency, band_hz, history)
+
+
+def converged(history: list[Iteration], s: GradientSettings, band_hz: tuple[float, float]) -> bool:
+    """Feasible now, and J improved by less than ``rel_tol`` over the last ``patience`` iterations."""
+    if len(history) <= s.patience:
+        return False
+    last, before = history[-1], history[-1 - s.patience]
+    inside = not np.isfinite(last.frequency_hz) or band_hz[0] <= last.frequency_hz <= band_hz[1]
+    recent_best_J = min(h.J for h in history[-s.patience:])
+    return last.worst_violation == 0.0 and inside and recent_best_J > (1.0 - s.rel_tol) * before.J
+
+
+def _best(responses, res, s: GradientSettings, frequency, band_hz, history) -> GradientResult:
+    """The best simulated point that meets every constraint (SLSQP's last iterate may sit a hair outside)."""
+    lo, hi = band_hz
+    best = None
+    for key, y in responses.evaluated().items():
+        u = np.array(key)
+        ok = bool(np.all(y >= s.limit)) and (frequency is None or lo <= frequency(u) <= hi)
+        if ok and (best is None or objective(y, s.limit) < best[1]):
+            best = (u, objective(y, s.limit))
+    u = best[0] if best is not None else np.clip(res.x, 0.0, 1.0)
+    y = responses.values(u)
+    return GradientResult(u, y, objective(y, s.limit), best is not None, history, str(res.message),
+                          len(getattr(responses, "entries", [])))
+
+
+def calibrate_gradient(space: DesignSpace, evaluator: Evaluator, executor: Executor, settings: GradientSettings,
+                       log: EvaluationLog, resume: bool = False) -> tuple[GradientResult, Responses]:
+    """The gradient calibration from the baseline (nominal) vehicle; ``resume`` replays the log first."""
+    if settings.jacobian not in JACOBIANS:
+        raise ValueError(f"jacobian must be one of {', '.join(JACOBIANS)}, got {settings.jacobian!r}")
+    entries = log.read() if resume else []
+    if not resume or not log.path.exists():
+        log.reset([])
+    responses = Responses(evaluator, executor, log, settings, entries)
+    result = solve(responses, space.nominal_unit(), settings, space.frequency_hz, space.frequency_band_hz)
+    return result, responses
+
+
+__all__ = ["GradientResult", "GradientSettings", "GradientTask", "Iteration", "JACOBIANS", "Responses",
+           "calibrate_gradient", "design_jacobian", "objective", "run_gradient_task", "solve"]

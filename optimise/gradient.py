@@ -168,6 +168,10 @@ class Responses:
         """Every simulated response set so far: unit-cube point -> y."""
         return {k: v[0] for k, v in self._values.items()}
 
+    def statuses(self, u) -> list[str]:
+        """The simulation statuses of a point already evaluated."""
+        return list(self._values[tuple(float(x) for x in np.asarray(u, dtype=float))][1])
+
     def values(self, u) -> np.ndarray:
         u = np.asarray(u, dtype=float)
         key = tuple(float(x) for x in u)
@@ -314,7 +318,9 @@ def _best(responses, res, s: GradientSettings, frequency, band_hz, history) -> G
             best = (u, objective(y, s.limit))
     u = best[0] if best is not None else np.clip(res.x, 0.0, 1.0)
     y = responses.values(u)
-    return GradientResult(u, y, objective(y, s.limit), best is not None, history, str(res.message),
+    message = (f"converged: J improved by less than {s.rel_tol:g} over {s.patience} iterations"
+               if converged(history, s, band_hz) else f"SLSQP: {res.message}")
+    return GradientResult(u, y, objective(y, s.limit), best is not None, history, message,
                           len(getattr(responses, "entries", [])))
 
 

@@ -148,8 +148,17 @@ def _calibration_parsers(sub) -> None:
                              "file and a run file for 'crosswind cwc'. Exit 1 when stage 2 cannot meet the "
                              "constraints. " + PROVENANCE_NOTE))
     common(cal)
-    cal.add_argument("--stage", choices=("1", "2", "all"), required=True,
-                     help="1: Bayesian optimisation; 2: constrained refinement (reads OUT/stage1); all: the pipeline")
+    cal.add_argument("--stage", choices=("1", "2", "all"), default=None,
+                     help="1: Bayesian optimisation; 2: constrained refinement (reads OUT/stage1); all: the pipeline "
+                          "(required unless --method gradient)")
+    cal.add_argument("--method", choices=("stages", "gradient"), default=None,
+                     help="stages: the two-stage pipeline (--stage); gradient: SLSQP with exact sensitivities "
+                          "through the compiled model, hard y_k >= 0.9 (writes OUT/gradient)")
+    cal.add_argument("--variables", choices=("retained", "stage2", "all"), default=None,
+                     help="gradient method's variables: the screening's retained set, or all candidates "
+                          "(default: all)")
+    cal.add_argument("--jacobian", choices=("exact", "fd"), default=None,
+                     help="gradient method's Jacobians: exact adjoint (default) or finite differences")
     cal.add_argument("--iterations", type=at_least(1, 1000), default=None,
                      help="stage-2 verify iterations (default: the file's)")
     cal.add_argument("--budget", type=at_least(2, 100_000), default=None,

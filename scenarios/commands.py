@@ -173,7 +173,10 @@ def screen(args) -> int:
 
 def calibrate(args) -> int:
     from .calibration import DEFAULT_CALIBRATION, load_calibration
+    from .gradient_run import calibrate_gradient_command, method_of
 
+    if method_of(args) == "gradient":  # issue 12: the gradient method lives in gradient_run
+        return calibrate_gradient_command(args, load_calibration(args.calibration or DEFAULT_CALIBRATION))
     spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
     if args.stage == "1":
         return _calibrate_stage1(args, spec)

@@ -1,0 +1,189 @@
+"""`crosswind calibrate --method gradient`: files in, the gradient-calibrated vehicle, its run file and a report out.
+
+An additional method beside the two-stage pipeline (issue 12): SLSQP from the
+nominal vehicle over the chosen variables, simulated responses, exact adjoint
+Jacobians (or finite differences), hard y_k ≥ 0.9 and the frequency band.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+from crosswind.optimise.evaluation import Evaluator
+from crosswind.optimise.gradient import GradientResult, GradientSettings, Responses, calibrate_gradient
+from crosswind.optimise.log import EvaluationLog
+from crosswind.reports.calibration_report import CalibrationReportData, VariableRow, calibration_report
+from crosswind.reports.gradient_report import GradientSummary, gradient_convergence, gradient_section
+from crosswind.reports.latex import ReportFiles, build
+from crosswind.symbolic.cwc_table import CwcPoint
+
+from .calibrate_run import calibration_cwc_rows, cwc_at_calibration_points, input_data, write_calibrated
+from .calibration import CalibrationSpec
+from .errors import UsageError
+from .outdir import atomic_write_text
+from .results import check_log, fingerprint
+from .screening_run import read_screening
+from .writer import calibration_record
+
+VARIABLE_SETS = ("retained", "stage2", "all")
+
+
+@dataclass(frozen=True)
+class GradientRun:
+    result: GradientResult
+    responses: Responses
+    variables: str
+    files: dict
+    cwc: list[CwcPoint]
+    report: ReportFiles | None
+    wall_s: float
+    simulations: int  # response simulations of the optimiser and of the CWC check
+    sensitivity_simulations: int
+    key: str = ""
+    main_s: float = 0.0
+
+    def summary(self) -> dict:
+        r = self.result
+        margins = [p.margin_ms for p in self.cwc]
+        inside = all(m is not None and -0.25 <= m <= 0.0 for m in margins)
+        return {"method": "gradient", "jacobian": self.responses.settings.jacobian, "variables": self.variables,
+                "active": list(self.responses.evaluator.space.active), "inputs_key": self.key,
+                "J": r.J, "feasible": r.feasible, "iterations": len(r.iterations) - 1, "message": r.message,
+                "evaluations": r.evaluations, "y": [float(v) for v in r.y],
+                "x": self.responses.evaluator.space.named_values(r.unit),
+                "convergence": [{"J": it.J, "worst_violation": it.worst_violation} for it in r.iterations],
+                "vehicle": str(self.files["vehicle"]), "run": str(self.files["run"]), "log": str(self.files["log"]),
+                "wall_s": round(self.wall_s, 3), "simulations": self.simulations,
+                "sensitivity_simulations": self.sensitivity_simulations,
+                "main_process_share": round(self.main_s / max(self.wall_s, 1e-9), 3),
+                "calibration_cwc": calibration_cwc_rows(self.cwc), "within_goal": inside,
+                "report": str(self.report.pdf) if self.report and self.report.pdf else None,
+                "report_reason": self.report.reason if self.report else None}
+
+
+def gradient_space(spec: CalibrationSpec, variables: str, screening_file: Path | None):
+    """The design space the optimiser moves: the screening's retained set, or every candidate."""
+    if variables == "all":
+        return spec.space.with_active([v.name for v in spec.space.variables])
+    if variables == "retained":
+        if screening_file is None:
+            raise UsageError("--variables retained needs the screening's retained.yaml (run 'crosswind screen' "
+                             "or give --screening)")
+        return spec.space.with_active(read_screening(screening_file, spec).retained)
+    raise UsageError("--variables stage2 (knot factors) is not available with --method gradient yet; "
+                     "use retained or all")
+
+
+def run_gradient(spec: CalibrationSpec, out_dir: Path, executor: Executor, variables: str = "all",
+                 screening_file: Path | None = None, jacobian: str = "exact", resume: bool = False,
+                 report: bool = True, settings: GradientSettings | None = None) -> GradientRun:
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    space = gradient_space(spec, variables, screening_file)
+    settings = dataclasses.replace(settings or GradientSettings(), jacobian=jacobian,
+                                   limit=spec.scenario.env.unloading_limit)
+    evaluator = Evaluator(space, spec.scenario.env, spec.scenario.wind, spec.calibration_points, executor,
+                          spec.scenario.settings)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    key = fingerprint(space, evaluator.points, evaluator.settings, settings)
+    log = EvaluationLog(out_dir / "evaluations.jsonl", key)
+    check_log(log, resume)
+    result, responses = calibrate_gradient(space, evaluator, executor, settings, log, resume)
+    files = {"log": log.path, "convergence": gradient_convergence(
+        [it.J for it in result.iterations], [it.worst_violation for it in result.iterations],
+        out_dir / "convergence.png", f"Gradient calibration ({jacobian} Jacobians)")}
+    vehicle = dataclasses.replace(space.vehicle(result.unit), name=f"{spec.name}-gradient")
+    files |= write_calibrated(spec, vehicle, out_dir, "gradient", f"SLSQP, {jacobian} Jacobians, "
+                              f"{len(result.iterations) - 1} iterations", calibration_record(
+                                  vehicle, {"gradient": space.named_values(result.unit)}))
+    cwc = cwc_at_calibration_points(spec, vehicle, executor)
+    run = GradientRun(result, responses, variables, files, cwc, None, time.perf_counter() - t0,
+                      responses.simulations + sum(p.simulations for p in cwc), responses.sensitivity_simulations,
+                      key, time.process_time() - cpu0)
+    atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+    if report:
+        run = dataclasses.replace(run, report=build(calibration_report(gradient_report_data(spec, run)), out_dir,
+                                                    "calibration-report"))
+        atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+    return run
+
+
+def gradient_report_data(spec: CalibrationSpec, run: GradientRun) -> CalibrationReportData:
+    res, space = run.result, run.responses.evaluator.space
+    values = space.named_values(res.unit)
+    statuses = run.responses.statuses(res.unit)
+    y_rows = [[f"{rp.point.anc_ms2:g}", f"{rp.point.wind_angle_deg:g}", f"{rp.point.speed_kmh:g}", rp.point.mark,
+               f"{rp.gust_peak_ms:.1f}", f"{y:.4f}", st] for rp, y, st in zip(spec.calibration_points, res.y, statuses)]
+    rows = [VariableRow(d.name, d.lower, d.nominal, d.upper, values[d.name], d.rule, d.name in space.active)
+            for d in spec.space.variables]
+    s = run.responses.settings
+    summary = GradientSummary(res.J, len(res.iterations) - 1, res.evaluations, run.simulations,
+                              run.sensitivity_simulations, s.jacobian, res.message, space.frequency_hz(res.unit),
+                              y_rows, run.cwc, rows, run.files["convergence"],
+                              f"variables {run.variables} ({space.dim}), margin {s.margin:g}, stop when J improves "
+                              f"by less than {s.rel_tol:g} over {s.patience} iterations, at most "
+                              f"{s.max_iterations} iterations")
+    return CalibrationReportData(
+        spec.name, spec.scenario.vehicle.name, spec.targets.name, input_data(spec), [gradient_section(summary)],
+        {"wall time": f"{run.wall_s:.1f} s", "simulations": str(run.simulations),
+         "sensitivity simulations": str(run.sensitivity_simulations), "method": "gradient (SLSQP)"},
+        f"gradient calibration of '{spec.scenario.vehicle.name}' against '{spec.targets.name}'")
+
+
+
+
+def method_of(args) -> str:
+    """'gradient' or 'stages' from the calibrate arguments; UsageError (exit 2) for contradictory combinations."""
+    method = getattr(args, "method", None) or "stages"
+    gradient_only = [f"--{name}" for name in ("variables", "jacobian") if getattr(args, name, None) is not None]
+    if method == "gradient":
+        if args.stage is not None:
+            raise UsageError(f"--stage {args.stage} contradicts --method gradient (the gradient method is one step)")
+        stage_only = [f"--{n}" for n in ("budget", "batch", "iterations", "seed")
+                      if getattr(args, n, None) is not None]
+        if stage_only:
+            raise UsageError(f"{', '.join(stage_only)} apply to the staged method, not to --method gradient")
+        return method
+    if gradient_only:
+        raise UsageError(f"{', '.join(gradient_only)} apply to --method gradient only")
+    if args.stage is None:
+        raise UsageError("give --stage 1|2|all, or --method gradient")
+    return method
+
+
+def calibrate_gradient_command(args, spec: CalibrationSpec) -> int:
+    """The command body: run, print the outcome and the calibration CWCs, --json last."""
+    from .cli import EXIT_FAILED, EXIT_OK, executor_for, print_json
+    from .commands import print_calibration_cwc
+    from .outdir import claimed, command_line
+
+    out = args.out / "gradient"
+    variables = args.variables or "all"
+    if variables == "stage2":  # before any folder is claimed or worker started
+        gradient_space(spec, variables, None)
+    screening = args.screening or args.out / "screening" / "retained.yaml"
+    with claimed(out, command_line()), executor_for(args) as executor:
+        run = run_gradient(spec, out, executor, variables, screening, args.jacobian or "exact", args.resume,
+                           report=not args.no_report)
+    s = run.summary()
+    print(f"crosswind calibrate --method gradient — {spec.name}: {s['iterations']} iterations ({s['message']}), "
+          f"J = {s['J']:.4g}, {s['simulations']} simulations + {s['sensitivity_simulations']} sensitivity "
+          f"simulations, {s['wall_s']:.1f} s, variables {variables} ({len(s['active'])})")
+    print("  y_k: " + " ".join(f"{y:.4f}" for y in s["y"]))
+    print_calibration_cwc(s["calibration_cwc"])
+    print("  all calibration CWCs within [RCWC - 0.25, RCWC]" if s["within_goal"]
+          else "  NOT all calibration CWCs within [RCWC - 0.25, RCWC]")
+    for kind in ("log", "vehicle", "run"):
+        print(f"  {kind}: {s[kind]}")
+    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + ')'}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK if s["feasible"] and s["within_goal"] else EXIT_FAILED
+
+
+__all__ = ["GradientRun", "VARIABLE_SETS", "calibrate_gradient_command", "gradient_space", "method_of", "run_gradient"]

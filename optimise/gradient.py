@@ -330,8 +330,7 @@ def calibrate_gradient(space: DesignSpace, evaluator: Evaluator, executor: Execu
     if settings.jacobian not in JACOBIANS:
         raise ValueError(f"jacobian must be one of {', '.join(JACOBIANS)}, got {settings.jacobian!r}")
     entries = log.read() if resume else []
-    if not resume or not log.path.exists():
-        log.reset([])
+    log.reset(entries)  # drops a half-written last line, so appends start on a fresh line
     responses = Responses(evaluator, executor, log, settings, entries)
     result = solve(responses, space.nominal_unit(), settings, space.frequency_hz, space.frequency_band_hz)
     return result, responses

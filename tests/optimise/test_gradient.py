@@ -1,0 +1,107 @@
+"""The gradient method: the known optimum of a synthetic problem with active constraints; on the real model with
+a few points it ends with simulated constraints satisfied; killed and resumed it gives the same result."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from crosswind.optimise.evaluation import Evaluator
+from crosswind.optimise.gradient import GradientSettings, calibrate_gradient, solve
+from crosswind.optimise.log import EvaluationLog
+from crosswind.scenarios.executors import SerialExecutor
+
+LIMIT = 0.9
+
+
+class Synthetic:
+    """y(u) linear in u; the optimum (0.5, 0.7, 0.2) has y_1 and y_2 on the limit and the band's top active."""
+
+    A = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0]])
+    c = np.array([-0.5, -0.7, -0.2, -0.15, 0.0])
+
+    def __init__(self):
+        self.seen: dict = {}
+
+    def values(self, u):
+        y = LIMIT + self.A @ np.asarray(u) + self.c
+        self.seen[tuple(float(x) for x in u)] = y
+        return y
+
+    def jacobian(self, u):
+        return self.A
+
+    def evaluated(self):
+        return dict(self.seen)
+
+
+def frequency_hz(u):
+    return 1.6 - u[2]  # band top 1.40 Hz: u_2 >= 0.2
+
+
+def test_synthetic_optimum_with_active_constraints():
+    settings = GradientSettings(margin=0.0, rel_tol=0.0, max_iterations=100, ftol=1e-14)
+    res = solve(Synthetic(), [0.9, 0.9, 0.9], settings, frequency_hz, (0.75, 1.40))
+    np.testing.assert_allclose(res.unit, [0.5, 0.7, 0.2], atol=1e-6)
+    assert res.feasible
+    assert res.y[0] == pytest.approx(LIMIT, abs=1e-6) and res.y[1] == pytest.approx(LIMIT, abs=1e-6)
+    assert frequency_hz(res.unit) == pytest.approx(1.40, abs=1e-6)
+    # the unconstrained optimum would sit below the limit: the constraints are what holds it
+    unconstrained = np.linalg.lstsq(Synthetic.A, -Synthetic.c, rcond=None)[0]
+    assert (LIMIT + Synthetic.A @ unconstrained + Synthetic.c).min() < LIMIT - 0.05
+
+
+@pytest.fixture(scope="module")
+def small(calibration):
+    # four variables, three points (straight, 80°, curve): a few seconds in one process
+    space = calibration.space.with_active(["C_Mx", "C_Fz", "M_c", "k_v2"])
+    points = [calibration.calibration_points[k] for k in (2, 3, 15)]
+    return calibration, space, points
+
+
+def _run(small, log, resume=False, jacobian="exact"):
+    calibration, space, points = small
+    sc = calibration.scenario
+    executor = SerialExecutor()
+    evaluator = Evaluator(space, sc.env, sc.wind, points, executor, sc.settings)
+    return calibrate_gradient(space, evaluator, executor, GradientSettings(jacobian=jacobian, max_iterations=15), log,
+                              resume)
+
+
+def test_real_model_ends_with_simulated_constraints_satisfied(small, tmp_path):
+    res, responses = _run(small, EvaluationLog(tmp_path / "log.jsonl", "k"))
+    assert res.feasible
+    assert np.all(res.y >= LIMIT)
+    assert res.J < 0.1 * res.iterations[0].J  # the nominal vehicle is well off
+    _, space, _ = small
+    lo, hi = space.frequency_band_hz
+    assert lo <= space.frequency_hz(res.unit) <= hi
+    # the reported y are simulated: simulate the result again
+    again = responses.evaluator.evaluate([res.unit])[0]
+    np.testing.assert_allclose(again.y, res.y, rtol=1e-12)
+    assert responses.sensitivity_simulations > 0
+
+
+def test_kill_and_resume_gives_the_same_result(small, tmp_path):
+    full_log = EvaluationLog(tmp_path / "full.jsonl", "k")
+    full, full_responses = _run(small, full_log)
+    lines = full_log.path.read_text().splitlines(keepends=True)
+    assert len(lines) > 5
+    killed = EvaluationLog(tmp_path / "killed.jsonl", "k")
+    # a kill after four entries, in the middle of writing the fifth
+    killed.path.write_text("".join(lines[:5]) + lines[5][: len(lines[5]) // 2])
+    resumed, responses = _run(small, killed, resume=True)
+    np.testing.assert_array_equal(resumed.unit, full.unit)
+    np.testing.assert_array_equal(resumed.y, full.y)
+    assert [it.J for it in resumed.iterations] == [it.J for it in full.iterations]
+    replayed = 4
+    assert len(responses.entries) == len(full_responses.entries)
+    assert responses.simulations + responses.sensitivity_simulations < (
+        full_responses.simulations + full_responses.sensitivity_simulations)
+    assert [e["index"] for e in killed.read()] == list(range(len(full_responses.entries)))  # a whole log again
+    assert [e["x_unit"] for e in killed.read()[:replayed]] == [e["x_unit"] for e in full_responses.entries[:replayed]]
+
+
+def test_finite_difference_jacobians_reach_a_feasible_point(small, tmp_path):
+    res, responses = _run(small, EvaluationLog(tmp_path / "fd.jsonl", "k"), jacobian="fd")
+    assert res.feasible and np.all(res.y >= LIMIT)
+    assert responses.sensitivity_simulations == 0

@@ -53,6 +53,7 @@ bench: setup
 	$(PY) benchmarks/b2_cwc_table.py
 	$(PY) benchmarks/b3_calibration.py
 	$(PY) benchmarks/b4_export.py
+	$(PY) benchmarks/b6_gradient.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

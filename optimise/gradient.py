@@ -227,6 +227,52 @@ def objective(y, limit: float = 0.9) -> float:
     return float(np.sum((np.asarray(y, dtype=float) - limit) ** 2))
 
 
+# ---------------------------------------------------------------- knot factors as further variables
+@dataclass(frozen=True)
+class UnitConstraints:
+    """``lower ≤ matrix @ u + offset ≤ upper`` in the unit cube (infinite bounds mean one-sided rows)."""
+
+    matrix: np.ndarray
+    offset: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def slsqp(self) -> dict:
+        lo_rows, hi_rows = np.isfinite(self.lower), np.isfinite(self.upper)
+        a = np.vstack([self.matrix[lo_rows], -self.matrix[hi_rows]])
+        b = np.concatenate([self.offset[lo_rows] - self.lower[lo_rows], self.upper[hi_rows] - self.offset[hi_rows]])
+        return {"type": "ineq", "fun": lambda u: a @ u + b, "jac": lambda u: a}
+
+    def violation(self, u) -> float:
+        v = self.matrix @ np.asarray(u, dtype=float) + self.offset
+        return float(max(0.0, np.max(self.lower - v, initial=0.0), np.max(v - self.upper, initial=0.0)))
+
+
+def knotted_space(space: DesignSpace, knots_deg, coefficients, max_change: float) -> tuple[DesignSpace,
+                                                                                              UnitConstraints]:
+    """Every candidate of ``space`` plus the stage-2 knot factors, and the knots' curve constraints in the cube.
+
+    The knotted coefficients' whole-curve scales leave the active set (held at
+    1): equal knot factors are a scale, and the cumulative-change and topology
+    constraints stay linear in the factors only then.
+    """
+    from .stage2 import curve_constraints, knot_space, knotted_vehicle
+
+    start = knotted_vehicle(space.baseline, tuple(knots_deg), tuple(coefficients))
+    knots = knot_space(start, max_change, max_change)
+    scales = {f"aero_scale.{c}" for c in coefficients}
+    kept = [v.name for v in space.variables if v.field not in scales]
+    combined = DesignSpace(start, space.variables + knots.variables, tuple(kept + list(knots.active)),
+                           space.frequency_band_hz)
+    lc = curve_constraints(start, max_change)
+    lo, span = combined.to_physical(np.zeros(combined.dim)), combined.to_physical(np.ones(combined.dim))
+    span = span - lo
+    columns = [combined.active.index(n) for n in knots.active]  # the factors' order in curve_constraints
+    matrix = np.zeros((lc.matrix.shape[0], combined.dim))
+    matrix[:, columns] = lc.matrix * span[columns]
+    return combined, UnitConstraints(matrix, lc.matrix @ lo[columns], lc.lower, lc.upper)
+
+
 # ---------------------------------------------------------------- the optimiser
 @dataclass(frozen=True)
 class Iteration:
@@ -262,8 +308,9 @@ def _band_constraint(frequency: Callable, band_hz: tuple[float, float]):
 
 
 def solve(responses, x0, settings: GradientSettings, frequency: Callable | None = None,
-          band_hz: tuple[float, float] = (0.75, 1.40)) -> GradientResult:
-    """SLSQP from ``x0`` on [0, 1]^d; ``responses`` offers ``values(u)`` and ``jacobian(u)`` (16 × d)."""
+          band_hz: tuple[float, float] = (0.75, 1.40), linear: UnitConstraints | None = None) -> GradientResult:
+    """SLSQP from ``x0`` on [0, 1]^d; ``responses`` offers ``values(u)`` and ``jacobian(u)`` (16 × d);
+    ``linear``: further constraints linear in u (the knot factors' curve and topology constraints)."""
     s = settings
     scale, floor = s.objective_scale, s.limit + s.margin
     history: list[Iteration] = []
@@ -290,11 +337,13 @@ def solve(responses, x0, settings: GradientSettings, frequency: Callable | None 
                     "jac": lambda u: cs * responses.jacobian(u)}]
     if frequency is not None:
         constraints.append(_band_constraint(frequency, band_hz))
+    if linear is not None:
+        constraints.append(linear.slsqp())
     record(x0)
     with single_thread_blas():
         res = minimize(fun, x0, jac=grad, method="SLSQP", bounds=[(0.0, 1.0)] * x0.size, constraints=constraints,
                        callback=step, options={"maxiter": s.max_iterations, "ftol": s.ftol})
-    return _best(responses, res, s, frequency, band_hz, history)
+    return _best(responses, res, s, frequency, band_hz, history, linear)
 
 
 def converged(history: list[Iteration], s: GradientSettings, band_hz: tuple[float, float]) -> bool:
@@ -307,13 +356,14 @@ def converged(history: list[Iteration], s: GradientSettings, band_hz: tuple[floa
     return last.worst_violation == 0.0 and inside and recent_best_J > (1.0 - s.rel_tol) * before.J
 
 
-def _best(responses, res, s: GradientSettings, frequency, band_hz, history) -> GradientResult:
+def _best(responses, res, s: GradientSettings, frequency, band_hz, history, linear=None) -> GradientResult:
     """The best simulated point that meets every constraint (SLSQP's last iterate may sit a hair outside)."""
     lo, hi = band_hz
     best = None
     for key, y in responses.evaluated().items():
         u = np.array(key)
-        ok = bool(np.all(y >= s.limit)) and (frequency is None or lo <= frequency(u) <= hi)
+        ok = bool(np.all(y >= s.limit)) and (frequency is None or lo <= frequency(u) <= hi) and (
+            linear is None or linear.violation(u) <= 1e-9)
         if ok and (best is None or objective(y, s.limit) < best[1]):
             best = (u, objective(y, s.limit))
     u = best[0] if best is not None else np.clip(res.x, 0.0, 1.0)
@@ -325,16 +375,18 @@ def _best(responses, res, s: GradientSettings, frequency, band_hz, history) -> G
 
 
 def calibrate_gradient(space: DesignSpace, evaluator: Evaluator, executor: Executor, settings: GradientSettings,
-                       log: EvaluationLog, resume: bool = False) -> tuple[GradientResult, Responses]:
+                       log: EvaluationLog, resume: bool = False, linear: UnitConstraints | None = None
+                       ) -> tuple[GradientResult, Responses]:
     """The gradient calibration from the baseline (nominal) vehicle; ``resume`` replays the log first."""
     if settings.jacobian not in JACOBIANS:
         raise ValueError(f"jacobian must be one of {', '.join(JACOBIANS)}, got {settings.jacobian!r}")
     entries = log.read() if resume else []
     log.reset(entries)  # drops a half-written last line, so appends start on a fresh line
     responses = Responses(evaluator, executor, log, settings, entries)
-    result = solve(responses, space.nominal_unit(), settings, space.frequency_hz, space.frequency_band_hz)
+    result = solve(responses, space.nominal_unit(), settings, space.frequency_hz, space.frequency_band_hz, linear)
     return result, responses
 
 
 __all__ = ["GradientResult", "GradientSettings", "GradientTask", "Iteration", "JACOBIANS", "Responses",
-           "calibrate_gradient", "design_jacobian", "objective", "run_gradient_task", "solve"]
+           "UnitConstraints", "calibrate_gradient", "design_jacobian", "knotted_space", "objective",
+           "run_gradient_task", "solve"]

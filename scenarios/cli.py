@@ -155,8 +155,8 @@ def _calibration_parsers(sub) -> None:
                      help="stages: the two-stage pipeline (--stage); gradient: SLSQP with exact sensitivities "
                           "through the compiled model, hard y_k >= 0.9 (writes OUT/gradient)")
     cal.add_argument("--variables", choices=("retained", "stage2", "all"), default=None,
-                     help="gradient method's variables: the screening's retained set, or all candidates "
-                          "(default: all)")
+                     help="gradient method's variables: the screening's retained set, all 24 candidates "
+                          "(default), or all with the stage-2 knot factors and their curve constraints")
     cal.add_argument("--jacobian", choices=("exact", "fd"), default=None,
                      help="gradient method's Jacobians: exact adjoint (default) or finite differences")
     cal.add_argument("--iterations", type=at_least(1, 1000), default=None,

@@ -15,8 +15,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from crosswind.optimise.evaluation import Evaluator
-from crosswind.optimise.gradient import GradientResult, GradientSettings, Responses, calibrate_gradient
+from crosswind.optimise.gradient import (
+    GradientResult,
+    GradientSettings,
+    Responses,
+    UnitConstraints,
+    calibrate_gradient,
+    knotted_space,
+)
 from crosswind.optimise.log import EvaluationLog
+from crosswind.optimise.space import DesignSpace
 from crosswind.reports.calibration_report import CalibrationReportData, VariableRow, calibration_report
 from crosswind.reports.gradient_report import GradientSummary, gradient_convergence, gradient_section
 from crosswind.reports.latex import ReportFiles, build
@@ -66,34 +74,38 @@ class GradientRun:
                 "report_reason": self.report.reason if self.report else None}
 
 
-def gradient_space(spec: CalibrationSpec, variables: str, screening_file: Path | None):
-    """The design space the optimiser moves: the screening's retained set, or every candidate."""
+def gradient_space(spec: CalibrationSpec, variables: str, screening_file: Path | None
+                   ) -> tuple[DesignSpace, UnitConstraints | None]:
+    """The design space the optimiser moves and any linear constraints on it: the screening's retained set,
+    every candidate, or every candidate with the stage-2 knot factors (their curve constraints kept)."""
     if variables == "all":
-        return spec.space.with_active([v.name for v in spec.space.variables])
+        return spec.space.with_active([v.name for v in spec.space.variables]), None
     if variables == "retained":
-        if screening_file is None:
+        if screening_file is None or not Path(screening_file).is_file():
             raise UsageError("--variables retained needs the screening's retained.yaml (run 'crosswind screen' "
                              "or give --screening)")
-        return spec.space.with_active(read_screening(screening_file, spec).retained)
-    raise UsageError("--variables stage2 (knot factors) is not available with --method gradient yet; "
-                     "use retained or all")
+        return spec.space.with_active(read_screening(screening_file, spec).retained), None
+    if variables == "stage2":
+        s2 = spec.stage2
+        return knotted_space(spec.space, s2.knots_deg, s2.coefficients, s2.max_change)
+    raise UsageError(f"--variables must be one of {', '.join(VARIABLE_SETS)}, got {variables!r}")
 
 
 def run_gradient(spec: CalibrationSpec, out_dir: Path, executor: Executor, variables: str = "all",
                  screening_file: Path | None = None, jacobian: str = "exact", resume: bool = False,
                  report: bool = True, settings: GradientSettings | None = None) -> GradientRun:
     t0, cpu0 = time.perf_counter(), time.process_time()
-    space = gradient_space(spec, variables, screening_file)
+    space, linear = gradient_space(spec, variables, screening_file)
     settings = dataclasses.replace(settings or GradientSettings(), jacobian=jacobian,
                                    limit=spec.scenario.env.unloading_limit)
     evaluator = Evaluator(space, spec.scenario.env, spec.scenario.wind, spec.calibration_points, executor,
                           spec.scenario.settings)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    key = fingerprint(space, evaluator.points, evaluator.settings, settings)
+    key = fingerprint(space, evaluator.points, evaluator.settings, settings, linear)
     log = EvaluationLog(out_dir / "evaluations.jsonl", key)
     check_log(log, resume)
-    result, responses = calibrate_gradient(space, evaluator, executor, settings, log, resume)
+    result, responses = calibrate_gradient(space, evaluator, executor, settings, log, resume, linear)
     files = {"log": log.path, "convergence": gradient_convergence(
         [it.J for it in result.iterations], [it.worst_violation for it in result.iterations],
         out_dir / "convergence.png", f"Gradient calibration ({jacobian} Jacobians)")}
@@ -164,9 +176,9 @@ def calibrate_gradient_command(args, spec: CalibrationSpec) -> int:
 
     out = args.out / "gradient"
     variables = args.variables or "all"
-    if variables == "stage2":  # before any folder is claimed or worker started
-        gradient_space(spec, variables, None)
     screening = args.screening or args.out / "screening" / "retained.yaml"
+    if variables == "retained":  # before any folder is claimed or worker started
+        gradient_space(spec, variables, screening)
     with claimed(out, command_line()), executor_for(args) as executor:
         run = run_gradient(spec, out, executor, variables, screening, args.jacobian or "exact", args.resume,
                            report=not args.no_report)

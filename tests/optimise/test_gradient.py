@@ -105,3 +105,21 @@ def test_finite_difference_jacobians_reach_a_feasible_point(small, tmp_path):
     res, responses = _run(small, EvaluationLog(tmp_path / "fd.jsonl", "k"), jacobian="fd")
     assert res.feasible and np.all(res.y >= LIMIT)
     assert responses.sensitivity_simulations == 0
+
+
+def test_knot_factors_with_their_curve_constraints(calibration):
+    from crosswind.optimise.gradient import knotted_space
+    from crosswind.optimise.stage2 import curve_constraints
+
+    s2 = calibration.stage2
+    space, linear = knotted_space(calibration.space, s2.knots_deg, s2.coefficients, s2.max_change)
+    assert not any(n in space.active for n in s2.coefficients)  # their scales give way to the knot factors
+    assert sum(n.startswith("C_Mx@") for n in space.active) == len(s2.knots_deg)
+    u0 = space.nominal_unit()
+    assert linear.violation(u0) == 0.0 and space.feasible(u0)
+    # the unit-cube form is the factors' constraint: compare at a random point
+    u = np.clip(u0 + np.random.default_rng(2).normal(scale=0.05, size=space.dim), 0, 1)
+    vehicle = space.vehicle(u)
+    factors = np.concatenate([vehicle.aero_knots.factors[c] for c in vehicle.aero_knots.factors])
+    lc = curve_constraints(space.baseline, s2.max_change)
+    np.testing.assert_allclose(linear.matrix @ u + linear.offset, lc.matrix @ factors, rtol=1e-10, atol=1e-12)

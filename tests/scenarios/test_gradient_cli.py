@@ -16,7 +16,6 @@ from crosswind.scenarios.cli import main
     ["calibrate", "--method", "gradient", "--budget", "5"],
     ["calibrate", "--stage", "1", "--variables", "all"],
     ["calibrate", "--stage", "2", "--jacobian", "fd"],
-    ["calibrate", "--method", "gradient", "--variables", "stage2"],
 ])
 def test_contradictions_exit_2_in_one_line(argv, tmp_path, capsys):
     assert main([*argv, "--out", str(tmp_path)]) == 2

@@ -192,7 +192,7 @@ def calibrate_gradient_command(args, spec: CalibrationSpec) -> int:
           else "  NOT all calibration CWCs within [RCWC - 0.25, RCWC]")
     for kind in ("log", "vehicle", "run"):
         print(f"  {kind}: {s[kind]}")
-    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + ')'}")
+    print(f"  report: {s['report'] or ('skipped (--no-report)' if args.no_report else 'no PDF (' + str(s['report_reason']) + ')')}")
     if args.json:
         print_json(s)
     return EXIT_OK if s["feasible"] and s["within_goal"] else EXIT_FAILED

@@ -54,6 +54,7 @@ bench: setup
 	$(PY) benchmarks/b3_calibration.py
 	$(PY) benchmarks/b4_export.py
 	$(PY) benchmarks/b5_line_risk.py
+	$(PY) benchmarks/b6_gradient.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.optimize import minimize
-from scipy.stats import norm
+from scipy.special import ndtr
 
 from .surrogate import Surrogate
 
@@ -25,8 +25,10 @@ def acquisition(s: Surrogate, x: np.ndarray, best: float, settings,
         d_mu, d_sigma = -np.ones_like(mu), settings.lcb_kappa * np.ones_like(mu)
     else:
         z = (best - mu) / sigma
-        value = (best - mu) * norm.cdf(z) + sigma * norm.pdf(z)
-        d_mu, d_sigma = -norm.cdf(z), norm.pdf(z)
+        # scipy.special directly: scipy.stats' generic distribution machinery cost more than the GP here
+        cdf, pdf = ndtr(z), np.exp(-0.5 * z * z) / np.sqrt(2.0 * np.pi)
+        value = (best - mu) * cdf + sigma * pdf
+        d_mu, d_sigma = -cdf, pdf
     grad = None
     if with_gradient:
         grad = d_mu[:, None] * dmu_dx + d_sigma[:, None] * dvar_dx / (2.0 * sigma[:, None])
@@ -82,7 +84,7 @@ def maximise_acquisition(s: Surrogate, best: float, settings, feasible: Callable
     results = []
     for x0 in starts:
         r = minimize(objective, x0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * dim,
-                     options={"maxiter": 60})
+                     options={"maxiter": settings.acq_iters})
         results.append((r.fun, np.clip(r.x, 0.0, 1.0)))
     results += [(-v, c) for v, c in zip(values, cand)]
     for _, x in sorted(results, key=lambda t: t[0]):

@@ -63,7 +63,8 @@ class BOSettings:
     warm_start: bool = False
     refit_growth: float = 1.15  # refit hyperparameters once the data have grown by this factor
     overlap: bool = True  # propose batch b while batch b − 1 runs
-    acq_starts: int = 8
+    acq_starts: int = 8  # L-BFGS-B starts of the acquisition search
+    acq_iters: int = 60  # their iteration limit
     acq_candidates: int = 2000
     failure_radius: float = 0.05  # unit-cube radius discouraged around a failed point
 

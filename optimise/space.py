@@ -15,7 +15,8 @@ stage can bound the cumulative change against the original.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
+from functools import cached_property
 
 import numpy as np
 from crosswind.symbolic.conventions import COEFFICIENTS
@@ -116,11 +117,16 @@ class DesignSpace:
     def dim(self) -> int:
         return len(self.active)
 
+    def __getstate__(self) -> dict:
+        # the fields only: cached lookups must not change the pickled form (it keys the run logs)
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
     def variable(self, name: str) -> DesignVariable:
         return next(v for v in self.variables if v.name == name)
 
-    @property
+    @cached_property
     def active_variables(self) -> list[DesignVariable]:
+        # cached: the acquisition search maps points to physical values hundreds of thousands of times
         return [self.variable(n) for n in self.active]
 
     def with_active(self, names) -> DesignSpace:
@@ -130,9 +136,13 @@ class DesignSpace:
         return replace(self, active=tuple(n for n in (v.name for v in self.variables) if n in set(names)))
 
     # ---- the one mapping between the unit cube and physical values
-    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+    @cached_property
+    def _bounds_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         lo = np.array([v.lower for v in self.active_variables])
         return lo, np.array([v.span for v in self.active_variables])
+
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._bounds_arrays
 
     def to_physical(self, unit) -> np.ndarray:
         lo, span = self._bounds()
@@ -162,18 +172,25 @@ class DesignSpace:
         base = {f: nominal_value(self.baseline, f) for f in _FREQUENCY_FIELDS}
         return bounce_frequency_hz(*(fv.get(f, base[f]) for f in _FREQUENCY_FIELDS))
 
-    def frequencies_hz(self, units: np.ndarray) -> np.ndarray:
-        """The car-body frequency of many unit-cube points at once (vectorised feasibility checks)."""
-        units = np.atleast_2d(np.asarray(units, dtype=float))
-        cols = {}
+    @cached_property
+    def _frequency_columns(self) -> list[tuple]:
+        """Per frequency field: ("moved", column, lower, span) or ("fixed", value)."""
+        out = []
         for f in _FREQUENCY_FIELDS:
             var = next((v for v in self.active_variables if v.field == f), None)
             if var is None:
-                cols[f] = np.full(len(units), next((v.nominal for v in self.variables if v.field == f),
-                                                   nominal_value(self.baseline, f)))
+                out.append(("fixed", next((v.nominal for v in self.variables if v.field == f),
+                                          nominal_value(self.baseline, f))))
             else:
-                cols[f] = var.lower + units[:, self.active.index(var.name)] * var.span
-        k1, k2, m = (cols[f] for f in _FREQUENCY_FIELDS)
+                out.append(("moved", self.active.index(var.name), var.lower, var.span))
+        return out
+
+    def frequencies_hz(self, units: np.ndarray) -> np.ndarray:
+        """The car-body frequency of many unit-cube points at once (vectorised feasibility checks)."""
+        units = np.atleast_2d(np.asarray(units, dtype=float))
+        cols = [np.full(len(units), c[1]) if c[0] == "fixed" else c[2] + units[:, c[1]] * c[3]
+                for c in self._frequency_columns]
+        k1, k2, m = cols
         return np.sqrt(2.0 * k1 * k2 / (k1 + k2) / m) / (2.0 * np.pi)
 
     def feasible(self, unit) -> bool:
@@ -181,7 +198,7 @@ class DesignSpace:
         if np.any(u < -1e-12) or np.any(u > 1 + 1e-12):
             return False
         lo, hi = self.frequency_band_hz
-        return lo <= self.frequency_hz(u) <= hi
+        return bool(lo <= self.frequencies_hz(u)[0] <= hi)
 
     def feasible_many(self, units: np.ndarray) -> np.ndarray:
         units = np.atleast_2d(np.asarray(units, dtype=float))
@@ -193,7 +210,7 @@ class DesignSpace:
     def violation(self, unit) -> float:
         """Distance outside the frequency band [Hz] (0 when feasible); for penalties."""
         lo, hi = self.frequency_band_hz
-        f = self.frequency_hz(np.clip(unit, 0, 1))
+        f = float(self.frequencies_hz(np.clip(unit, 0, 1))[0])
         return max(lo - f, 0.0, f - hi)
 
     def nominal_unit(self) -> np.ndarray:

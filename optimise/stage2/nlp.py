@@ -63,8 +63,10 @@ def build(problem: NlpProblem):
     c = ca.DM(problem.lower) + ca.DM(problem.span) * u
     g = ca.vertcat(mean - problem.kappa * sd - tighten, ca.mtimes(ca.DM(problem.curves.matrix), c))
     f = ca.sumsqr(mean - problem.limit)
+    # limited-memory (BFGS) Hessian: the exact Hessian of 16 GP posteriors over ~100 points in 44 knot
+    # factors is a large SX graph whose construction cost more than the whole solve
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 500,
-            "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-7}
+            "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-7, "ipopt.hessian_approximation": "limited-memory"}
     solver = ca.nlpsol("stage2", "ipopt", {"x": u, "p": tighten, "f": f, "g": g}, opts)
     report = ca.Function("report", [u], [mean, sd])
     return solver, report

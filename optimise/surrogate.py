@@ -36,12 +36,14 @@ class Surrogate:
         self._winv = np.asarray(self.model.posterior.woodbury_inv)[:, :, 0] \
             if np.ndim(self.model.posterior.woodbury_inv) == 3 else np.asarray(self.model.posterior.woodbury_inv)
 
-    def _kernel(self, x: np.ndarray):
+    def _kernel(self, x: np.ndarray, gradient: bool = True):
         diff = (x[:, None, :] - self._x[None, :, :]) / self._ell  # (m, n, d)
         r = np.sqrt(np.maximum((diff**2).sum(-1), 0.0))
         s5r = math.sqrt(5.0) * r
         e = np.exp(-s5r)
         k = self._var * (1.0 + s5r + 5.0 * r * r / 3.0) * e
+        if not gradient:  # thousands of candidates at once: skip the (m, n, d) derivative tensor
+            return k, None
         dk = -(5.0 / 3.0) * self._var * ((1.0 + s5r) * e)[:, :, None] * diff / self._ell  # dk/dx
         return k, dk
 
@@ -52,7 +54,7 @@ class Surrogate:
     def predict_with_gradient(self, x: np.ndarray, gradient: bool = True):
         """(μ, variance, dμ/dx, dvariance/dx) of the latent function on the standardised scale."""
         x = np.atleast_2d(np.asarray(x, dtype=float))
-        k, dk = self._kernel(x)
+        k, dk = self._kernel(x, gradient)
         wk = k @ self._winv
         mu = k @ self._alpha
         var = np.maximum(self._var - np.einsum("mn,mn->m", wk, k), 1e-18)

@@ -25,7 +25,7 @@ from .yamlio import read_yaml
 DEFAULT_CALIBRATION = Path(str(DATA)).parent / "calibration" / "interoperable.yaml"
 _TOP_KEYS = ("name", "provenance", "run", "variables", "frequency_band_hz", "screening", "stage1", "stage2")
 _STAGE2_KEYS = ("coefficients", "knots_deg", "half_width", "initial_points", "iterations", "kappa", "margin",
-                "tighten", "improvement_tol", "patience", "seed")
+                "tighten", "improvement_tol", "patience", "seed", "knot_step")
 
 
 @dataclass(frozen=True)
@@ -176,6 +176,9 @@ def _stage2(data: dict, space: DesignSpace, limit: float, path: Path) -> Stage2S
                     1e-3, 0.4, path, "stage2.half_width")
     return Stage2Settings(
         knots_deg=tuple(float(k) for k in knots), coefficients=tuple(coefficients), half_width=half,
+        knot_step=None if s2.get("knot_step", base.knot_step) is None else in_range(
+            number(s2.get("knot_step", base.knot_step), path, "stage2.knot_step", "", "positive"), 1e-4, 1.0, path,
+            "stage2.knot_step"),
         initial_points=None if init is None else whole_number(init, path, "stage2.initial_points", 2, 100_000),
         iterations=whole_number(s2.get("iterations", base.iterations), path, "stage2.iterations", 1, 1000),
         kappa=number(s2.get("kappa", base.kappa), path, "stage2.kappa", "", "non-negative"),

@@ -81,7 +81,7 @@ def curve_map(start: Vehicle, coefficient: str, beta_deg, derivative: bool = Fal
 
 
 def curve_constraints(start: Vehicle, max_change: float = 0.40, beta_deg=DENSE_GRID_DEG,
-                      slope_floor: float = 1e-3) -> LinearConstraints:
+                      slope_floor: float = 1e-3, knot_step: float | None = None) -> LinearConstraints:
     """Cumulative change within ``±max_change`` of the original curve and its topology kept, at every angle.
 
     Topology: where the original curve is non-zero the ratio bound keeps its
@@ -122,7 +122,32 @@ def curve_constraints(start: Vehicle, max_change: float = 0.40, beta_deg=DENSE_G
     out = blocks[0]
     for b in blocks[1:]:
         out = out.stack(b)
+    if knot_step is not None:
+        out = out.stack(_step_rows(start, knot_step))
     return _drop_empty(out)
+
+
+def _step_rows(start: Vehicle, knot_step: float) -> LinearConstraints:
+    """|c_{i+1} − c_i| ≤ knot_step between neighbouring knots of each curve.
+
+    The objective sees only the yaw angles the calibration points excite;
+    without a bound on neighbouring factors the NLP is free to zig-zag the
+    knots it cannot see between the box limits (found: alternating 0.96 /
+    1.04), which bends the curves and moves validation points far from the
+    RCWC.  A bound on the step keeps the refinement a smooth reshaping.
+    """
+    n_total = sum(len(f) for f in start.aero_knots.factors.values())
+    rows, labels, offset = [], [], 0
+    for coef, factors in start.aero_knots.factors.items():
+        for i in range(len(factors) - 1):
+            row = np.zeros(n_total)
+            row[offset + i], row[offset + i + 1] = -1.0, 1.0
+            rows.append(row)
+            labels.append(f"{coef} knot step {start.aero_knots.beta_deg[i]:g}-{start.aero_knots.beta_deg[i + 1]:g} deg")
+        offset += len(factors)
+    m = len(rows)
+    return LinearConstraints(np.asarray(rows).reshape(m, n_total), np.full(m, -knot_step), np.full(m, knot_step),
+                             tuple(labels))
 
 
 def _drop_empty(lc: LinearConstraints) -> LinearConstraints:

@@ -40,6 +40,7 @@ class Stage2Settings:
     knots_deg: tuple[float, ...] = DEFAULT_KNOTS_DEG
     coefficients: tuple[str, ...] = KNOTTED
     half_width: float = 0.04  # knot box (where the GPs are fitted): factors within 1 ± this
+    knot_step: float | None = 0.01  # largest change of factor between neighbouring knots (None: no bound)
     initial_points: int | None = None  # None: 2·d + 1 (the stage-1 point and a Latin hypercube)
     iterations: int = 12  # verify iterations (one NLP solve and 16 simulations each)
     kappa: float = 0.0  # robust constraint mean − κ·σ ≥ limit

@@ -60,6 +60,7 @@ stage2:
   coefficients: [C_Fy, C_Fz, C_Mx, C_Mz]
   knots_deg: [7.5, 10, 12.5, 15, 17.5, 20, 22.5, 25, 27.5, 30, 32.5]
   half_width: 0.04       # knot box around the stage-1 curves (±4 %): where the GPs are fitted
+  knot_step: 0.01        # largest factor change between neighbouring knots: a smooth reshaping, no zig-zag
   initial_points: null   # null: 2·d + 1 (the stage-1 point and a Latin hypercube in the box)
   iterations: 12         # verify iterations: NLP solve, then 16 simulations of its optimum
   kappa: 0.0             # robust constraint: GP mean - kappa·sigma >= 0.9 (0: rely on verify-and-tighten)

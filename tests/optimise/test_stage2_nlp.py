@@ -129,6 +129,17 @@ def test_nlp_tightening_moves_the_optimum_to_the_safe_side(start):
     assert sol.predicted[0] == pytest.approx(0.911, abs=2e-5)
 
 
+def test_knot_steps_are_bounded_so_factors_cannot_zig_zag(start):
+    space = knot_space(start, 0.04)
+    lc = curve_constraints(start, knot_step=0.01)
+    zigzag = np.array([1.04 if i % 2 else 0.96 for i in range(space.dim)])
+    assert lc.violation(zigzag) >= 0.07 - 1e-9  # steps of 0.08 against 0.01
+    smooth = np.ones(space.dim)
+    smooth[space.active.index("C_Mx@20")] = 1.009
+    assert lc.violation(smooth) == 0.0
+    assert any("knot step" in label for label in lc.labels)
+
+
 def test_curve_constraints_hold_at_identity_and_catch_a_new_extremum(start):
     space = knot_space(start, 0.45)
     lc = curve_constraints(start)

@@ -37,13 +37,18 @@ class Surrogate:
             if np.ndim(self.model.posterior.woodbury_inv) == 3 else np.asarray(self.model.posterior.woodbury_inv)
 
     def _kernel(self, x: np.ndarray, gradient: bool = True):
+        if not gradient:
+            # thousands of candidates at once: distances through one matrix product, no (m, n, d) tensors
+            xs, ts = x / self._ell, self._x / self._ell
+            r2 = (xs * xs).sum(1)[:, None] + (ts * ts).sum(1)[None, :] - 2.0 * xs @ ts.T
+            r = np.sqrt(np.maximum(r2, 0.0))
+            s5r = math.sqrt(5.0) * r
+            return self._var * (1.0 + s5r + 5.0 * r * r / 3.0) * np.exp(-s5r), None
         diff = (x[:, None, :] - self._x[None, :, :]) / self._ell  # (m, n, d)
         r = np.sqrt(np.maximum((diff**2).sum(-1), 0.0))
         s5r = math.sqrt(5.0) * r
         e = np.exp(-s5r)
         k = self._var * (1.0 + s5r + 5.0 * r * r / 3.0) * e
-        if not gradient:  # thousands of candidates at once: skip the (m, n, d) derivative tensor
-            return k, None
         dk = -(5.0 / 3.0) * self._var * ((1.0 + s5r) * e)[:, :, None] * diff / self._ell  # dk/dx
         return k, dk
 

@@ -87,6 +87,18 @@ def cwc_rows(points: list[CwcPoint]) -> list[list]:
              "--" if p.margin_ms is None else f"{p.margin_ms:+.2f}", str(p.status)] for p in points]
 
 
+def responses_table(y_rows: list[list]) -> Table:
+    """y_k at the calibration points (rows: a_nc, β_w, speed, mark, target gust, y_k, status)."""
+    return Table("Responses y_k = max ΔQ/Q0 at the calibration points, driven by their target gusts",
+                 ["a_nc", "β_w", "speed", "mark", "target gust [m/s]", "y_k", "status"], y_rows, "rrrlrrl")
+
+
+def calibration_cwc_table(points: list[CwcPoint], vehicle: str) -> Table:
+    """The root-searched CWCs of a calibrated vehicle at the calibration points, against the goal band."""
+    return Table(f"CWC of the {vehicle} vehicle at the calibration points (goal: within [RCWC - 0.25, RCWC])",
+                 ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC - RCWC", "status"], cwc_rows(points), "rrrlrrrl")
+
+
 def variables_table(rows: list[VariableRow], caption: str, column: str) -> Table:
     return Table(caption, ["variable", "lower", "nominal", "upper", column, "change", "bound rule", "moved"],
                  [[r.name, f"{r.lower:.6g}", f"{r.nominal:.6g}", f"{r.upper:.6g}", f"{r.value:.6g}",
@@ -99,10 +111,8 @@ def stage1_section(s: Stage1Summary) -> tuple[str, list]:
         f"Best objective J = {s.best_j:.4g} at evaluation {s.best_index + 1} of {s.evaluations}; car-body "
         f"frequency {s.frequency_hz:.3f} Hz. Settings: {s.settings}.",
         (s.convergence, "Objective of each evaluation and the best so far."),
-        Table("Responses y_k = max ΔQ/Q0 at the calibration points, driven by their target gusts",
-              ["a_nc", "β_w", "speed", "mark", "target gust [m/s]", "y_k", "status"], s.y_rows, "rrrlrrl"),
-        Table("CWC of the stage-1 vehicle at the calibration points (goal: within [RCWC - 0.25, RCWC])",
-              ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC - RCWC", "status"], cwc_rows(s.cwc), "rrrlrrrl"),
+        responses_table(s.y_rows),
+        calibration_cwc_table(s.cwc, "stage-1"),
         variables_table(s.variables, "Nominal and stage-1 parameters (moved: retained by the screening; the others "
                         "stay at nominal)", "stage 1")])
 
@@ -168,8 +178,7 @@ def stage2_section(s: Stage2Summary) -> tuple[str, list]:
         Table("Responses y_k = max ΔQ/Q0 at the calibration points, driven by their target gusts",
               ["a_nc", "β_w", "speed", "mark", "target gust [m/s]", "y_k start", "y_k final", "status"], s.y_rows,
               "rrrlrrrl"),
-        Table("CWC of the final vehicle at the calibration points (goal: within [RCWC - 0.25, RCWC])",
-              ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC - RCWC", "status"], cwc_rows(s.cwc), "rrrlrrrl")])
+        calibration_cwc_table(s.cwc, "final")])
 
 
 @dataclass(frozen=True)

@@ -12,9 +12,8 @@ import numpy as np
 from crosswind.symbolic.cwc_table import CwcPoint
 from matplotlib.figure import Figure
 
-from .calibration_report import VariableRow, cwc_rows, variables_table
+from .calibration_report import VariableRow, calibration_cwc_table, responses_table, variables_table
 from .figures import _save
-from .latex import Table
 
 
 @dataclass(frozen=True)
@@ -62,10 +61,8 @@ def gradient_section(s: GradientSummary) -> tuple[str, list]:
         f"simulations; Jacobians by {derivative}. Car-body frequency {s.frequency_hz:.3f} Hz. Settings: "
         f"{s.settings}. Every value reported is simulated.",
         (s.convergence, "Objective and worst constraint violation at each iterate."),
-        Table("Responses y_k = max ΔQ/Q0 at the calibration points, driven by their target gusts",
-              ["a_nc", "β_w", "speed", "mark", "target gust [m/s]", "y_k", "status"], s.y_rows, "rrrlrrl"),
-        Table("CWC of the gradient-calibrated vehicle at the calibration points (goal: within [RCWC - 0.25, RCWC])",
-              ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC - RCWC", "status"], cwc_rows(s.cwc), "rrrlrrrl"),
+        responses_table(s.y_rows),
+        calibration_cwc_table(s.cwc, "gradient-calibrated"),
         variables_table(s.variables, "Nominal and gradient-calibrated parameters (moved: the optimiser's "
                         "variables; the others stay at nominal)", "gradient")])
 

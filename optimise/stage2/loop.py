@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import qmc
 
-from ..bayesopt import unique_rows
 from ..evaluation import Evaluation, Evaluator
 from ..log import EvaluationLog
+from ..surrogate import unique_rows
 from ..threads import single_thread_blas
 from . import gp
 from .knots import DEFAULT_KNOTS_DEG, KNOTTED, LinearConstraints

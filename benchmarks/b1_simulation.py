@@ -13,23 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import statistics
-import time
 
 from crosswind.scenarios import load_scenario
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.reference import reference_max_unloading
+from timing import median_ms
 
 TARGET_GUST_MS = 31.7  # tsi-hs-illustrative at 300 km/h, 90°, a_nc 0
-
-
-def _time(fn, repeats):
-    times, value = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1e3, value
 
 
 def _cpu_mhz() -> float | None:
@@ -52,13 +42,13 @@ def main() -> None:
     compiled.simulate(op, TARGET_GUST_MS)  # warm-up (library load)
     vm.simulate(op, TARGET_GUST_MS)
 
-    ms_c, res_c = _time(lambda: compiled.simulate(op, TARGET_GUST_MS), args.repeats)
-    ms_v, res_v = _time(lambda: vm.simulate(op, TARGET_GUST_MS), max(3, args.repeats // 3))
+    ms_c, res_c = median_ms(lambda: compiled.simulate(op, TARGET_GUST_MS), args.repeats)
+    ms_v, res_v = median_ms(lambda: vm.simulate(op, TARGET_GUST_MS), max(3, args.repeats // 3))
     # what a user would write without this project: solve_ivp on CasADi Functions (VM)
-    ms_s, (val_s, rhs_calls_s) = _time(lambda: reference_max_unloading(vm, op, TARGET_GUST_MS),
+    ms_s, (val_s, rhs_calls_s) = median_ms(lambda: reference_max_unloading(vm, op, TARGET_GUST_MS),
                                        max(3, args.repeats // 5))
     # context only: the same BDF driving the compiled functions
-    ms_sc, _ = _time(lambda: reference_max_unloading(compiled, op, TARGET_GUST_MS), 3)
+    ms_sc, _ = median_ms(lambda: reference_max_unloading(compiled, op, TARGET_GUST_MS), 3)
 
     structure = compiled.model.structure
     n_samples = len(res_c.t_s) - 1

@@ -16,16 +16,15 @@ import argparse
 import ctypes
 import json
 import math
-import statistics
 import subprocess
 import tempfile
-import time
 from pathlib import Path
 
 from crosswind.scenarios import load_scenario
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.cwc import critical_gust
 from crosswind.symbolic.export import ExportInfo, write_c_package
+from timing import median_ms
 
 TARGET_GUST_MS = 31.7  # B1's point: tsi-hs-illustrative at 300 km/h, 90°, a_nc 0
 POINTS = [(300, 90, 0.0, TARGET_GUST_MS), (300, 90, 0.5, TARGET_GUST_MS), (250, 60, 0.0, 38.0)]
@@ -35,15 +34,6 @@ class Result(ctypes.Structure):
     _fields_ = [("max_dq_q0", ctypes.c_double), ("bogie", ctypes.c_int), ("t_max_s", ctypes.c_double),
                 ("gust_peak_ms", ctypes.c_double), ("mean_wind_ms", ctypes.c_double), ("cwc_ms", ctypes.c_double),
                 ("simulations", ctypes.c_int)]
-
-
-def _time(fn, repeats):
-    times, value = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1e3, value
 
 
 def _library(folder: Path, scenario):
@@ -78,8 +68,8 @@ def main() -> None:
             r = Result()
             c_args = _c_args(scenario, kmh, deg, anc)
             sim.simulate(op, gust)  # warm-up
-            ms_py, py = _time(lambda op=op, gust=gust: sim.simulate(op, gust), args.repeats)
-            ms_c, _ = _time(lambda c_args=c_args, gust=gust, r=r: lib.cw_max_unloading(p, *c_args, gust, r),
+            ms_py, py = median_ms(lambda op=op, gust=gust: sim.simulate(op, gust), args.repeats)
+            ms_c, _ = median_ms(lambda c_args=c_args, gust=gust, r=r: lib.cw_max_unloading(p, *c_args, gust, r),
                             args.repeats)
             diff = abs(r.max_dq_q0 - py.max_dq_q0)
             worst_dq = max(worst_dq, diff)
@@ -93,8 +83,8 @@ def main() -> None:
             return critical_gust(lambda u: (lambda s: (s.max_dq_q0, s.bogie))(sim.simulate(op, u)), limit, guess, tol)
 
         rc = Result()
-        ms_cwc_py, res_py = _time(py_cwc, max(3, args.repeats // 3))
-        ms_cwc_c, _ = _time(lambda: lib.cw_cwc(p, *_c_args(scenario, 300, 90, 0.0), guess, tol, rc),
+        ms_cwc_py, res_py = median_ms(py_cwc, max(3, args.repeats // 3))
+        ms_cwc_c, _ = median_ms(lambda: lib.cw_cwc(p, *_c_args(scenario, 300, 90, 0.0), guess, tol, rc),
                             max(3, args.repeats // 3))
     cwc_diff = abs(rc.cwc_ms - res_py.cwc_ms)
     print("B4 — exported C package vs the Python path (compiled backend), same vehicle, same points")

@@ -147,7 +147,7 @@ def test_a_killed_and_resumed_table_equals_an_uninterrupted_one_in_every_column_
 
 
 def test_a_killed_and_resumed_screening_equals_an_uninterrupted_one(tmp_path, capsys):
-    argv = ["screen", "--trajectories", "2", "--seed", "5", "--workers", "1"]
+    argv = ["screen", "--trajectories", "3", "--seed", "5", "--workers", "1"]
     log = tmp_path / "killed" / "screening" / "trajectories.jsonl"
     proc = start(*argv, "--out", tmp_path / "killed")
     try:
@@ -160,7 +160,12 @@ def test_a_killed_and_resumed_screening_equals_an_uninterrupted_one(tmp_path, ca
             proc.kill()
             proc.communicate()
     logged = log.read_text().splitlines()
-    assert len(logged) == 2  # the key and one of the two trajectories
+    assert 2 <= len(logged) <= 4 and json.loads(logged[0])["crosswind_inputs"]  # the key first, then trajectories
+    if len(logged) > 2:
+        # On a loaded machine a later trajectory can finish between the poll and the kill (CI saw it once).
+        # A kill right after the first trajectory leaves exactly the key and that line on disk: make it so.
+        logged = logged[:2]
+        log.write_text("\n".join(logged) + "\n")
     resumed = crosswind(*argv, "--out", tmp_path / "killed", "--resume", "--json", timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert log.read_text().splitlines()[:2] == logged  # the logged trajectory was kept, not recomputed

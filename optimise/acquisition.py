@@ -52,21 +52,25 @@ def acquisition(s: Surrogate, x: np.ndarray, best: float, settings,
 
 def maximise_acquisition(s: Surrogate, best: float, settings, feasible: Callable,
                          violation: Callable, rng: np.random.Generator, avoid: np.ndarray,
-                         feasible_many: Callable | None = None) -> np.ndarray:
-    """Multi-start L-BFGS-B inside the box; infeasible results are discarded.
+                         feasible_many: Callable | None = None, violation_many: Callable | None = None,
+                         box: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """Multi-start L-BFGS-B inside ``box`` (the trust region; default the unit cube); infeasible results are
+    discarded.
 
-    ``feasible_many`` (a vectorised ``feasible``) screens the candidates in one call.
+    ``feasible_many`` / ``violation_many`` (vectorised ``feasible`` / ``violation``) screen many points in one call.
     """
     dim = avoid.shape[1]
+    lo, hi = box if box is not None else (np.zeros(dim), np.ones(dim))
+    many = violation_many or (lambda xs: np.array([violation(x) for x in xs]))
     # global candidates, and local ones around the best points: in many dimensions random
     # points almost never fall near the incumbent, where the improvement usually is
     n_local = settings.acq_candidates // 4
-    order = np.argsort(np.asarray(s.model.Y).ravel())[:3]
-    centres = np.asarray(s.model.X)[order]
+    order = np.argsort(s.y)[:3]
+    centres = s.x[order]
     scales = np.array([0.02, 0.05, 0.15])
     local = centres[rng.integers(len(centres), size=n_local)] + \
         scales[rng.integers(3, size=n_local)][:, None] * rng.standard_normal((n_local, dim))
-    cand = np.vstack([rng.random((settings.acq_candidates, dim)), np.clip(local, 0.0, 1.0)])
+    cand = np.vstack([lo + (hi - lo) * rng.random((settings.acq_candidates, dim)), np.clip(local, lo, hi)])
     cand = cand[feasible_many(cand) if feasible_many else [feasible(c) for c in cand]]
     values = acquisition(s, cand, best, settings)
     starts = cand[np.argsort(-values)[: settings.acq_starts]]
@@ -74,18 +78,18 @@ def maximise_acquisition(s: Surrogate, best: float, settings, feasible: Callable
     def objective(x):
         value, grad = acquisition(s, x[None, :], best, settings, with_gradient=True)
         f, g = -float(value[0]), -grad[0]
-        v = violation(x)
+        v = float(many(x[None, :])[0])
         if v > 0:  # a steep penalty outside the frequency band keeps the search inside it
             h = 1e-6
-            dv = np.array([(violation(x + h * e) - v) / h for e in np.eye(dim)])
+            dv = (many(x[None, :] + h * np.eye(dim)) - v) / h
             f, g = f + 1e3 * v * v, g + 2e3 * v * dv
         return f, g
 
     results = []
     for x0 in starts:
-        r = minimize(objective, x0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * dim,
+        r = minimize(objective, x0, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi)),
                      options={"maxiter": settings.acq_iters})
-        results.append((r.fun, np.clip(r.x, 0.0, 1.0)))
+        results.append((r.fun, np.clip(r.x, lo, hi)))
     results += [(-v, c) for v, c in zip(values, cand)]
     for _, x in sorted(results, key=lambda t: t[0]):
         if feasible(x) and (len(avoid) == 0 or np.min(np.max(np.abs(avoid - x), axis=1)) > 1e-6):

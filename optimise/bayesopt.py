@@ -8,17 +8,25 @@ Built for long, interruptible runs:
 * the schedule is fixed: an initial feasible Latin hypercube, then batches of
   ``batch`` points.  Batch b is a deterministic function of the seed and of
   the evaluations of earlier batches (its own generator
-  ``default_rng([seed, b])`` also seeds GPy's restarts), so a resumed run
-  proposes exactly what an uninterrupted one would;
+  ``default_rng([seed, b])``; the refit it asks for is seeded by
+  ``[seed, b, 1]``), so a resumed run proposes exactly what an uninterrupted
+  one would;
 * with ``overlap`` (the default) batch b ≥ 2 is proposed while batch b − 1 is
   still being simulated: it sees the results of batches ≤ b − 2 and batch
-  b − 1's points as pending (constant liar), which keeps the workers busy
-  while the main process searches;
+  b − 1's points as pending (given the GP's mean there, the "kriging
+  believer"), which keeps the workers busy while the main process searches;
 * the GP's hyperparameters are refitted only when the data have grown by
-  ``refit_growth`` since the last fit (one local optimisation from the default
-  start; ``warm_start`` would start from the last fit instead); in between the
-  GP keeps them and conditions on the new data (cheap).  Each entry records
+  ``refit_growth`` since the hyperparameters in use were fitted (one local
+  optimisation from the default start; ``warm_start`` would start from the
+  last fit instead).  The refit batch b asks for runs in a worker beside the
+  simulations and is used from batch b + 1 on; in between the GP keeps its
+  hyperparameters and conditions on the new data (cheap).  Each entry records
   the hyperparameters that proposed it, so a resumed run continues the chain;
+* the acquisition is searched inside a trust region around the best point
+  (TuRBO-style, its side set by replaying the batches' successes and
+  failures, so it too is a function of the log).  Over seeds 1-10 it lowered
+  stage 1's median best J from 2.0e-4 to 1.4e-4 and Branin's median gap
+  after 50 evaluations from 9e-4 to 1e-4;
 * failed evaluations (NaN objective) are logged, left out of the GP, and their
   neighbourhood is discouraged in the acquisition;
 * duplicates are dropped before fitting (and counted), so the GP never sees a
@@ -33,6 +41,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,7 +49,7 @@ from scipy.stats import qmc
 
 from .acquisition import acquisition, maximise_acquisition
 from .log import EvaluationLog
-from .surrogate import Surrogate, fit_surrogate, unique_rows
+from .surrogate import Surrogate, fit_hyperparameters, fit_surrogate, unique_rows
 from .threads import single_thread_blas
 
 __all__ = ["BOResult", "BOSettings", "Surrogate", "acquisition", "fit_surrogate", "propose_batch", "run",
@@ -63,8 +72,16 @@ class BOSettings:
     warm_start: bool = False
     refit_growth: float = 1.15  # refit hyperparameters once the data have grown by this factor
     overlap: bool = True  # propose batch b while batch b − 1 runs
-    acq_starts: int = 8  # L-BFGS-B starts of the acquisition search
-    acq_iters: int = 60  # their iteration limit
+    # the value a pending point is given: "mean" (kriging believer); "min" (the best so far) made proposals
+    # walk in small steps next to the pending point and stall (Branin: gap 0.11 after 50 evaluations against
+    # 0.0009 with "mean", seeds 1-6, batch 1 and 2)
+    liar: str = "mean"  # mean | min | max
+    # a TuRBO-style trust region: the acquisition searches a box around the best point, scaled by the GP's
+    # lengthscales, that doubles after 3 improving batches in a row and halves after enough failing ones
+    trust_region: bool = True
+    tr_length: tuple[float, float, float] = (0.8, 2.0**-7, 1.6)  # initial, minimum (then reset), maximum side
+    acq_starts: int = 4  # L-BFGS-B starts of the acquisition search
+    acq_iters: int = 40  # their iteration limit
     acq_candidates: int = 2000
     failure_radius: float = 0.05  # unit-cube radius discouraged around a failed point
 
@@ -112,52 +129,127 @@ class BOResult:
 
 
 # ---------------------------------------------------------------- one proposal
-def _needs_refit(gp: dict | None, n: int, settings: BOSettings) -> bool:
-    return gp is None or n >= settings.refit_growth * gp["n"]
+def _training_data(history: list[dict], dim: int) -> tuple[np.ndarray, np.ndarray]:
+    ok = [e for e in history if e["status"] == "ok" and e["J"] is not None]
+    return np.array([e["x_unit"] for e in ok]).reshape(-1, dim), np.array([e["J"] for e in ok])
+
+
+def _fit_seed(settings: BOSettings, b: int) -> list[int]:
+    return [settings.seed, b, 1]  # GPy's restarts of the refit requested at batch b
+
+
+def trust_length(history: list[dict], settings: BOSettings, dim: int) -> float:
+    """The trust region's side after the batches in ``history``, replayed in batch order (a resume gets the
+    same): a batch succeeds when it improves the best J by more than 0.1 %."""
+    init, low, high = settings.tr_length
+    length, wins, losses, best = init, 0, 0, math.inf
+    patience = math.ceil(max(4.0, dim) / max(settings.batch, 1))
+    by_batch: dict[int, list[float]] = {}
+    for e in history:
+        if e["status"] == "ok" and e["J"] is not None:
+            by_batch.setdefault(e["batch"], []).append(e["J"])
+    for b in sorted(by_batch):
+        j = min(by_batch[b])
+        if b > 0:
+            won = j < best - 1e-3 * abs(best)
+            wins, losses = (wins + 1, 0) if won else (0, losses + 1)
+            if wins >= 3:
+                length, wins = min(2.0 * length, high), 0
+            elif losses >= patience:
+                length, losses = length / 2.0, 0
+            if length < low:
+                length = init  # collapsed: start a fresh region around the best point
+        best = min(best, j)
+    return length
+
+
+def _box(surrogate: Surrogate, length: float) -> tuple[np.ndarray, np.ndarray]:
+    ell = surrogate.params[1:-1] * np.ones(surrogate.x.shape[1])
+    weights = ell / np.exp(np.mean(np.log(ell)))  # longer side where the GP varies slowly (TuRBO)
+    centre = surrogate.x[int(np.argmin(surrogate.y))]
+    return np.clip(centre - 0.5 * length * weights, 0.0, 1.0), np.clip(centre + 0.5 * length * weights, 0.0, 1.0)
 
 
 def propose_batch(history: list[dict], size: int, dim: int, settings: BOSettings, rng: np.random.Generator,
                   feasible: Callable, violation: Callable, pending: list | None = None, gp: dict | None = None,
-                  feasible_many: Callable | None = None) -> tuple[list[np.ndarray], int, dict | None]:
+                  feasible_many: Callable | None = None, violation_many: Callable | None = None,
+                  ) -> tuple[list[np.ndarray], int, dict | None]:
     """Next ``size`` points from the evaluations in ``history``; (points, duplicates dropped, GP record).
 
-    ``pending`` points (proposed, not yet evaluated) enter as constant liars,
-    like the batch's own earlier points.  ``gp`` is the record of the previous
-    proposal's hyperparameters ({"params", "n"}); they are refitted (warm) only
-    when the data have grown enough.
+    ``pending`` points (proposed, not yet evaluated) enter with an assumed
+    value (``settings.liar``), like the batch's own earlier points; with
+    ``settings.trust_region`` the search stays in the trust region around the
+    best point (:func:`trust_length`).  ``gp`` is the record of the
+    hyperparameters to use ({"params", "n"}): the GP keeps them and conditions
+    on the data.  Without one (the first proposal) they are fitted here.
     """
-    ok = [e for e in history if e["status"] == "ok" and e["J"] is not None]
     failed = np.array([e["x_unit"] for e in history if e["status"] != "ok"]).reshape(-1, dim)
-    x = np.array([e["x_unit"] for e in ok]).reshape(-1, dim)
-    j = np.array([e["J"] for e in ok])
+    x, j = _training_data(history, dim)
     pending = [np.asarray(p, dtype=float) for p in (pending or [])]
     known = np.vstack([np.array([e["x_unit"] for e in history]).reshape(-1, dim), *pending]) \
         if pending else np.array([e["x_unit"] for e in history]).reshape(-1, dim)
-    if len(ok) < 2:  # nothing to model yet: more space filling
+    if len(x) < 2:  # nothing to model yet: more space filling
         pts = [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(50 * size) if feasible(p)]
         return pts[:size], 0, gp
-    refit = _needs_refit(gp, len(ok), settings)
-    warm = gp is not None and (settings.warm_start or not refit)
-    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=gp["params"] if warm else None,
-                                       optimise=refit)
-    record = {"params": [float(v) for v in surrogate.model.param_array], "n": len(ok) if refit else gp["n"]}
-    best = float(np.min(surrogate.model.Y))
+    if gp is None:
+        gp = {"params": fit_hyperparameters(x, j, settings, [settings.seed, 0, 1]), "n": len(x)}
+    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=gp["params"], optimise=False)
+    best = surrogate.best
+    box = _box(surrogate, trust_length(history, settings, dim)) if settings.trust_region else None
     out: list[np.ndarray] = []
-    for p in pending:  # constant liar: pending points return the best value so far
-        _lie(surrogate, p, best)
+    for p in pending:
+        surrogate.condition_on(p, _liar_value(surrogate, p, best, settings))
     for _ in range(size):
         avoid = np.vstack([known, *out]) if out else known
-        new = maximise_acquisition(surrogate, best, settings, feasible, violation, rng, avoid, feasible_many)
+        new = maximise_acquisition(surrogate, best, settings, feasible, violation, rng, avoid, feasible_many,
+                                   violation_many, box)
         out.append(new)
         if len(out) < size:
-            _lie(surrogate, new, best)
-    return out, dropped, record
+            surrogate.condition_on(new, _liar_value(surrogate, new, best, settings))
+    return out, dropped, gp
 
 
-def _lie(surrogate: Surrogate, x: np.ndarray, value: float) -> None:
-    model = surrogate.model
-    model.set_XY(np.vstack([model.X, x]), np.vstack([model.Y, [[value]]]))
-    surrogate.refresh()
+class _Refits:
+    """Hyperparameter refits, each run beside the simulations and used from the batch after the one that asked.
+
+    Batch b conditions the GP on the hyperparameters of batch b − 1 (or of the
+    refit batch b − 1 asked for); it asks for a refit on its own history when
+    the data have grown by ``refit_growth`` since the hyperparameters in use
+    were fitted.  The schedule depends on the log alone, so a resumed run
+    recomputes a refit that was in flight when it was killed and continues
+    exactly; with an executor the fit runs in a worker while this process
+    searches the acquisition.
+    """
+
+    def __init__(self, settings: BOSettings, dim: int, executor: Executor | None):
+        self.settings, self.dim, self.executor = settings, dim, executor
+        self.asked: dict[int, tuple[object, int]] = {}  # batch -> (future or params, n)
+
+    def ask(self, b: int, history: list[dict], gp: dict | None) -> None:
+        x, j = _training_data(history, self.dim)
+        s = self.settings
+        if gp is None or len(x) < max(2, s.refit_growth * gp["n"]):
+            return
+        args = (x, j, s, _fit_seed(s, b), gp["params"] if s.warm_start else None)
+        work = self.executor.submit(fit_hyperparameters, *args) if self.executor else fit_hyperparameters(*args)
+        self.asked[b] = (work, len(x))
+
+    def for_batch(self, b: int, previous: dict | None) -> dict | None:
+        """The hyperparameters batch b uses, given batch b − 1's record ``previous``."""
+        if b - 1 not in self.asked:
+            return previous
+        work, n = self.asked.pop(b - 1)
+        return {"params": work.result() if isinstance(work, Future) else work, "n": n}
+
+
+def _liar_value(surrogate: Surrogate, x: np.ndarray, best: float, settings) -> float:
+    if settings.liar not in ("mean", "min", "max"):
+        raise ValueError(f"BOSettings.liar: expected mean, min or max, found {settings.liar!r}")
+    if settings.liar == "min":
+        return best
+    if settings.liar == "max":
+        return float(np.max(surrogate.y))
+    return float(surrogate.predict(np.atleast_2d(x))[0][0])  # "mean": kriging believer
 
 
 # ---------------------------------------------------------------- the loop
@@ -180,7 +272,8 @@ def _submit(objective, points):
 def run(objective: Callable, dim: int, settings: BOSettings, log: EvaluationLog, feasible: Callable,
         violation: Callable = lambda x: 0.0, resume: bool = False,
         progress: Callable[[int, int], None] | None = None, first_point: np.ndarray | None = None,
-        feasible_many: Callable | None = None) -> BOResult:
+        feasible_many: Callable | None = None, violation_many: Callable | None = None,
+        executor: Executor | None = None) -> BOResult:
     """Minimise ``objective`` over the unit cube.
 
     ``objective(points)`` either returns [(J or NaN, extra fields)] for the
@@ -190,23 +283,36 @@ def run(objective: Callable, dim: int, settings: BOSettings, log: EvaluationLog,
     initial design.
     """
     with single_thread_blas():
-        return _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many)
+        return _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many,
+                    violation_many, executor)
 
 
-def _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many):
+def _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many,
+         violation_many, executor):
     t0, cpu0 = time.perf_counter(), time.process_time()
     entries = log.read() if resume else []
     log.reset(entries)  # also drops a half-written line
     state = _LoopState(entries, log, progress, settings.budget)
     points_of: dict[int, list] = {}
     gp_of: dict[int, dict | None] = {}
+    refits = _Refits(settings, dim, executor)
     dropped = 0
+
+    def history(b: int) -> list[dict]:
+        # in index order: the order in which evaluations finished must not change the GP's numerics
+        lag = 1 if settings.overlap and b >= 2 else 0
+        return sorted((e for e in state.entries if e["batch"] <= b - 1 - lag), key=lambda e: e["index"])
+
+    skipped = None
     for b, (start, size) in enumerate(settings.batches(dim)):
         indices = list(range(start, start + size))
         if all(i in state.done for i in indices):
             mine = [e for e in state.entries if e["index"] in set(indices)]
             points_of[b], gp_of[b] = [e["x_unit"] for e in mine], (mine[0].get("gp") if mine else None)
+            skipped = b
             continue
+        if skipped is not None and skipped == b - 1 and b >= 2:  # resumed: the refit batch b − 1 asked for
+            refits.ask(b - 1, history(b - 1), gp_of.get(b - 1))
         rng = np.random.default_rng([settings.seed, b])
         lag = 1 if settings.overlap and b >= 2 else 0
         if lag == 0:
@@ -217,10 +323,11 @@ def _run(objective, dim, settings, log, feasible, violation, resume, progress, f
                 pts += [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(2 * size) if feasible(p)]
             points, gp, source = pts[:size], None, "initial"
         else:
-            # in index order: the order in which evaluations finished must not change the GP's numerics
-            history = sorted((e for e in state.entries if e["batch"] <= b - 1 - lag), key=lambda e: e["index"])
-            points, d, gp = propose_batch(history, size, dim, settings, rng, feasible, violation,
-                                          points_of.get(b - 1) if lag else None, gp_of.get(b - 1), feasible_many)
+            seen = history(b)
+            points, d, gp = propose_batch(seen, size, dim, settings, rng, feasible, violation,
+                                          points_of.get(b - 1) if lag else None,
+                                          refits.for_batch(b, gp_of.get(b - 1)), feasible_many, violation_many)
+            refits.ask(b, seen, gp)
             dropped += d
             source = settings.acquisition
         points_of[b], gp_of[b] = [list(map(float, p)) for p in points], gp

@@ -2,10 +2,13 @@
 
 One response is max ΔQ/Q0 at one calibration point with the vehicle driven by
 that point's target gust (no root search).  Optimisers see the model only
-through ``Evaluator``; the simulations go to the executor one task per
-(design point, calibration point), so both cores stay busy even for a single
-design point, and each design point's evaluation is delivered the moment its
-last simulation finishes.
+through ``Evaluator``; the simulations go to the executor in tasks of at most
+``sims_per_task`` (design point, calibration point) pairs of one design point:
+a single design point's 16 simulations still keep two cores busy, the main
+process hands out an eighth as many tasks as with one simulation each (its
+executor threads cost about 1 s of CPU per stage-1 run that way), and each
+design point's evaluation is delivered the moment its last simulation
+finishes.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from crosswind.symbolic import quasistatic
-from crosswind.symbolic.batch import first_completed
+from crosswind.symbolic.batch import Completions
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.parameters import Environment, Vehicle
 from crosswind.symbolic.simulate import SimulationSettings, cached_simulator
@@ -64,6 +67,11 @@ def run_task(task: SimulationTask) -> tuple[tuple[int, int], float, str]:
     return task.index, float(result.max_dq_q0), str(SimulationStatus.OK)
 
 
+def run_tasks(tasks: tuple[SimulationTask, ...]) -> list[tuple[tuple[int, int], float, str]]:
+    """``run_task`` of each of several simulations, in one worker call."""
+    return [run_task(t) for t in tasks]
+
+
 @dataclass(frozen=True)
 class Evaluation:
     y: np.ndarray
@@ -80,7 +88,7 @@ class PendingEvaluations:
     """Design points in flight: ``ready`` returns those whose last simulation has finished."""
 
     def __init__(self, futures: set[Future], n_designs: int, n_points: int):
-        self._futures = set(futures)
+        self._futures = Completions(futures)
         self._t0 = time.perf_counter()
         self._y = np.full((n_designs, n_points), np.nan)
         self._status = [["failed"] * n_points for _ in range(n_designs)]
@@ -88,25 +96,20 @@ class PendingEvaluations:
 
     @property
     def finished(self) -> bool:
-        return not self._futures
+        return not len(self._futures)
 
     def ready(self, wait: bool, first: bool = False) -> list[tuple[int, Evaluation]]:
         """Completed design points: without ``wait`` only those already done; with it all of them, or with
         ``first`` as soon as at least one simulation has come back."""
         out = []
-        while self._futures:
-            if wait:
-                done, self._futures = first_completed(self._futures)
-            else:
-                done = {f for f in self._futures if f.done()}
-                self._futures -= done
-            for fut in done:
-                (i, k), value, st = fut.result()
-                self._y[i, k], self._status[i][k] = value, st
-                self._left[i] -= 1
-                if self._left[i] == 0:
-                    out.append((i, Evaluation(self._y[i].copy(), tuple(self._status[i]),
-                                              time.perf_counter() - self._t0)))
+        while len(self._futures):
+            for fut in self._futures.take(wait):
+                for (i, k), value, st in fut.result():
+                    self._y[i, k], self._status[i][k] = value, st
+                    self._left[i] -= 1
+                    if self._left[i] == 0:
+                        out.append((i, Evaluation(self._y[i].copy(), tuple(self._status[i]),
+                                                  time.perf_counter() - self._t0)))
             if not wait or (first and out):
                 break
         return out
@@ -114,9 +117,11 @@ class PendingEvaluations:
 
 class Evaluator:
     def __init__(self, space: DesignSpace, env: Environment, wind: WindModel, points: list[ResponsePoint],
-                 executor: Executor, settings: SimulationSettings | None = None, model: str = "mbd"):
+                 executor: Executor, settings: SimulationSettings | None = None, model: str = "mbd",
+                 sims_per_task: int = 8):
         self.space, self.env, self.wind, self.points = space, env, wind, list(points)
         self.executor, self.settings, self.model = executor, settings or SimulationSettings(), model
+        self.sims_per_task = max(1, int(sims_per_task))
         self.simulations = 0
 
     def _tasks(self, i: int, vehicle: Vehicle) -> list[SimulationTask]:
@@ -125,8 +130,12 @@ class Evaluator:
 
     def submit(self, vehicles: list[Vehicle]) -> PendingEvaluations:
         """Start the simulations of ``vehicles``; collect them with ``ready``."""
-        futures = {self.executor.submit(run_task, t) for i, v in enumerate(vehicles) for t in self._tasks(i, v)}
-        self.simulations += len(futures)
+        n = self.sims_per_task
+        futures = set()
+        for i, v in enumerate(vehicles):
+            tasks = self._tasks(i, v)
+            futures |= {self.executor.submit(run_tasks, tuple(tasks[a:a + n])) for a in range(0, len(tasks), n)}
+        self.simulations += len(vehicles) * len(self.points)
         return PendingEvaluations(futures, len(vehicles), len(self.points))
 
     def submit_units(self, units: list) -> PendingEvaluations:

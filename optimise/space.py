@@ -213,5 +213,11 @@ class DesignSpace:
         f = float(self.frequencies_hz(np.clip(unit, 0, 1))[0])
         return max(lo - f, 0.0, f - hi)
 
+    def violation_many(self, units: np.ndarray) -> np.ndarray:
+        """``violation`` of each row of ``units``, in one call."""
+        lo, hi = self.frequency_band_hz
+        f = self.frequencies_hz(np.clip(np.atleast_2d(np.asarray(units, dtype=float)), 0.0, 1.0))
+        return np.maximum(np.maximum(lo - f, 0.0), f - hi)
+
     def nominal_unit(self) -> np.ndarray:
         return self.to_unit([v.nominal for v in self.active_variables])

@@ -69,5 +69,6 @@ def calibrate(space: DesignSpace, evaluator: Evaluator, settings: Stage1Settings
     # the baseline opens the initial design: it is feasible and usually not far off
     result = run(lambda points: _Stage1Batch(space, evaluator, settings, points), space.dim, settings.bo, log,
                  space.feasible, space.violation, resume, progress, first_point=space.nominal_unit(),
-                 feasible_many=space.feasible_many)
+                 feasible_many=space.feasible_many, violation_many=space.violation_many,
+                 executor=evaluator.executor)
     return Stage1Result(space, result, settings)

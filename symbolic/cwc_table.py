@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Iterator
-from concurrent.futures import Executor, Future
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 from . import quasistatic
-from .batch import first_completed
+from .batch import Completions
 from .cwc import critical_gust
 from .grid import GridPoint, TargetSet
 from .parameters import Environment, Vehicle
@@ -37,7 +37,10 @@ class PointTask:
     job: CwcJob
     point: GridPoint
     rcwc_ms: float
-    guess_ms: float
+    guess_ms: float  # the first guess; with ``guess_scale`` the worker computes it
+    # guess = quasi-static estimate × guess_scale, worked out in the worker (it is most of the main
+    # process's work in a table otherwise); the same numbers as computing it here
+    guess_scale: float | None = None
 
 
 @dataclass(frozen=True)
@@ -84,8 +87,9 @@ def solve_point(task: PointTask) -> CwcPoint:
         return r.max_dq_q0, r.bogie
 
     p = task.point
+    guess = task.guess_ms if task.guess_scale is None else quasi_static_guess_ms(job, p) * task.guess_scale
     try:
-        result = critical_gust(response, job.env.unloading_limit, task.guess_ms, job.tolerance_ms, job.bracket_top_ms)
+        result = critical_gust(response, job.env.unloading_limit, guess, job.tolerance_ms, job.bracket_top_ms)
     except BeyondTable:  # low speed, large wind angle: the table ends before the gust does
         return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, None, task.rcwc_ms, None, 0, 0,
                         CwcStatus.BEYOND_TABLE, time.perf_counter() - t0)
@@ -112,19 +116,25 @@ def cwc_points(job: CwcJob, points: Iterable[GridPoint], targets: TargetSet, exe
     """
     known = dict(known or {})
     points = list(points)
-    qs = {p.key: quasi_static_guess_ms(job, p) for p in points}
+    qs_of: dict[tuple, float] = {}
+
+    def qs(p: GridPoint) -> float:  # the anchors' estimates (the other points' are worked out in the workers)
+        if p.key not in qs_of:
+            qs_of[p.key] = quasi_static_guess_ms(job, p)
+        return qs_of[p.key]
+
     by_condition: dict[tuple, list[GridPoint]] = {}
     for p in points:
         by_condition.setdefault(p.condition, []).append(p)
-    pending: dict[Future, GridPoint] = {}
+    pending = Completions()
 
-    def submit(p: GridPoint, guess: float) -> None:
-        pending[executor.submit(solve_point, PointTask(job, p, targets.target(p), guess))] = p
+    def submit(p: GridPoint, guess: float, scale: float | None = None) -> None:
+        pending.add(executor.submit(solve_point, PointTask(job, p, targets.target(p), guess, scale)))
 
     def release(rest: list[GridPoint], anchor_point: GridPoint, anchor_cwc: float | None) -> None:
-        ratio = 1.0 if anchor_cwc is None else anchor_cwc / qs[anchor_point.key]
+        ratio = 1.0 if anchor_cwc is None else anchor_cwc / qs(anchor_point)
         for p in rest:
-            submit(p, qs[p.key] * ratio)
+            submit(p, float("nan"), ratio)  # the worker multiplies its quasi-static estimate by the ratio
 
     waiting: dict[tuple, tuple[GridPoint, list[GridPoint]]] = {}
     for cond, pts in by_condition.items():
@@ -133,12 +143,10 @@ def cwc_points(job: CwcJob, points: Iterable[GridPoint], targets: TargetSet, exe
         if a.key in known:
             release(rest, a, known[a.key].cwc_ms)
         else:
-            submit(a, qs[a.key])
+            submit(a, qs(a))
             waiting[cond] = (a, rest)
     while pending:
-        done, _ = first_completed(set(pending))
-        for fut in done:
-            pending.pop(fut)
+        for fut in pending.take(wait=True):
             res = fut.result()
             entry = waiting.get(res.condition)
             if entry is not None and entry[0].key == res.key:  # an anchor: its condition's other points can start

@@ -1,4 +1,4 @@
-"""Smooth response models for stage 2: one GPy GP per calibration point, and its posterior as CasADi SX.
+"""Smooth response models for stage 2: one GPy GP per calibration point, and their posteriors as CasADi SX.
 
 The kernel is ``Bias + Linear + Matérn 5/2`` on inputs centred at the
 stage-1 point (``z = 2u − 1`` of the unit cube of the knot box): near the
@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -76,15 +77,6 @@ def fit(z: np.ndarray, y: np.ndarray, start: tuple[float, ...] | None = None, ma
     return GPFit(model, tuple(float(v) for v in model.param_array))
 
 
-def rebuild(z: np.ndarray, y: np.ndarray, hyper) -> object:
-    """The GPy model of ``fit`` with known hyperparameters (no optimisation): what a worker fitted."""
-    model = _new_model(np.asarray(z, dtype=float), np.asarray(y, dtype=float))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        model[:] = np.asarray(hyper, dtype=float)
-    return model
-
-
 @dataclass(frozen=True)
 class ClosedForm:
     """The posterior of one GPy model in closed form: constants for ``mean_variance``."""
@@ -113,18 +105,20 @@ class ClosedForm:
 
     def kernel_column(self, z):
         """k(z, Z_train) as a CasADi column (z: SX/MX/DM column of the input dimension)."""
-        zt = ca.DM(self.z_train)  # n × d
-        n = self.z_train.shape[0]
-        ones = ca.DM.ones(n, 1)
-        diff = zt - ca.mtimes(ones, ca.transpose(z))
-        r = ca.sqrt(ca.sum2(diff * diff) + _R_EPS) / self.lengthscale
+        return self._kernel(*training_terms(self.z_train, z))
+
+    def _kernel(self, sq_dist, dot_train):
+        r = ca.sqrt(sq_dist + _R_EPS) / self.lengthscale
         s5r = math.sqrt(5.0) * r
         matern = self.matern_var * (1 + s5r + 5.0 / 3.0 * r * r) * ca.exp(-s5r)
-        return self.bias + self.linear * ca.mtimes(zt, z) + matern
+        return self.bias + self.linear * dot_train + matern
 
-    def mean_variance(self, z):
-        """(mean, variance) of the noiseless prediction in the original units, as CasADi expressions."""
-        k = self.kernel_column(z)
+    def mean_variance(self, z, terms=None):
+        """(mean, variance) of the noiseless prediction in the original units, as CasADi expressions.
+
+        ``terms`` are :func:`training_terms` of ``z``, when several models on the same inputs share them.
+        """
+        k = self._kernel(*(terms if terms is not None else training_terms(self.z_train, z)))
         mu = ca.mtimes(ca.DM(self.alpha).T, k)
         v = ca.mtimes(ca.DM(self.chol_inv), k)
         kzz = self.bias + self.linear * ca.dot(z, z) + self.matern_var
@@ -132,9 +126,93 @@ class ClosedForm:
         return self.y_mean + self.y_std * mu, self.y_std**2 * var
 
 
+def training_terms(z_train: np.ndarray, z):
+    """(‖z − z_i‖², z_i·z) for every training input z_i: what the kernel needs of z, as CasADi columns."""
+    zt = ca.DM(z_train)  # n × d
+    diff = zt - ca.mtimes(ca.DM.ones(z_train.shape[0], 1), ca.transpose(z))
+    return ca.sum2(diff * diff), ca.mtimes(zt, z)
+
+
 def casadi_function(model, name: str = "gp") -> ca.Function:
     """``f(z) -> (mean, variance)`` of one fitted GPy model (Bias + Linear + Matérn 5/2)."""
-    form = ClosedForm.of(model)
-    z = ca.SX.sym("z", form.z_train.shape[1])
-    mu, var = form.mean_variance(z)
-    return ca.Function(name, [z], [mu, var], ["z"], ["mean", "variance"])
+    return joint_function([ClosedForm.of(model)], name)
+
+
+def joint_function(forms, name: str = "gps") -> ca.Function:
+    """``f(z) -> (means, variances)`` of several posteriors (``ClosedForm``) on the same inputs, as one SX function.
+
+    The distances to the training inputs are computed once for all models:
+    for 16 calibration points that makes the NLP's expression graph about ten
+    times smaller, and building the solver as much faster.
+    """
+    z_train = forms[0].z_train
+    if any(f.z_train.shape != z_train.shape or np.any(f.z_train != z_train) for f in forms):
+        raise ValueError("joint_function needs models fitted on the same training inputs")
+    z = ca.SX.sym("z", z_train.shape[1])
+    terms = training_terms(z_train, z)
+    pairs = [f.mean_variance(z, terms) for f in forms]
+    return ca.Function(name, [z], [ca.vertcat(*(m for m, _ in pairs)), ca.vertcat(*(v for _, v in pairs))],
+                       ["z"], ["mean", "variance"])
+
+
+@dataclass(frozen=True)
+class PosteriorLayout:
+    """The posteriors of ``responses`` GPs on at most ``capacity`` shared training inputs, every constant a
+    parameter ``theta``: one CasADi function, hence one Ipopt set-up, serves every verify iteration of a stage
+    (each iteration adds a training point and refits; building the solver anew cost a second each time).
+
+    Unused training slots are padded with zeros in the weights (α and the inverse Cholesky factor), so they
+    add exact zeros: the values equal :func:`joint_function`'s.
+    """
+
+    responses: int
+    capacity: int
+    dim: int
+
+    @property
+    def size(self) -> int:
+        n = self.capacity
+        return n * self.dim + self.responses * (n + n * n + 6)
+
+    @cached_property
+    def function(self) -> ca.Function:
+        """``f(z, theta) -> (means, variances)``."""
+        n, d = self.capacity, self.dim
+        z, theta = ca.SX.sym("z", d), ca.SX.sym("theta", self.size)
+        z_train = ca.reshape(theta[: n * d], n, d)
+        diff = z_train - ca.mtimes(ca.DM.ones(n, 1), ca.transpose(z))
+        sq_dist, dot_train = ca.sum2(diff * diff), ca.mtimes(z_train, z)
+        means, variances, at = [], [], n * d
+        for _ in range(self.responses):
+            alpha = theta[at: at + n]
+            chol_inv = ca.reshape(theta[at + n: at + n + n * n], n, n)
+            bias, linear, matern_var, ell, y_mean, y_std = (theta[at + n + n * n + i] for i in range(6))
+            at += n + n * n + 6
+            r = ca.sqrt(sq_dist + _R_EPS) / ell
+            s5r = math.sqrt(5.0) * r
+            k = bias + linear * dot_train + matern_var * (1 + s5r + 5.0 / 3.0 * r * r) * ca.exp(-s5r)
+            v = ca.mtimes(chol_inv, k)
+            var = ca.fmax(bias + linear * ca.dot(z, z) + matern_var - ca.dot(v, v), 0.0)
+            means.append(y_mean + y_std * ca.dot(alpha, k))
+            variances.append(y_std**2 * var)
+        return ca.Function("gp_posteriors", [z, theta], [ca.vertcat(*means), ca.vertcat(*variances)],
+                           ["z", "theta"], ["mean", "variance"])
+
+    def pack(self, forms) -> np.ndarray:
+        """``theta`` of posteriors fitted on the same (at most ``capacity``) inputs."""
+        n, z_train = self.capacity, forms[0].z_train
+        if len(forms) != self.responses or len(z_train) > n or z_train.shape[1] != self.dim:
+            raise ValueError(f"PosteriorLayout({self.responses}, {n}, {self.dim}) cannot hold {len(forms)} "
+                             f"posteriors on {z_train.shape} inputs")
+        padded = np.zeros((n, self.dim))
+        padded[: len(z_train)] = z_train
+        parts = [padded.ravel(order="F")]  # CasADi reshapes column-major
+        for f in forms:
+            if f.z_train.shape != z_train.shape or np.any(f.z_train != z_train):
+                raise ValueError("PosteriorLayout needs posteriors fitted on the same training inputs")
+            alpha, chol_inv = np.zeros(n), np.zeros((n, n))
+            alpha[: len(f.alpha)] = f.alpha
+            chol_inv[: len(f.alpha), : len(f.alpha)] = f.chol_inv
+            parts += [alpha, chol_inv.ravel(order="F"),
+                      [f.bias, f.linear, f.matern_var, f.lengthscale, f.y_mean, f.y_std]]
+        return np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts])

@@ -45,6 +45,19 @@ class LinearConstraints:
         a = self.matrix @ np.asarray(c, dtype=float)
         return float(max(0.0, np.max(self.lower - a, initial=0.0), np.max(a - self.upper, initial=0.0)))
 
+    def binding_in(self, lower_c, upper_c, tol: float = 1e-12) -> LinearConstraints:
+        """Only the rows some point of the box ``lower_c ≤ c ≤ upper_c`` can violate: the others are implied.
+
+        Exact (interval bounds of each row over the box).  Within the ±4 % knot box most of the dense grid's
+        rows cannot be reached, and every row left out makes the NLP cheaper to build and to solve.
+        """
+        lo, hi = np.asarray(lower_c, dtype=float), np.asarray(upper_c, dtype=float)
+        pos, neg = np.maximum(self.matrix, 0.0), np.minimum(self.matrix, 0.0)
+        row_min, row_max = pos @ lo + neg @ hi, pos @ hi + neg @ lo
+        keep = (row_min < self.lower - tol) | (row_max > self.upper + tol)
+        return LinearConstraints(self.matrix[keep], self.lower[keep], self.upper[keep],
+                                 tuple(label for label, k in zip(self.labels, keep) if k))
+
     def stack(self, other: LinearConstraints) -> LinearConstraints:
         return LinearConstraints(np.vstack([self.matrix, other.matrix]), np.concatenate([self.lower, other.lower]),
                                  np.concatenate([self.upper, other.upper]), self.labels + other.labels)

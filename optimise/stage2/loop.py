@@ -110,7 +110,7 @@ class Stage2Result:
     settings: Stage2Settings
     converged: bool
     wall_s: float = 0.0
-    main_s: float = 0.0  # CPU time of the main process (design, model rebuilds, NLP solves, bookkeeping)
+    main_s: float = 0.0  # CPU time of the main process (design, NLP builds and solves, bookkeeping)
     history: list[dict] = field(default_factory=list)  # one row per iteration: J, violation, NLP status
 
     @property
@@ -145,22 +145,24 @@ def initial_design(start_unit: np.ndarray, n: int, seed: int) -> list[np.ndarray
         qmc.LatinHypercube(d=dim, rng=np.random.default_rng(seed)).random(n - 1))
 
 
-def _fit_task(z: np.ndarray, y: np.ndarray, start) -> tuple[float, ...]:
+def _fit_task(z: np.ndarray, y: np.ndarray, start) -> tuple[tuple[float, ...], gp.ClosedForm]:
     with single_thread_blas():  # runs in a worker, beside the other worker
-        return gp.fit(z, y, start).hyper
+        fitted = gp.fit(z, y, start)
+        # the posterior's constants travel back, not the GPy object: rebuilding 16 GPy models in the
+        # main process cost more than the NLP
+        return fitted.hyper, gp.ClosedForm.of(fitted.model)
 
 
 def fit_models(entries: list[dict], starts: list, executor: Executor) -> tuple[list, list[tuple]]:
-    """One GP per calibration point on the successful entries (fits in the workers); (models, hyperparameters)."""
+    """One GP per calibration point on the successful entries (fits in the workers); (posteriors, hyperparameters)."""
     ok = [e for e in entries if e["status"] == "ok"]
     x = np.array([e["x_unit"] for e in ok])
     keep = unique_rows(x)
     z = 2.0 * x[keep] - 1.0
     y = np.array([e["y"] for e in ok])[keep]
     futures = [executor.submit(_fit_task, z, y[:, k], starts[k]) for k in range(y.shape[1])]
-    hypers = [f.result() for f in futures]
-    models = [gp.rebuild(z, y[:, k], h) for k, h in enumerate(hypers)]
-    return models, hypers
+    fits = [f.result() for f in futures]
+    return [form for _, form in fits], [hyper for hyper, _ in fits]
 
 
 def refine(space, evaluator: Evaluator, curves: LinearConstraints, settings: Stage2Settings, log: EvaluationLog,
@@ -188,6 +190,9 @@ def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2
     problem_base = dict(curves=curves, lower=space.to_physical(np.zeros(space.dim)),
                         span=space.to_physical(np.ones(space.dim)) - space.to_physical(np.zeros(space.dim)),
                         limit=settings.limit, margin=settings.margin, kappa=settings.kappa)
+    # one parametric model function and one solver for the whole stage: iterations change only the numbers
+    layout = gp.PosteriorLayout(len(evaluator.points), n0 + settings.iterations, space.dim)
+    solvers: dict = {}
     for it in range(1, settings.iterations + 1):
         index = n0 + it - 1
         if converged(entries, settings.improvement_tol, settings.patience):
@@ -197,11 +202,10 @@ def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2
         previous = next((e for e in reversed(entries) if e["source"] == "nlp"), None)
         starts = previous["gp_hyper"] if previous else [None] * len(evaluator.points)
         tighten = np.asarray(previous["tighten_next"]) if previous else np.zeros(len(evaluator.points))
-        models, hypers = fit_models(entries, starts, evaluator.executor)
-        functions = tuple(gp.casadi_function(m, f"gp_{k}") for k, m in enumerate(models))
+        forms, hypers = fit_models(entries, starts, evaluator.executor)
         radius = trust_radius(entries, settings.improvement_tol)
-        solution = solve(NlpProblem(functions, **problem_base), np.asarray(best_entry(entries)["x_unit"]), tighten,
-                         radius)
+        problem = NlpProblem((layout.function,), **problem_base, parameters=layout.pack(forms))
+        solution = solve(problem, np.asarray(best_entry(entries)["x_unit"]), tighten, radius, solvers)
         ev = evaluator.evaluate([solution.unit])[0]
         entry = _entry(index, "nlp", solution.unit, ev, settings.limit, space, {
             "iteration": it, "predicted": [float(v) for v in solution.predicted],

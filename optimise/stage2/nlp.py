@@ -21,13 +21,22 @@ from .knots import LinearConstraints
 
 @dataclass(frozen=True)
 class NlpProblem:
-    models: tuple[ca.Function, ...]  # one per calibration point: z -> (mean, variance)
+    # z -> (mean, variance) of one calibration point each, or of several at once (column vectors)
+    models: tuple[ca.Function, ...]
     curves: LinearConstraints  # on the knot factors c
     lower: np.ndarray  # c at u = 0
     span: np.ndarray  # dc/du
     limit: float = 0.9
     margin: float = 0.0
     kappa: float = 0.0
+    # numeric second input of every model (``PosteriorLayout.pack``), or None for models of z alone; with
+    # it the solver is a function of the model data and ``solve`` can reuse it through ``cache``
+    parameters: np.ndarray | None = None
+
+    @property
+    def responses(self) -> int:
+        """How many modelled responses (hard constraints) the models give together."""
+        return sum(int(m.size1_out(0)) for m in self.models)
 
 
 @dataclass(frozen=True)
@@ -44,46 +53,76 @@ class NlpSolution:
         return self.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
-def _expressions(problem: NlpProblem, u):
+def _expressions(problem: NlpProblem, u, theta=None):
     z = 2 * u - 1
     means, sds = [], []
     for model in problem.models:
-        mean, var = model(z)
+        mean, var = model(z) if theta is None else model(z, theta)
         means.append(mean)
         sds.append(ca.sqrt(var + 1e-16))  # the tiny floor keeps d sqrt finite where the variance is 0
     return ca.vertcat(*means), ca.vertcat(*sds)
 
 
+def binding_curves(problem: NlpProblem) -> LinearConstraints:
+    """The curve constraints a point of the unit cube can violate (the others hold everywhere in it)."""
+    return problem.curves.binding_in(problem.lower, problem.lower + problem.span)
+
+
 def build(problem: NlpProblem):
-    """(solver, bound function) of the NLP in the unit cube; the solver takes p = tighten offsets."""
+    """(solver, report function) of the NLP in the unit cube; the solver takes p = [tighten offsets; model
+    parameters], the report function (u, model parameters) -> (means, standard deviations)."""
     n = len(problem.lower)
     u = ca.SX.sym("u", n)
-    tighten = ca.SX.sym("tighten", len(problem.models))
-    mean, sd = _expressions(problem, u)
+    tighten = ca.SX.sym("tighten", problem.responses)
+    theta = None if problem.parameters is None else ca.SX.sym("theta", len(problem.parameters))
+    mean, sd = _expressions(problem, u, theta)
     c = ca.DM(problem.lower) + ca.DM(problem.span) * u
-    g = ca.vertcat(mean - problem.kappa * sd - tighten, ca.mtimes(ca.DM(problem.curves.matrix), c))
+    curves = binding_curves(problem)
+    # without κ the variances stay out of the graph: they are the larger part of each posterior
+    robust = mean - problem.kappa * sd if problem.kappa else mean
+    g = ca.vertcat(robust - tighten, ca.mtimes(ca.DM(curves.matrix), c))
     f = ca.sumsqr(mean - problem.limit)
     # limited-memory (BFGS) Hessian: the exact Hessian of 16 GP posteriors over ~100 points in 44 knot
     # factors is a large SX graph whose construction cost more than the whole solve
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 500,
             "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-7, "ipopt.hessian_approximation": "limited-memory"}
-    solver = ca.nlpsol("stage2", "ipopt", {"x": u, "p": tighten, "f": f, "g": g}, opts)
-    report = ca.Function("report", [u], [mean, sd])
+    p = tighten if theta is None else ca.vertcat(tighten, theta)
+    solver = ca.nlpsol("stage2", "ipopt", {"x": u, "p": p, "f": f, "g": g}, opts)
+    report = ca.Function("report", [u, theta if theta is not None else ca.SX(0, 1)], [mean, sd])
     return solver, report
 
 
-def solve(problem: NlpProblem, start_unit, tighten, radius: float = 1.0) -> NlpSolution:
-    """Ipopt from ``start_unit`` within ``radius`` of it (a trust region in the unit cube, cut to the cube)."""
-    solver, report = build(problem)
+def _structure(problem: NlpProblem) -> tuple:
+    """What the solver's expressions depend on, besides the numbers passed at each call."""
+    return (tuple(id(m) for m in problem.models), None if problem.parameters is None else len(problem.parameters),
+            problem.kappa, problem.limit, problem.lower.tobytes(), problem.span.tobytes(),
+            problem.curves.matrix.tobytes())
+
+
+def solve(problem: NlpProblem, start_unit, tighten, radius: float = 1.0, cache: dict | None = None) -> NlpSolution:
+    """Ipopt from ``start_unit`` within ``radius`` of it (a trust region in the unit cube, cut to the cube).
+
+    ``cache`` (a dict the caller keeps) holds solvers by problem structure: a problem that differs only in
+    its model parameters reuses the solver built for the first.
+    """
+    key = _structure(problem)
+    if cache is not None and key in cache:
+        solver, report = cache[key]
+    else:
+        solver, report = build(problem)
+        if cache is not None:
+            cache[key] = (solver, report)
+    theta = np.zeros(0) if problem.parameters is None else np.asarray(problem.parameters, dtype=float)
     start_unit = np.clip(np.asarray(start_unit, dtype=float), 0.0, 1.0)
-    m = len(problem.models)
-    lbg = np.concatenate([np.full(m, problem.limit + problem.margin), problem.curves.lower])
-    ubg = np.concatenate([np.full(m, np.inf), problem.curves.upper])
-    res = solver(x0=start_unit, p=np.asarray(tighten, dtype=float), lbx=np.maximum(start_unit - radius, 0.0),
-                 ubx=np.minimum(start_unit + radius, 1.0), lbg=lbg, ubg=ubg)
+    m = problem.responses
+    curves = binding_curves(problem)
+    lbg = np.concatenate([np.full(m, problem.limit + problem.margin), curves.lower])
+    ubg = np.concatenate([np.full(m, np.inf), curves.upper])
+    res = solver(x0=start_unit, p=np.concatenate([np.asarray(tighten, dtype=float), theta]),
+                 lbx=np.maximum(start_unit - radius, 0.0), ubx=np.minimum(start_unit + radius, 1.0), lbg=lbg, ubg=ubg)
     stats = solver.stats()
     unit = np.clip(np.asarray(res["x"]).ravel(), 0.0, 1.0)
-    mean, sd = (np.asarray(v).ravel() for v in report(unit))
+    mean, sd = (np.asarray(v).ravel() for v in report(unit, theta))
     return NlpSolution(unit, mean, sd, float(np.sum((mean - problem.limit) ** 2)), str(stats["return_status"]),
                        int(stats.get("iter_count", 0)))
 
@@ -91,6 +130,7 @@ def solve(problem: NlpProblem, start_unit, tighten, radius: float = 1.0) -> NlpS
 def objective_gradient(problem: NlpProblem, unit) -> np.ndarray:
     """d(Σ (mean − limit)²)/du at ``unit``: exact, through the models (a test checks it is not silently zero)."""
     u = ca.SX.sym("u", len(problem.lower))
-    mean, _ = _expressions(problem, u)
+    theta = None if problem.parameters is None else ca.DM(np.asarray(problem.parameters, dtype=float))
+    mean, _ = _expressions(problem, u, theta)
     f = ca.sumsqr(mean - problem.limit)
     return np.asarray(ca.Function("grad", [u], [ca.gradient(f, u)])(unit)).ravel()

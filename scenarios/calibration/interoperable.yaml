@@ -49,7 +49,7 @@ screening:
 stage1:
   budget: 150            # objective evaluations (16 simulations each)
   initial_points: null   # null: 2·d + 1 feasible Latin-hypercube points
-  batch: 2               # points evaluated together (constant liar), keeps both cores busy
+  batch: 2               # points evaluated together (pending points at the GP mean), keeps both cores busy
   seed: 7
   lambda: 1.0            # weight of the worst-point penalty P1
   theta: 10.0            # weight of the non-conservative penalty P2

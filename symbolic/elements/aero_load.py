@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 from scipy.interpolate import PchipInterpolator
 
@@ -40,10 +41,18 @@ class SteadyLoads:
     front_share: float  # the front bogie's share, split by the centre of pressure x_cp = d·C_Mz/C_Fy
 
 
+@lru_cache(maxsize=512)
+def _pchip(beta_deg: tuple, values: tuple) -> PchipInterpolator:
+    # built once per curve: the quasi-static CWC guesses read the same curves thousands of times, and
+    # building the interpolant was three quarters of the main process's work in a CWC table
+    return PchipInterpolator(beta_deg, values)
+
+
 def aero_coefficients(vehicle, beta_deg: float) -> dict[str, float]:
     """Scaled coefficients at one yaw angle, read with PCHIP: independent of the model's spline."""
     a = vehicle.model_coefficients()
-    return {c: vehicle.aero_scale.get(c, 1.0) * float(PchipInterpolator(a.beta_deg, a.curve(c))(beta_deg))
+    beta = tuple(float(b) for b in a.beta_deg)
+    return {c: vehicle.aero_scale.get(c, 1.0) * float(_pchip(beta, tuple(float(v) for v in a.curve(c)))(beta_deg))
             for c in a.curves}
 
 

@@ -27,10 +27,14 @@ BRANIN_MIN = 0.397887
 
 @pytest.mark.parametrize("batch", [1, 2])
 def test_finds_the_branin_minimum_within_budget(tmp_path, batch):
-    result = run(lambda pts: [(branin(p), {}) for p in pts], 2, BOSettings(budget=30, batch=batch, seed=3),
-                 EvaluationLog(tmp_path / "log.jsonl"), lambda x: True)
-    assert len(result.entries) == 30
-    assert result.best["J"] < BRANIN_MIN + 0.05
+    """Six seeds, not one: a single lucky seed hid proposals that walked in small steps and stalled."""
+    gaps = []
+    for seed in range(1, 7):
+        result = run(lambda pts: [(branin(p), {}) for p in pts], 2, BOSettings(budget=50, batch=batch, seed=seed),
+                     EvaluationLog(tmp_path / f"log-{seed}.jsonl"), lambda x: True)
+        assert len(result.entries) == 50
+        gaps.append(result.best["J"] - BRANIN_MIN)
+    assert max(gaps) < 0.05 and float(np.median(gaps)) < 0.005, gaps
 
 
 def test_a_failing_region_does_not_stop_the_run(tmp_path):
@@ -123,7 +127,7 @@ def test_acquisition_gradient_matches_finite_differences(kind):
     j = np.array([branin(p[:2]) + p[2] for p in x])
     settings = BOSettings(acquisition=kind)
     s, _ = fit_surrogate(x, j, settings, rng, failed=rng.random((2, 3)))
-    best = float(np.min(s.model.Y))
+    best = s.best
     for p in rng.random((5, 3)):
         value, grad = acquisition(s, p[None, :], best, settings, with_gradient=True)
         h = 1e-6
@@ -131,16 +135,46 @@ def test_acquisition_gradient_matches_finite_differences(kind):
         assert np.allclose(grad[0], fd, rtol=1e-3, atol=1e-6)
 
 
+def _gpy_twin(s):
+    """GPy's own model with the surrogate's data and hyperparameters."""
+    import GPy
+
+    kernel = GPy.kern.Matern52(s.x.shape[1], variance=s.params[0], lengthscale=s.params[1:-1], ARD=True)
+    return GPy.models.GPRegression(s.x, s.y[:, None], kernel, noise_var=s.params[-1])
+
+
 def test_closed_form_prediction_matches_gpy():
     rng = np.random.default_rng(9)
     x = rng.random((25, 4))
     j = np.array([branin(p[:2]) * (1 + p[2]) + p[3] for p in x])
     s, _ = fit_surrogate(x, j, BOSettings(), rng)
-    xq = rng.random((7, 4))
-    mu, var, dmu, dvar = s.predict_with_gradient(xq)
-    mu_gpy, var_gpy = s.model.predict_noiseless(xq)
-    dmu_gpy, dvar_gpy = s.model.predictive_gradients(xq)
+    assert np.ptp(s.params[1:-1]) > 0  # ARD: a fitted lengthscale per input
+    model = _gpy_twin(s)
+    xq = np.vstack([rng.random((7, 4)), x[:2]])  # and two training points
+    mu_gpy, var_gpy = model.predict_noiseless(xq)
+    dmu_gpy, dvar_gpy = model.predictive_gradients(xq)
+    one = [s.predict_with_gradient(q[None, :]) for q in xq]  # the single-point path of the L-BFGS-B search
+    for mu, var, dmu, dvar in (s.predict_with_gradient(xq), [np.concatenate(c) for c in zip(*one)]):
+        assert np.allclose(mu, mu_gpy.ravel(), rtol=1e-8, atol=1e-10)
+        assert np.allclose(var, var_gpy.ravel(), rtol=1e-6, atol=1e-10)
+        assert np.allclose(dmu, dmu_gpy[:, :, 0], rtol=1e-6, atol=1e-8)
+        assert np.allclose(dvar, dvar_gpy, rtol=1e-5, atol=1e-8)
+    mu, var, _, _ = s.predict_with_gradient(xq, gradient=False)  # the candidates' path
     assert np.allclose(mu, mu_gpy.ravel(), rtol=1e-8, atol=1e-10)
     assert np.allclose(var, var_gpy.ravel(), rtol=1e-6, atol=1e-10)
-    assert np.allclose(dmu, dmu_gpy[:, :, 0], rtol=1e-6, atol=1e-8)
-    assert np.allclose(dvar, dvar_gpy, rtol=1e-5, atol=1e-8)
+
+
+def test_a_pending_point_conditions_the_posterior_like_gpy():
+    rng = np.random.default_rng(3)
+    x = rng.random((20, 3))
+    s, _ = fit_surrogate(x, np.array([branin(p[:2]) + p[2] for p in x]), BOSettings(), rng)
+    model = _gpy_twin(s)
+    extra = rng.random(3)
+    s.condition_on(extra, -1.5)
+    model.set_XY(np.vstack([model.X, extra]), np.vstack([model.Y, [[-1.5]]]))
+    xq = np.vstack([rng.random((6, 3)), extra])
+    mu, sd = s.predict(xq)
+    mu_gpy, var_gpy = model.predict_noiseless(xq)
+    assert np.allclose(mu, mu_gpy.ravel(), rtol=1e-8, atol=1e-10)
+    assert np.allclose(sd**2, var_gpy.ravel(), rtol=1e-6, atol=1e-10)
+    assert abs(mu[-1] + 1.5) < 1e-3  # the pending point's assumed value is (almost) interpolated

@@ -33,11 +33,48 @@ def test_casadi_gp_equals_gpy_noiseless_prediction(fitted):
         assert abs(cv - v) < 1e-8
 
 
-def test_gp_rebuilt_from_hyperparameters_is_the_fitted_one(fitted):
+def test_joint_gp_function_equals_each_model_alone(fitted):
+    """The NLP's one function of all models (shared distances) gives every model's own mean and variance."""
     z, y, fit = fitted
-    again = gp.rebuild(z, y, fit.hyper)
-    q = np.random.default_rng(5).uniform(-1, 1, (5, 6))
-    assert np.allclose(again.predict_noiseless(q)[0], fit.model.predict_noiseless(q)[0], atol=1e-12)
+    other = gp.fit(z, 0.9 - 0.5 * (y - 0.9) ** 2 * 40 + 0.01 * z[:, 2])
+    joint = gp.joint_function([gp.ClosedForm.of(fit.model), gp.ClosedForm.of(other.model)])
+    alone = [gp.casadi_function(fit.model), gp.casadi_function(other.model)]
+    for q in np.random.default_rng(5).uniform(-1.1, 1.1, (6, 6)):
+        means, variances = (np.asarray(v).ravel() for v in joint(q))
+        for k, f in enumerate(alone):
+            m, v = (float(a) for a in f(q))
+            assert abs(means[k] - m) < 1e-12 and abs(variances[k] - v) < 1e-12
+    assert abs(means[0] - means[1]) > 1e-3  # two different models, not one twice
+    with pytest.raises(ValueError, match="same training inputs"):
+        gp.joint_function([gp.ClosedForm.of(fit.model), gp.ClosedForm.of(gp.fit(z[:-1], y[:-1]).model)])
+
+
+def test_parametric_posteriors_equal_the_fitted_ones_with_padding_and_reuse_one_solver(fitted):
+    """The stage's one model function (constants as parameters, unused slots padded) gives the same means
+    and variances; a second problem with other numbers reuses the solver."""
+    z, y, fit = fitted
+    other = gp.fit(z, 0.9 + 0.02 * z[:, 1] - 0.01 * z[:, 3] ** 2)
+    forms = [gp.ClosedForm.of(fit.model), gp.ClosedForm.of(other.model)]
+    joint = gp.joint_function(forms)
+    layout = gp.PosteriorLayout(2, len(z) + 7, z.shape[1])
+    theta = layout.pack(forms)
+    for q in np.random.default_rng(6).uniform(-1.1, 1.1, (5, 6)):
+        for a, b in zip(joint(q), layout.function(q, theta)):
+            assert np.allclose(np.asarray(a), np.asarray(b), rtol=1e-12, atol=1e-14)
+    with pytest.raises(ValueError, match="cannot hold"):
+        gp.PosteriorLayout(2, len(z) - 1, z.shape[1]).pack(forms)
+    start = np.full(6, 0.5)
+    lo, hi = np.full(6, 0.96), np.full(6, 1.04)
+    box = np.vstack([lo, hi])
+    from crosswind.optimise.stage2.knots import LinearConstraints
+    free = LinearConstraints(np.zeros((0, 6)), np.zeros(0), np.zeros(0), ())
+    cache: dict = {}
+    problem = NlpProblem((layout.function,), free, box[0], box[1] - box[0], parameters=theta)
+    first = solve(problem, start, np.zeros(2), 1.0, cache)
+    again = solve(dataclasses.replace(problem, parameters=layout.pack(forms[::-1])), start, np.zeros(2), 1.0, cache)
+    assert len(cache) == 1 and first.success and again.success
+    assert np.allclose(first.predicted, np.asarray(joint(2 * first.unit - 1)[0]).ravel(), atol=1e-10)
+    assert np.allclose(again.predicted[::-1], np.asarray(joint(2 * again.unit - 1)[0]).ravel(), atol=1e-10)
 
 
 def test_gp_derivatives_are_finite_at_a_training_point(fitted):

@@ -72,6 +72,9 @@ def maximise_acquisition(s: Surrogate, best: float, settings, feasible: Callable
         scales[rng.integers(3, size=n_local)][:, None] * rng.standard_normal((n_local, dim))
     cand = np.vstack([lo + (hi - lo) * rng.random((settings.acq_candidates, dim)), np.clip(local, lo, hi)])
     cand = cand[feasible_many(cand) if feasible_many else [feasible(c) for c in cand]]
+    if len(cand) == 0 and box is not None:  # no feasible point in the trust region: search the whole cube
+        return maximise_acquisition(s, best, settings, feasible, violation, rng, avoid, feasible_many,
+                                    violation_many)
     values = acquisition(s, cand, best, settings)
     starts = cand[np.argsort(-values)[: settings.acq_starts]]
 

@@ -9,8 +9,8 @@ Built for long, interruptible runs:
   ``batch`` points.  Batch b is a deterministic function of the seed and of
   the evaluations of earlier batches (its own generator
   ``default_rng([seed, b])``; the refit it asks for is seeded by
-  ``[seed, b, 1]``), so a resumed run proposes exactly what an uninterrupted
-  one would;
+  ``[seed, b, 1]``, the first fit by ``[seed, 0, 1]``), so a resumed run
+  proposes exactly what an uninterrupted one would;
 * with ``overlap`` (the default) batch b ≥ 2 is proposed while batch b − 1 is
   still being simulated: it sees the results of batches ≤ b − 2 and batch
   b − 1's points as pending (given the GP's mean there, the "kriging
@@ -41,7 +41,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, Future
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
@@ -239,7 +239,12 @@ class _Refits:
         if b - 1 not in self.asked:
             return previous
         work, n = self.asked.pop(b - 1)
-        return {"params": work.result() if isinstance(work, Future) else work, "n": n}
+        return {"params": work.result() if hasattr(work, "result") else work, "n": n}
+
+    def drop(self, b: int) -> None:
+        work, _ = self.asked.pop(b, (None, 0))
+        if hasattr(work, "cancel"):
+            work.cancel()
 
 
 def _liar_value(surrogate: Surrogate, x: np.ndarray, best: float, settings) -> float:
@@ -304,17 +309,22 @@ def _run(objective, dim, settings, log, feasible, violation, resume, progress, f
         return sorted((e for e in state.entries if e["batch"] <= b - 1 - lag), key=lambda e: e["index"])
 
     skipped = None
-    for b, (start, size) in enumerate(settings.batches(dim)):
+    schedule = settings.batches(dim)
+    for b, (start, size) in enumerate(schedule):
         indices = list(range(start, start + size))
         if all(i in state.done for i in indices):
-            mine = [e for e in state.entries if e["index"] in set(indices)]
+            # in index order, as proposed (the order the pending points are conditioned in)
+            mine = sorted((e for e in state.entries if e["index"] in set(indices)), key=lambda e: e["index"])
             points_of[b], gp_of[b] = [e["x_unit"] for e in mine], (mine[0].get("gp") if mine else None)
+            refits.drop(b - 1)  # a refit asked for a batch that is already done is not needed
             skipped = b
             continue
+        lag = 1 if settings.overlap and b >= 2 else 0
+        # a resumed run may have re-submitted an earlier batch: what batch b sees must be complete first
+        state.finish_older_than(b - lag)
         if skipped is not None and skipped == b - 1 and b >= 2:  # resumed: the refit batch b − 1 asked for
             refits.ask(b - 1, history(b - 1), gp_of.get(b - 1))
         rng = np.random.default_rng([settings.seed, b])
-        lag = 1 if settings.overlap and b >= 2 else 0
         if lag == 0:
             state.finish_all()
         if b == 0:
@@ -327,7 +337,8 @@ def _run(objective, dim, settings, log, feasible, violation, resume, progress, f
             points, d, gp = propose_batch(seen, size, dim, settings, rng, feasible, violation,
                                           points_of.get(b - 1) if lag else None,
                                           refits.for_batch(b, gp_of.get(b - 1)), feasible_many, violation_many)
-            refits.ask(b, seen, gp)
+            if b + 1 < len(schedule):  # the last batch's refit would never be used
+                refits.ask(b, seen, gp)
             dropped += d
             source = settings.acquisition
         points_of[b], gp_of[b] = [list(map(float, p)) for p in points], gp

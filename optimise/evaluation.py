@@ -2,17 +2,18 @@
 
 One response is max ΔQ/Q0 at one calibration point with the vehicle driven by
 that point's target gust (no root search).  Optimisers see the model only
-through ``Evaluator``; the simulations go to the executor in tasks of at most
-``sims_per_task`` (design point, calibration point) pairs of one design point:
-a single design point's 16 simulations still keep two cores busy, the main
-process hands out an eighth as many tasks as with one simulation each (its
-executor threads cost about 1 s of CPU per stage-1 run that way), and each
-design point's evaluation is delivered the moment its last simulation
-finishes.
+through ``Evaluator``; the simulations go to the executor in tasks of
+``sims_per_task`` (design point, calibration point) pairs of one design point,
+by default one task per local worker: a single design point's 16 simulations
+still keep every core busy, the main process hands out an eighth as many tasks
+as with one simulation each on two workers (its executor threads cost about
+1 s of CPU per stage-1 run that way), and each design point's evaluation is
+delivered the moment its last simulation finishes.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
 from concurrent.futures import Executor, Future
@@ -87,7 +88,7 @@ class Evaluation:
 class PendingEvaluations:
     """Design points in flight: ``ready`` returns those whose last simulation has finished."""
 
-    def __init__(self, futures: set[Future], n_designs: int, n_points: int):
+    def __init__(self, futures: list[Future], n_designs: int, n_points: int):
         self._futures = Completions(futures)
         self._t0 = time.perf_counter()
         self._y = np.full((n_designs, n_points), np.nan)
@@ -118,10 +119,14 @@ class PendingEvaluations:
 class Evaluator:
     def __init__(self, space: DesignSpace, env: Environment, wind: WindModel, points: list[ResponsePoint],
                  executor: Executor, settings: SimulationSettings | None = None, model: str = "mbd",
-                 sims_per_task: int = 8):
+                 sims_per_task: int | None = None):
         self.space, self.env, self.wind, self.points = space, env, wind, list(points)
         self.executor, self.settings, self.model = executor, settings or SimulationSettings(), model
-        self.sims_per_task = max(1, int(sims_per_task))
+        # default: one task per worker and design point when the executor says how many workers it has
+        # (the local pool), else one simulation per task (a Dask cluster of any size stays busy)
+        workers = getattr(executor, "workers", None)
+        default = math.ceil(len(self.points) / workers) if isinstance(workers, int) and workers > 0 else 1
+        self.sims_per_task = max(1, int(sims_per_task or default))
         self.simulations = 0
 
     def _tasks(self, i: int, vehicle: Vehicle) -> list[SimulationTask]:
@@ -131,10 +136,10 @@ class Evaluator:
     def submit(self, vehicles: list[Vehicle]) -> PendingEvaluations:
         """Start the simulations of ``vehicles``; collect them with ``ready``."""
         n = self.sims_per_task
-        futures = set()
+        futures = []  # in submission order: an in-process executor runs them in that order
         for i, v in enumerate(vehicles):
             tasks = self._tasks(i, v)
-            futures |= {self.executor.submit(run_tasks, tuple(tasks[a:a + n])) for a in range(0, len(tasks), n)}
+            futures += [self.executor.submit(run_tasks, tuple(tasks[a:a + n])) for a in range(0, len(tasks), n)]
         self.simulations += len(vehicles) * len(self.points)
         return PendingEvaluations(futures, len(vehicles), len(self.points))
 

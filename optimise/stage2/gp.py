@@ -103,10 +103,6 @@ class ClosedForm:
                    float(np.ravel(norm.mean)[0]) if norm is not None else 0.0,
                    float(np.ravel(norm.std)[0]) if norm is not None else 1.0)
 
-    def kernel_column(self, z):
-        """k(z, Z_train) as a CasADi column (z: SX/MX/DM column of the input dimension)."""
-        return self._kernel(*training_terms(self.z_train, z))
-
     def _kernel(self, sq_dist, dot_train):
         r = ca.sqrt(sq_dist + _R_EPS) / self.lengthscale
         s5r = math.sqrt(5.0) * r
@@ -141,9 +137,9 @@ def casadi_function(model, name: str = "gp") -> ca.Function:
 def joint_function(forms, name: str = "gps") -> ca.Function:
     """``f(z) -> (means, variances)`` of several posteriors (``ClosedForm``) on the same inputs, as one SX function.
 
-    The distances to the training inputs are computed once for all models:
-    for 16 calibration points that makes the NLP's expression graph about ten
-    times smaller, and building the solver as much faster.
+    The distances to the training inputs are computed once for all models.
+    The stage-2 NLP uses :class:`PosteriorLayout` (the same posteriors with
+    their constants as parameters); this function is their reference.
     """
     z_train = forms[0].z_train
     if any(f.z_train.shape != z_train.shape or np.any(f.z_train != z_train) for f in forms):

@@ -51,7 +51,8 @@ class LinearConstraints:
         Exact (interval bounds of each row over the box).  Within the ±4 % knot box most of the dense grid's
         rows cannot be reached, and every row left out makes the NLP cheaper to build and to solve.
         """
-        lo, hi = np.asarray(lower_c, dtype=float), np.asarray(upper_c, dtype=float)
+        a, b = np.asarray(lower_c, dtype=float), np.asarray(upper_c, dtype=float)
+        lo, hi = np.minimum(a, b), np.maximum(a, b)  # whichever way round the corners come
         pos, neg = np.maximum(self.matrix, 0.0), np.minimum(self.matrix, 0.0)
         row_min, row_max = pos @ lo + neg @ hi, pos @ hi + neg @ lo
         keep = (row_min < self.lower - tol) | (row_max > self.upper + tol)

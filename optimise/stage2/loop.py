@@ -191,7 +191,8 @@ def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2
                         span=space.to_physical(np.ones(space.dim)) - space.to_physical(np.zeros(space.dim)),
                         limit=settings.limit, margin=settings.margin, kappa=settings.kappa)
     # one parametric model function and one solver for the whole stage: iterations change only the numbers
-    layout = gp.PosteriorLayout(len(evaluator.points), n0 + settings.iterations, space.dim)
+    # (a log resumed with a smaller iteration budget than it was written with may already hold more entries)
+    layout = gp.PosteriorLayout(len(evaluator.points), max(n0 + settings.iterations, len(entries)), space.dim)
     solvers: dict = {}
     for it in range(1, settings.iterations + 1):
         index = n0 + it - 1

@@ -93,10 +93,12 @@ def build(problem: NlpProblem):
 
 
 def _structure(problem: NlpProblem) -> tuple:
-    """What the solver's expressions depend on, besides the numbers passed at each call."""
+    """What the solver's expressions and its constraint rows depend on, besides the numbers passed at each
+    call (the models themselves are checked by identity: the cache keeps them alive)."""
+    c = problem.curves
     return (tuple(id(m) for m in problem.models), None if problem.parameters is None else len(problem.parameters),
-            problem.kappa, problem.limit, problem.lower.tobytes(), problem.span.tobytes(),
-            problem.curves.matrix.tobytes())
+            problem.kappa, problem.limit, problem.lower.tobytes(), problem.span.tobytes(), c.matrix.tobytes(),
+            c.lower.tobytes(), c.upper.tobytes())
 
 
 def solve(problem: NlpProblem, start_unit, tighten, radius: float = 1.0, cache: dict | None = None) -> NlpSolution:
@@ -106,12 +108,13 @@ def solve(problem: NlpProblem, start_unit, tighten, radius: float = 1.0, cache: 
     its model parameters reuses the solver built for the first.
     """
     key = _structure(problem)
-    if cache is not None and key in cache:
-        solver, report = cache[key]
+    hit = cache.get(key) if cache is not None else None
+    if hit is not None and all(a is b for a, b in zip(hit[2], problem.models)):
+        solver, report = hit[0], hit[1]
     else:
         solver, report = build(problem)
         if cache is not None:
-            cache[key] = (solver, report)
+            cache[key] = (solver, report, problem.models)
     theta = np.zeros(0) if problem.parameters is None else np.asarray(problem.parameters, dtype=float)
     start_unit = np.clip(np.asarray(start_unit, dtype=float), 0.0, 1.0)
     m = problem.responses

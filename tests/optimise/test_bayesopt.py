@@ -118,6 +118,31 @@ def test_killed_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
     assert _essential(killed) == _essential(whole)
 
 
+def test_a_run_resumed_from_any_point_of_its_log_equals_the_uninterrupted_one(tmp_path):
+    """Every cut of the log (between batches, inside one, out of completion order) resumes to the same run;
+    the refits go through an executor, as in stage 1, so a refit in flight at the cut is recomputed."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    settings = BOSettings(budget=20, batch=2, seed=4, initial_points=5)
+
+    def go(path, resume):
+        with ThreadPoolExecutor(1) as pool:
+            return run(lambda pts: [(branin(p), {}) for p in pts], 2, settings, EvaluationLog(path), lambda x: True,
+                       resume=resume, executor=pool)
+
+    whole = go(tmp_path / "whole.jsonl", False)
+    assert any(e.get("gp", {}).get("n", 5) > 5 for e in whole.entries)  # refits did happen and were used
+    lines = (tmp_path / "whole.jsonl").read_text().splitlines()
+    # batches: 0 = evaluations 0-4, then 5-6, 7-8, 9-10, ...
+    for cut in (6, 8, 9, 11, 13, 14, 17):
+        kept = lines[:cut]  # the first ``cut`` evaluations
+        if cut in (9, 13):  # a complete batch whose two evaluations finished in the other order
+            kept[-2], kept[-1] = kept[-1], kept[-2]
+        (tmp_path / f"cut{cut}.jsonl").write_text("\n".join(kept) + "\n")
+        go(tmp_path / f"cut{cut}.jsonl", True)
+        assert _essential(tmp_path / f"cut{cut}.jsonl") == _essential(tmp_path / "whole.jsonl"), cut
+
+
 @pytest.mark.parametrize("kind", ["ei", "lcb"])
 def test_acquisition_gradient_matches_finite_differences(kind):
     from crosswind.optimise.bayesopt import acquisition

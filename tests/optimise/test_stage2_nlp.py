@@ -71,10 +71,38 @@ def test_parametric_posteriors_equal_the_fitted_ones_with_padding_and_reuse_one_
     cache: dict = {}
     problem = NlpProblem((layout.function,), free, box[0], box[1] - box[0], parameters=theta)
     first = solve(problem, start, np.zeros(2), 1.0, cache)
-    again = solve(dataclasses.replace(problem, parameters=layout.pack(forms[::-1])), start, np.zeros(2), 1.0, cache)
+    # other data altogether (one more point, other responses): the cached solver must use the new numbers
+    z2 = np.vstack([z, np.full(6, 0.3)])
+    refit = [gp.ClosedForm.of(gp.fit(z2, 0.92 - 0.03 * z2[:, k]).model) for k in (0, 4)]
+    changed = dataclasses.replace(problem, parameters=layout.pack(refit))
+    again = solve(changed, start, np.zeros(2), 1.0, cache)
+    fresh = solve(changed, start, np.zeros(2), 1.0)
     assert len(cache) == 1 and first.success and again.success
     assert np.allclose(first.predicted, np.asarray(joint(2 * first.unit - 1)[0]).ravel(), atol=1e-10)
-    assert np.allclose(again.predicted[::-1], np.asarray(joint(2 * again.unit - 1)[0]).ravel(), atol=1e-10)
+    assert np.allclose(again.unit, fresh.unit, atol=1e-9) and np.allclose(again.predicted, fresh.predicted)
+    assert np.max(np.abs(again.unit - first.unit)) > 1e-3  # and the new numbers moved the optimum
+
+
+def test_only_rows_the_box_can_violate_are_kept():
+    """A linear row's extremes over a box are at its corners: the kept rows are exactly those some corner breaks."""
+    from itertools import product
+
+    from crosswind.optimise.stage2.knots import LinearConstraints
+
+    rng = np.random.default_rng(8)
+    matrix = rng.normal(size=(60, 3)) * (rng.random((60, 3)) < 0.7)
+    lower, upper = rng.uniform(-2.0, 0.0, 60), rng.uniform(0.0, 2.0, 60)
+    lower[:5] = upper[:5] = 0.1  # equality rows
+    rows = LinearConstraints(matrix, lower, upper, tuple(f"r{i}" for i in range(60)))
+    lo, hi = np.array([0.2, -0.5, 0.0]), np.array([0.9, 0.4, 1.5])
+    values = matrix @ np.array(list(product(*zip(lo, hi)))).T  # (rows, corners)
+    breakable = np.any((values < lower[:, None] - 1e-12) | (values > upper[:, None] + 1e-12), axis=1)
+    kept = rows.binding_in(lo, hi)
+    assert set(kept.labels) == {f"r{i}" for i in np.flatnonzero(breakable)}
+    assert 0 < len(kept.labels) < 60 and all(f"r{i}" in kept.labels for i in range(5) if np.any(matrix[i]))
+    assert rows.binding_in(hi, lo).labels == kept.labels  # the corners in either order
+    empty = LinearConstraints(np.zeros((0, 3)), np.zeros(0), np.zeros(0), ())
+    assert empty.binding_in(lo, hi).matrix.shape == (0, 3)
 
 
 def test_gp_derivatives_are_finite_at_a_training_point(fitted):

@@ -135,7 +135,7 @@ def _training_data(history: list[dict], dim: int) -> tuple[np.ndarray, np.ndarra
 
 
 def _fit_seed(settings: BOSettings, b: int) -> list[int]:
-    return [settings.seed, b, 1]  # GPy's restarts of the refit requested at batch b
+    return [settings.seed, b, 1]  # GPy's restarts of the refit requested at batch b (0: the first fit)
 
 
 def trust_length(history: list[dict], settings: BOSettings, dim: int) -> float:
@@ -192,7 +192,7 @@ def propose_batch(history: list[dict], size: int, dim: int, settings: BOSettings
         pts = [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(50 * size) if feasible(p)]
         return pts[:size], 0, gp
     if gp is None:
-        gp = {"params": fit_hyperparameters(x, j, settings, [settings.seed, 0, 1]), "n": len(x)}
+        gp = {"params": fit_hyperparameters(x, j, settings, _fit_seed(settings, 0)), "n": len(x)}
     surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=gp["params"], optimise=False)
     best = surrogate.best
     box = _box(surrogate, trust_length(history, settings, dim)) if settings.trust_region else None

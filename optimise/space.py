@@ -209,9 +209,7 @@ class DesignSpace:
 
     def violation(self, unit) -> float:
         """Distance outside the frequency band [Hz] (0 when feasible); for penalties."""
-        lo, hi = self.frequency_band_hz
-        f = float(self.frequencies_hz(np.clip(unit, 0, 1))[0])
-        return max(lo - f, 0.0, f - hi)
+        return float(self.violation_many(unit)[0])
 
     def violation_many(self, units: np.ndarray) -> np.ndarray:
         """``violation`` of each row of ``units``, in one call."""

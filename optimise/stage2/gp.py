@@ -103,23 +103,26 @@ class ClosedForm:
                    float(np.ravel(norm.mean)[0]) if norm is not None else 0.0,
                    float(np.ravel(norm.std)[0]) if norm is not None else 1.0)
 
-    def _kernel(self, sq_dist, dot_train):
-        r = ca.sqrt(sq_dist + _R_EPS) / self.lengthscale
-        s5r = math.sqrt(5.0) * r
-        matern = self.matern_var * (1 + s5r + 5.0 / 3.0 * r * r) * ca.exp(-s5r)
-        return self.bias + self.linear * dot_train + matern
-
     def mean_variance(self, z, terms=None):
         """(mean, variance) of the noiseless prediction in the original units, as CasADi expressions.
 
         ``terms`` are :func:`training_terms` of ``z``, when several models on the same inputs share them.
         """
-        k = self._kernel(*(terms if terms is not None else training_terms(self.z_train, z)))
-        mu = ca.mtimes(ca.DM(self.alpha).T, k)
-        v = ca.mtimes(ca.DM(self.chol_inv), k)
-        kzz = self.bias + self.linear * ca.dot(z, z) + self.matern_var
-        var = ca.fmax(kzz - ca.dot(v, v), 0.0)
-        return self.y_mean + self.y_std * mu, self.y_std**2 * var
+        return posterior(z, terms if terms is not None else training_terms(self.z_train, z), ca.DM(self.alpha),
+                         ca.DM(self.chol_inv), self.bias, self.linear, self.matern_var, self.lengthscale, self.y_mean,
+                         self.y_std)
+
+
+def posterior(z, terms, alpha, chol_inv, bias, linear, matern_var, lengthscale, y_mean, y_std):
+    """(mean, variance) of one Bias + Linear + Matérn 5/2 posterior at ``z``; the constants may be numbers or
+    CasADi symbols (``PosteriorLayout`` passes them as parameters)."""
+    sq_dist, dot_train = terms
+    r = ca.sqrt(sq_dist + _R_EPS) / lengthscale
+    s5r = math.sqrt(5.0) * r
+    k = bias + linear * dot_train + matern_var * (1 + s5r + 5.0 / 3.0 * r * r) * ca.exp(-s5r)
+    v = ca.mtimes(chol_inv, k)
+    var = ca.fmax(bias + linear * ca.dot(z, z) + matern_var - ca.dot(v, v), 0.0)
+    return y_mean + y_std * ca.mtimes(ca.transpose(alpha), k), y_std**2 * var
 
 
 def training_terms(z_train: np.ndarray, z):
@@ -177,20 +180,16 @@ class PosteriorLayout:
         z, theta = ca.SX.sym("z", d), ca.SX.sym("theta", self.size)
         z_train = ca.reshape(theta[: n * d], n, d)
         diff = z_train - ca.mtimes(ca.DM.ones(n, 1), ca.transpose(z))
-        sq_dist, dot_train = ca.sum2(diff * diff), ca.mtimes(z_train, z)
+        terms = (ca.sum2(diff * diff), ca.mtimes(z_train, z))
         means, variances, at = [], [], n * d
         for _ in range(self.responses):
             alpha = theta[at: at + n]
             chol_inv = ca.reshape(theta[at + n: at + n + n * n], n, n)
-            bias, linear, matern_var, ell, y_mean, y_std = (theta[at + n + n * n + i] for i in range(6))
+            scalars = tuple(theta[at + n + n * n + i] for i in range(6))  # bias, linear, Matérn variance, ℓ, y mean, y std
             at += n + n * n + 6
-            r = ca.sqrt(sq_dist + _R_EPS) / ell
-            s5r = math.sqrt(5.0) * r
-            k = bias + linear * dot_train + matern_var * (1 + s5r + 5.0 / 3.0 * r * r) * ca.exp(-s5r)
-            v = ca.mtimes(chol_inv, k)
-            var = ca.fmax(bias + linear * ca.dot(z, z) + matern_var - ca.dot(v, v), 0.0)
-            means.append(y_mean + y_std * ca.dot(alpha, k))
-            variances.append(y_std**2 * var)
+            mean, var = posterior(z, terms, alpha, chol_inv, *scalars)
+            means.append(mean)
+            variances.append(var)
         return ca.Function("gp_posteriors", [z, theta], [ca.vertcat(*means), ca.vertcat(*variances)],
                            ["z", "theta"], ["mean", "variance"])
 

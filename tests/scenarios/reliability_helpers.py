@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -60,6 +61,18 @@ def wait_for(condition, timeout: float = 120, what: str = "condition", proc: sub
             raise AssertionError(f"process ended ({proc.returncode}) before {what}: {proc.stderr.read()}")
         time.sleep(0.05)
     raise AssertionError(f"timed out waiting for {what}")
+
+
+def kill_when(proc: subprocess.Popen, condition, what: str) -> None:
+    """SIGKILL ``proc`` as soon as ``condition()`` holds (a kill mid-run); never leaves it running."""
+    try:
+        wait_for(condition, what=what, proc=proc)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
 
 
 def lock_holder(folder: Path) -> dict | None:

@@ -20,7 +20,7 @@ from crosswind.scenarios.outdir import claimed
 from crosswind.scenarios.results import read_results
 from crosswind.scenarios.runfile import load_run
 
-from .reliability_helpers import crosswind, heavier_vehicle, lock_holder, one_line, run_file, start, wait_for
+from .reliability_helpers import crosswind, heavier_vehicle, kill_when, lock_holder, one_line, run_file, start, wait_for
 
 THREE = [{"anc_ms2": 0.0, "wind_angle_deg": 90, "marks": {250: "V", 300: "C*", 350: "V*"}}]
 
@@ -125,14 +125,7 @@ def test_a_killed_and_resumed_table_equals_an_uninterrupted_one_in_every_column_
     run = run_file(tmp_path, SEVEN, "exact")
     killed_out, fresh_out = tmp_path / "killed", tmp_path / "fresh"
     proc = start("cwc", run, "--out", killed_out, "--workers", "1", "--no-report")
-    try:
-        wait_for(lambda: len(read_results(killed_out / "cwc.csv")) >= 1, what="a first row", proc=proc)
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.communicate()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+    kill_when(proc, lambda: len(read_results(killed_out / "cwc.csv")) >= 1, "a first row")
     before = _rows(killed_out / "cwc.csv")
     assert 1 <= len(before) < 7
     resumed = crosswind("cwc", run, "--out", killed_out, "--workers", "1", "--no-report", "--resume", "--json")
@@ -150,15 +143,7 @@ def test_a_killed_and_resumed_screening_equals_an_uninterrupted_one(tmp_path, ca
     argv = ["screen", "--trajectories", "3", "--seed", "5", "--workers", "1"]
     log = tmp_path / "killed" / "screening" / "trajectories.jsonl"
     proc = start(*argv, "--out", tmp_path / "killed")
-    try:
-        wait_for(lambda: log.exists() and len(log.read_text().splitlines()) >= 2, what="a first trajectory",
-                 proc=proc)
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.communicate()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+    kill_when(proc, lambda: log.exists() and len(log.read_text().splitlines()) >= 2, "a first trajectory")
     logged = log.read_text().splitlines()
     assert 2 <= len(logged) <= 4 and json.loads(logged[0])["crosswind_inputs"]  # the key first, then trajectories
     if len(logged) > 2:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from crosswind.scenarios.cwc_run import run_cwc
 from crosswind.scenarios.executors import LocalExecutor
-from crosswind.scenarios.runfile import DEFAULT_RUN, load_run
+from crosswind.scenarios.inputs import DEFAULT_RUN, load_run
 
 
 def main() -> None:

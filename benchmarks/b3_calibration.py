@@ -23,8 +23,8 @@ import tempfile
 from pathlib import Path
 
 from crosswind.scenarios.calibrate_run import run_stage1
-from crosswind.scenarios.calibration import load_calibration
 from crosswind.scenarios.executors import LocalExecutor
+from crosswind.scenarios.inputs import load_calibration
 from crosswind.scenarios.pipeline_run import run_all
 
 

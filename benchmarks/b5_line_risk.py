@@ -18,9 +18,8 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.risk import assess_line, restricted_speeds
 from crosswind.optimise.risk.inputs import SectionArrays
-from crosswind.scenarios.api import load_scenario
 from crosswind.scenarios.executors import LocalExecutor
-from crosswind.scenarios.line_files import DEFAULT_LINE, load_line
+from crosswind.scenarios.inputs import DEFAULT_LINE, load_line, load_scenario
 from crosswind.scenarios.risk_run import build_surfaces, run_risk
 
 

@@ -28,11 +28,10 @@ from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.parameters import Provenance, Vehicle
 from crosswind.symbolic.status import CwcStatus
 
-from .calibration import CalibrationSpec
 from .cwc_run import progress_bar
+from .inputs import CalibrationSpec, read_screening
 from .outdir import atomic_write_text
 from .results import check_log, fingerprint
-from .screening_run import read_screening
 from .writer import calibration_record, write_run, write_vehicle
 
 

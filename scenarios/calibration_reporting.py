@@ -12,8 +12,8 @@ from crosswind.reports.calibration_report import Stage2Summary, ValidationSummar
 from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.parameters import Vehicle
 
-from .calibration import CalibrationSpec
 from .cwc_run import rows_of
+from .inputs import CalibrationSpec
 from .stage2_run import Stage2Run
 from .validation_run import ValidationTable, condition_extremes
 

@@ -49,7 +49,7 @@ def operating_point(args, scenario):
 def simulate(args) -> int:
     from crosswind.reports.figures import gust_response
 
-    from .api import load_scenario
+    from .inputs import load_scenario
 
     scenario = load_scenario(args.vehicle, args.wind)
     op = operating_point(args, scenario)
@@ -61,7 +61,7 @@ def simulate(args) -> int:
 
 
 def _simulation(args, scenario, op, plot) -> dict:
-    from .api import quasi_static_point
+    from .inputs import quasi_static_point
 
     limit = scenario.env.unloading_limit
     summary = {"speed_kmh": args.speed_kmh, "wind_angle_deg": args.wind_angle_deg, "anc_ms2": args.anc_ms2,
@@ -124,7 +124,7 @@ def _print_simulation(s: dict, as_json: bool) -> None:
 def cwc(args) -> int:
     from .cwc_run import run_cwc
     from .executors import executor_name
-    from .runfile import DEFAULT_RUN, load_run
+    from .inputs import DEFAULT_RUN, load_run
 
     run = load_run(args.run or DEFAULT_RUN)
     out = args.out or run.output_dir
@@ -159,7 +159,7 @@ def cwc(args) -> int:
 
 # ---------------------------------------------------------------- calibration
 def screen(args) -> int:
-    from .calibration import DEFAULT_CALIBRATION, load_calibration
+    from .inputs import DEFAULT_CALIBRATION, load_calibration
     from .screening_run import run_screening
 
     spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
@@ -181,8 +181,8 @@ def screen(args) -> int:
 
 
 def calibrate(args) -> int:
-    from .calibration import DEFAULT_CALIBRATION, load_calibration
     from .gradient_run import calibrate_gradient_command, method_of
+    from .inputs import DEFAULT_CALIBRATION, load_calibration
 
     if method_of(args) == "gradient":  # issue 12: the gradient method lives in gradient_run
         return calibrate_gradient_command(args, load_calibration(args.calibration or DEFAULT_CALIBRATION))

@@ -16,11 +16,9 @@ from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.grid import Grid, TargetSet
 
-from .api import Scenario, load_scenario
 from .executors import SerialExecutor, executor_name
+from .inputs import RunSpec, Scenario, load_grid, load_scenario, load_targets
 from .results import ResultsWriter, fingerprint, resumable
-from .runfile import RunSpec
-from .tables import load_grid, load_targets
 
 
 @dataclass(frozen=True)

@@ -50,7 +50,7 @@ def add_export_parsers(sub) -> None:
 
 
 def _scenario(args):
-    from .api import load_scenario
+    from .inputs import load_scenario
 
     return load_scenario(args.vehicle, args.wind)
 

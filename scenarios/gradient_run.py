@@ -31,11 +31,10 @@ from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcPoint
 
 from .calibrate_run import calibration_cwc_rows, cwc_at_calibration_points, input_data, write_calibrated
-from .calibration import CalibrationSpec
 from .errors import UsageError
+from .inputs import CalibrationSpec, read_screening
 from .outdir import atomic_write_text
 from .results import check_log, fingerprint
-from .screening_run import read_screening
 from .writer import calibration_record
 
 VARIABLE_SETS = ("retained", "stage2", "all")

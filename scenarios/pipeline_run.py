@@ -26,11 +26,11 @@ from crosswind.reports.calibration_report import (
 from crosswind.reports.latex import ReportFiles, build
 
 from .calibrate_run import Stage1Run, input_data, run_stage1, stage1_summary
-from .calibration import CalibrationSpec
 from .calibration_reporting import final_rows, stage2_summary, validation_summary
+from .inputs import CalibrationSpec, read_screening
 from .outdir import atomic_write_text
 from .results import ResumeMismatch
-from .screening_run import read_screening, run_screening
+from .screening_run import run_screening
 from .stage2_run import Stage2Run, run_stage2, stage1_vehicle
 from .validation_run import ValidationTable, condition_extremes, validation_table
 

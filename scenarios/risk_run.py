@@ -20,10 +20,9 @@ from crosswind.optimise.risk.surface import NoTargets, content_key, surface_axes
 from crosswind.reports.latex import ReportFiles
 from crosswind.symbolic.cwc_table import CwcJob
 
-from .api import Scenario, load_scenario
 from .cwc_run import compute_table
 from .executors import SerialExecutor, executor_name
-from .line_files import DEFAULT_LINE, load_line
+from .inputs import DEFAULT_LINE, Scenario, load_line, load_scenario
 from .results import resumable
 
 

@@ -10,8 +10,8 @@ from pathlib import Path
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint
 from crosswind.symbolic.parameters import Vehicle
 
-from .calibration import CalibrationSpec
 from .cwc_run import compute_table
+from .inputs import CalibrationSpec
 from .results import ResumeMismatch
 
 

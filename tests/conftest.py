@@ -32,6 +32,6 @@ def op300():
 
 @pytest.fixture(scope="session")
 def calibration():
-    from crosswind.scenarios.calibration import load_calibration
+    from crosswind.scenarios.inputs import load_calibration
 
     return load_calibration()

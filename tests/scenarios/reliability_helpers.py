@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import yaml
-from crosswind.scenarios.loader import DATA
+from crosswind.scenarios.inputs import DATA
 from crosswind.scenarios.outdir import LOCK_NAME
 
 TARGETS = DATA / "targets" / "tsi-hs-illustrative.yaml"

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 import yaml
 from crosswind.scenarios import load_vehicle
-from crosswind.scenarios.calibration import DEFAULT_CALIBRATION
 from crosswind.scenarios.cli import main
+from crosswind.scenarios.inputs import DEFAULT_CALIBRATION
 
 
 def _json(capsys) -> dict:

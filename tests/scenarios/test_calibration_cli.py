@@ -8,8 +8,8 @@ import pytest
 import yaml
 from crosswind.optimise.log import EvaluationLog
 from crosswind.scenarios import ScenarioError, load_vehicle
-from crosswind.scenarios.calibration import DEFAULT_CALIBRATION, load_calibration
 from crosswind.scenarios.cli import main
+from crosswind.scenarios.inputs import DEFAULT_CALIBRATION, load_calibration
 from crosswind.symbolic import Simulator
 
 

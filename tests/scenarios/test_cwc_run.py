@@ -17,10 +17,8 @@ from crosswind.scenarios import ScenarioError
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.cwc_run import run_cwc
 from crosswind.scenarios.executors import LocalExecutor, SerialExecutor
-from crosswind.scenarios.loader import DATA
+from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
 from crosswind.scenarios.results import read_results
-from crosswind.scenarios.runfile import load_run
-from crosswind.scenarios.tables import load_grid, load_targets
 
 GRID = DATA / "grids" / "en14067-6-non-tilting.yaml"
 TARGETS = DATA / "targets" / "tsi-hs-illustrative.yaml"

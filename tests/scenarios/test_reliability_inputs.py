@@ -9,9 +9,8 @@ import subprocess
 
 import pytest
 import yaml
-from crosswind.scenarios.calibration import DEFAULT_CALIBRATION
 from crosswind.scenarios.cli import failure_line, main
-from crosswind.scenarios.loader import DATA, DEFAULT_VEHICLE, DEFAULT_WIND
+from crosswind.scenarios.inputs import DATA, DEFAULT_CALIBRATION, DEFAULT_VEHICLE, DEFAULT_WIND
 
 from .reliability_helpers import CLI, one_line
 

@@ -16,9 +16,9 @@ import pytest
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.cwc_run import run_cwc
 from crosswind.scenarios.executors import SerialExecutor
+from crosswind.scenarios.inputs import load_run
 from crosswind.scenarios.outdir import claimed
 from crosswind.scenarios.results import read_results
-from crosswind.scenarios.runfile import load_run
 
 from .reliability_helpers import crosswind, heavier_vehicle, kill_when, lock_holder, one_line, run_file, start, wait_for
 

@@ -14,8 +14,7 @@ from crosswind.optimise.risk import content_key
 from crosswind.optimise.risk.surface import surface_axes
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.executors import SerialExecutor
-from crosswind.scenarios.line_files import DEFAULT_LINE, load_line
-from crosswind.scenarios.loader import DATA, load_vehicle
+from crosswind.scenarios.inputs import DATA, DEFAULT_LINE, load_line, load_vehicle
 from crosswind.scenarios.results import read_results
 from crosswind.scenarios.risk_run import run_risk, surface_job
 
@@ -116,7 +115,7 @@ def test_a_second_run_reuses_the_surface_and_prints_the_json_summary(small, caps
 
 
 def test_the_surface_cache_is_keyed_by_content_not_by_name(tmp_path, small):
-    from crosswind.scenarios.api import load_scenario
+    from crosswind.scenarios.inputs import load_scenario
 
     a = load_scenario(_vehicle(tmp_path, "same-name", 54840.0, "a.yaml"))
     b = load_scenario(_vehicle(tmp_path, "same-name", 50000.0, "b.yaml"))
@@ -147,7 +146,7 @@ def test_compare_two_vehicles(small, tmp_path, capsys):
 
 
 def test_the_embedded_example_line_and_its_surface():
-    from crosswind.scenarios.api import load_scenario
+    from crosswind.scenarios.inputs import load_scenario
 
     sc = load_scenario()
     line = load_line(DEFAULT_LINE, sc.wind, sc.env.default_cant_m)

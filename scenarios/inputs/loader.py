@@ -18,7 +18,7 @@ from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.structure import Integration
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 from .fields import build, check_keys, in_range, mapping, name, number, number_list, provenance, whole_number
 from .plausibility import check_vehicle
 from .yamlio import read_yaml

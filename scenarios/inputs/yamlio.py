@@ -9,7 +9,7 @@ from pathlib import Path
 
 import yaml
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 
 #: largest number of nodes a document may expand to (aliases counted at every use)
 MAX_EXPANDED_NODES = 100_000

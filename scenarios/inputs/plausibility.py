@@ -10,7 +10,7 @@ from __future__ import annotations
 from crosswind.symbolic.parameters import VEHICLE_GROUP_NAMES, Vehicle, flatten
 from crosswind.symbolic.variables import unit_of
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 
 #: dotted field -> (lowest, highest) plausible value, SI
 RANGES: dict[str, tuple[float, float]] = {

@@ -14,7 +14,7 @@ from dataclasses import MISSING, fields, is_dataclass
 from crosswind.symbolic import parameters as prm
 from crosswind.symbolic.variables import unit_of
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 
 _YAML12_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 

@@ -13,7 +13,7 @@ from crosswind.optimise.risk.inputs import CURVE_SIGN, SECTOR_FROM_DEG, Line, Se
 from crosswind.symbolic.parameters import MIN_SPEED_KMH
 from crosswind.symbolic.wind import WindModel
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 from .fields import check_keys, in_range, mapping, name, number, provenance, text
 from .loader import DATA
 from .yamlio import read_yaml

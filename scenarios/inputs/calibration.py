@@ -13,12 +13,12 @@ from crosswind.optimise.stage2 import Stage2Settings
 from crosswind.symbolic.grid import Grid, GridPoint, TargetSet
 from crosswind.symbolic.parameters import Provenance, Vehicle
 
-from .api import Scenario, load_scenario
-from .errors import ScenarioError
+from ..errors import ScenarioError
 from .fields import check_keys, in_range, mapping, number, number_list, provenance, whole_number
 from .loader import DATA
 from .plausibility import check_bounds
 from .runfile import RunSpec, load_run
+from .scenario import Scenario, load_scenario
 from .tables import load_grid, load_targets
 from .yamlio import read_yaml
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 from .fields import check_keys, in_range, mapping, number
 from .loader import DATA
 from .yamlio import read_yaml

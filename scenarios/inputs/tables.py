@@ -7,7 +7,7 @@ from pathlib import Path
 from crosswind.symbolic.grid import MARKS, Grid, GridPoint, TargetSet
 from crosswind.symbolic.parameters import MIN_SPEED_KMH
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 from .fields import check_keys, name, number, provenance
 from .yamlio import read_yaml
 

@@ -13,9 +13,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from crosswind.scenarios.cwc_run import run_cwc
-from crosswind.scenarios.executors import LocalExecutor
+from crosswind.scenarios.execution.executors import LocalExecutor
 from crosswind.scenarios.inputs import DEFAULT_RUN, load_run
+from crosswind.scenarios.runs.cwc import run_cwc
 
 
 def main() -> None:

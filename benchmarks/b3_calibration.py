@@ -22,10 +22,10 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from crosswind.scenarios.calibrate_run import run_stage1
-from crosswind.scenarios.executors import LocalExecutor
+from crosswind.scenarios.execution.executors import LocalExecutor
 from crosswind.scenarios.inputs import load_calibration
-from crosswind.scenarios.pipeline_run import run_all
+from crosswind.scenarios.runs.pipeline import run_all
+from crosswind.scenarios.runs.stage1 import run_stage1
 
 
 def _seeds(spec, screening: Path, seeds: list[int], workers: int, out: Path) -> list[dict]:

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.risk import assess_line, restricted_speeds
 from crosswind.optimise.risk.inputs import SectionArrays
-from crosswind.scenarios.executors import LocalExecutor
+from crosswind.scenarios.execution.executors import LocalExecutor
 from crosswind.scenarios.inputs import DEFAULT_LINE, load_line, load_scenario
-from crosswind.scenarios.risk_run import build_surfaces, run_risk
+from crosswind.scenarios.runs.risk import build_surfaces, run_risk
 
 
 def generated(line, n: int, seed: int = 5) -> SectionArrays:

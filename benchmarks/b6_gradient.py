@@ -32,11 +32,11 @@ import numpy as np
 from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.gradient import objective
 from crosswind.scenarios import load_vehicle
-from crosswind.scenarios.executors import LocalExecutor
-from crosswind.scenarios.gradient_run import run_gradient
+from crosswind.scenarios.execution.executors import LocalExecutor
 from crosswind.scenarios.inputs import load_calibration
-from crosswind.scenarios.pipeline_run import run_all
-from crosswind.scenarios.validation_run import validation_table
+from crosswind.scenarios.runs.gradient import run_gradient
+from crosswind.scenarios.runs.pipeline import run_all
+from crosswind.scenarios.runs.validation import validation_table
 
 
 def _pipeline(spec, out: Path, workers: int) -> dict:

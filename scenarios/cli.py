@@ -213,7 +213,7 @@ def print_json(summary: dict) -> None:
 @contextmanager
 def executor_for(args):
     """The executor the arguments ask for, closed when the command is done."""
-    from .executors import close, make_executor
+    from .execution.executors import close, make_executor
 
     if args.dask_wait_s < 0:
         raise UsageError(f"--dask-wait-s must not be negative, found {args.dask_wait_s:g}")
@@ -258,9 +258,9 @@ def cmd_calibrate(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     from crosswind.symbolic.simulate import OutOfRange
 
-    from .dask_executor import ClusterLost
     from .errors import ScenarioError
-    from .results import ResumeMismatch
+    from .execution.dask_executor import ClusterLost
+    from .outputs.results import ResumeMismatch
 
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -12,7 +12,7 @@ import numpy as np
 
 from .cli import EXIT_FAILED, EXIT_OK, executor_for, print_json, progress_wanted
 from .errors import UsageError
-from .outdir import atomic_write_text, claimed, command_line
+from .outputs.outdir import atomic_write_text, claimed, command_line
 
 #: limits a value has whether it comes from a file or from the command line
 SPEED_RANGE_KMH = (108.0, 600.0)
@@ -122,9 +122,9 @@ def _print_simulation(s: dict, as_json: bool) -> None:
 
 # ---------------------------------------------------------------- cwc
 def cwc(args) -> int:
-    from .cwc_run import run_cwc
-    from .executors import executor_name
+    from .execution.executors import executor_name
     from .inputs import DEFAULT_RUN, load_run
+    from .runs.cwc import run_cwc
 
     run = load_run(args.run or DEFAULT_RUN)
     out = args.out or run.output_dir
@@ -160,7 +160,7 @@ def cwc(args) -> int:
 # ---------------------------------------------------------------- calibration
 def screen(args) -> int:
     from .inputs import DEFAULT_CALIBRATION, load_calibration
-    from .screening_run import run_screening
+    from .runs.screening import run_screening
 
     spec = load_calibration(args.calibration or DEFAULT_CALIBRATION)
     out = args.out / "screening"
@@ -181,8 +181,8 @@ def screen(args) -> int:
 
 
 def calibrate(args) -> int:
-    from .gradient_run import calibrate_gradient_command, method_of
     from .inputs import DEFAULT_CALIBRATION, load_calibration
+    from .runs.gradient import calibrate_gradient_command, method_of
 
     if method_of(args) == "gradient":  # issue 12: the gradient method lives in gradient_run
         return calibrate_gradient_command(args, load_calibration(args.calibration or DEFAULT_CALIBRATION))
@@ -195,7 +195,7 @@ def calibrate(args) -> int:
 
 
 def _calibrate_stage1(args, spec) -> int:
-    from .calibrate_run import run_stage1
+    from .runs.stage1 import run_stage1
 
     out = args.out / "stage1"
     screening = args.screening or args.out / "screening" / "retained.yaml"
@@ -217,7 +217,7 @@ def _calibrate_stage1(args, spec) -> int:
 
 
 def _calibrate_stage2(args, spec) -> int:
-    from .stage2_run import run_stage2
+    from .runs.stage2 import run_stage2
 
     out = args.out / "stage2"
     with claimed(out, command_line()), executor_for(args) as executor:
@@ -251,7 +251,7 @@ def _calibrate_all(args, spec) -> int:
         raise UsageError("--screening names stage 1's input; --stage all runs its own screening into OUT/screening")
     from contextlib import ExitStack
 
-    from .pipeline_run import run_all
+    from .runs.pipeline import run_all
 
     with ExitStack() as held:
         # the pipeline's folder and each stage's: a single-stage run into one of them must wait too

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .cli import EXIT_OK, PROVENANCE_NOTE, finite_float, print_json
 from .errors import UsageError
-from .outdir import check_output_dir, claimed, command_line
+from .outputs.outdir import check_output_dir, claimed, command_line
 
 
 def add_export_parsers(sub) -> None:

@@ -62,8 +62,8 @@ def _check_file(path: Path | None, what: str) -> None:
 
 def risk(args) -> int:
     from .cli import EXIT_OK, executor_for, print_json, progress_wanted
-    from .outdir import claimed, command_line
-    from .risk_run import run_risk
+    from .outputs.outdir import claimed, command_line
+    from .runs.risk import run_risk
 
     _check_file(args.line, "line file")
     with claimed(args.out, command_line()), executor_for(args) as executor:

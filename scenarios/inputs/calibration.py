@@ -22,7 +22,7 @@ from .scenario import Scenario, load_scenario
 from .tables import load_grid, load_targets
 from .yamlio import read_yaml
 
-DEFAULT_CALIBRATION = Path(str(DATA)).parent / "calibration" / "interoperable.yaml"
+DEFAULT_CALIBRATION = DATA / "calibration" / "interoperable.yaml"
 _TOP_KEYS = ("name", "provenance", "run", "variables", "frequency_band_hz", "screening", "stage1", "stage2")
 _STAGE2_KEYS = ("coefficients", "knots_deg", "half_width", "initial_points", "iterations", "kappa", "margin",
                 "tighten", "improvement_tol", "patience", "seed", "knot_step")

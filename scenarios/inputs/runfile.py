@@ -10,7 +10,7 @@ from .fields import check_keys, in_range, mapping, number
 from .loader import DATA
 from .yamlio import read_yaml
 
-DEFAULT_RUN = Path(str(DATA)).parent / "runs" / "cwc-baseline.yaml"
+DEFAULT_RUN = DATA / "runs" / "cwc-baseline.yaml"
 
 
 @dataclass(frozen=True)

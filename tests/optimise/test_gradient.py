@@ -8,7 +8,7 @@ import pytest
 from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.gradient import GradientSettings, calibrate_gradient, solve
 from crosswind.optimise.log import EvaluationLog
-from crosswind.scenarios.executors import SerialExecutor
+from crosswind.scenarios.execution.executors import SerialExecutor
 
 LIMIT = 0.9
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from crosswind.scenarios.executors import SerialExecutor
-from crosswind.scenarios.screening_run import run_screening
+from crosswind.scenarios.execution.executors import SerialExecutor
+from crosswind.scenarios.runs.screening import run_screening
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pytest
 from crosswind.optimise.evaluation import Evaluator, ResponsePoint
 from crosswind.optimise.log import EvaluationLog
 from crosswind.optimise.stage2 import Stage2Settings, curve_constraints, knot_space, knotted_vehicle, refine
-from crosswind.scenarios.executors import SerialExecutor
+from crosswind.scenarios.execution.executors import SerialExecutor
 
 # C_Mx only, knots on table angles (so the compiled model of the table is reused), a few points
 SETTINGS = Stage2Settings(knots_deg=(15.0, 20.0, 25.0), coefficients=("C_Mx",), half_width=0.06, iterations=6,

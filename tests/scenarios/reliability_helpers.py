@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 from crosswind.scenarios.inputs import DATA
-from crosswind.scenarios.outdir import LOCK_NAME
+from crosswind.scenarios.outputs.outdir import LOCK_NAME
 
 TARGETS = DATA / "targets" / "tsi-hs-illustrative.yaml"
 VEHICLE = DATA / "vehicles" / "hs-baseline.yaml"

@@ -15,10 +15,10 @@ import pytest
 import yaml
 from crosswind.scenarios import ScenarioError
 from crosswind.scenarios.cli import main
-from crosswind.scenarios.cwc_run import run_cwc
-from crosswind.scenarios.executors import LocalExecutor, SerialExecutor
+from crosswind.scenarios.execution.executors import LocalExecutor, SerialExecutor
 from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
-from crosswind.scenarios.results import read_results
+from crosswind.scenarios.outputs.results import read_results
+from crosswind.scenarios.runs.cwc import run_cwc
 
 GRID = DATA / "grids" / "en14067-6-non-tilting.yaml"
 TARGETS = DATA / "targets" / "tsi-hs-illustrative.yaml"

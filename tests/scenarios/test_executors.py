@@ -14,7 +14,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 from crosswind.optimise.evaluation import Evaluator
-from crosswind.scenarios.executors import LocalExecutor, SerialExecutor
+from crosswind.scenarios.execution.executors import LocalExecutor, SerialExecutor
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,7 @@ def test_serial_results_arrive_one_by_one(calibration, evaluation_setup):
 
 WORKERS_SCRIPT = textwrap.dedent("""
     import sys, time
-    from crosswind.scenarios.executors import LocalExecutor
+    from crosswind.scenarios.execution.executors import LocalExecutor
     ex = LocalExecutor(2)
     futures = [ex.submit(time.sleep, 0.01) for _ in range(4)]
     [f.result() for f in futures]

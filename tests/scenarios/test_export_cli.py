@@ -8,9 +8,9 @@ import subprocess
 
 import pytest
 from crosswind.scenarios import api
-from crosswind.scenarios.calibrate_run import write_calibrated
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.inputs import load_vehicle
+from crosswind.scenarios.runs.stage1 import write_calibrated
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.parameters import Provenance
 from crosswind.symbolic.simulate import Simulator

@@ -11,9 +11,9 @@ import threading
 import time
 
 import pytest
-from crosswind.scenarios.dask_executor import DaskExecutor
 from crosswind.scenarios.errors import UsageError
-from crosswind.scenarios.results import read_results
+from crosswind.scenarios.execution.dask_executor import DaskExecutor
+from crosswind.scenarios.outputs.results import read_results
 
 from .reliability_helpers import crosswind, one_line, run_file, start, wait_for
 

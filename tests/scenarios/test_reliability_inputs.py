@@ -15,7 +15,7 @@ from crosswind.scenarios.inputs import DATA, DEFAULT_CALIBRATION, DEFAULT_VEHICL
 from .reliability_helpers import CLI, one_line
 
 QS = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "30", "--model", "quasi-static"]
-RUN = DATA.parent / "runs" / "cwc-baseline.yaml"
+RUN = DATA / "runs" / "cwc-baseline.yaml"
 KINDS = ("vehicle", "wind", "coefficients", "run", "grid", "targets", "calibration", "retained")
 
 #: raw file contents that no file kind accepts, and words the one-line error must contain

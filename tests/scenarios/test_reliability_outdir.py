@@ -14,11 +14,11 @@ import signal
 
 import pytest
 from crosswind.scenarios.cli import main
-from crosswind.scenarios.cwc_run import run_cwc
-from crosswind.scenarios.executors import SerialExecutor
+from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import load_run
-from crosswind.scenarios.outdir import claimed
-from crosswind.scenarios.results import read_results
+from crosswind.scenarios.outputs.outdir import claimed
+from crosswind.scenarios.outputs.results import read_results
+from crosswind.scenarios.runs.cwc import run_cwc
 
 from .reliability_helpers import crosswind, heavier_vehicle, kill_when, lock_holder, one_line, run_file, start, wait_for
 

@@ -13,10 +13,10 @@ import yaml
 from crosswind.optimise.risk import content_key
 from crosswind.optimise.risk.surface import surface_axes
 from crosswind.scenarios.cli import main
-from crosswind.scenarios.executors import SerialExecutor
+from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import DATA, DEFAULT_LINE, load_line, load_vehicle
-from crosswind.scenarios.results import read_results
-from crosswind.scenarios.risk_run import run_risk, surface_job
+from crosswind.scenarios.outputs.results import read_results
+from crosswind.scenarios.runs.risk import run_risk, surface_job
 
 CLIMATE = {"name": "test-climate", "provenance": {"source": "test", "status": "illustrative"},
            "sectors": [{"from_deg": 30 * i, "frequency": f, "weibull_a_ms": a, "weibull_k": 2.0}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from crosswind.scenarios.executors import SerialExecutor
+from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.symbolic.cwc_table import CwcJob, anchor, cwc_points, quasi_static_guess_ms
 from crosswind.symbolic.grid import GridPoint, TargetSet
 from crosswind.symbolic.parameters import Provenance

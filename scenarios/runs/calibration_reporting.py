@@ -12,10 +12,10 @@ from crosswind.reports.calibration_report import Stage2Summary, ValidationSummar
 from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.parameters import Vehicle
 
-from .cwc_run import rows_of
-from .inputs import CalibrationSpec
-from .stage2_run import Stage2Run
-from .validation_run import ValidationTable, condition_extremes
+from ..inputs import CalibrationSpec
+from .cwc import rows_of
+from .stage2 import Stage2Run
+from .validation import ValidationTable, condition_extremes
 
 
 def stage2_summary(spec: CalibrationSpec, run: Stage2Run) -> Stage2Summary:

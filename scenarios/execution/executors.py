@@ -58,7 +58,7 @@ class LocalExecutor(ProcessPoolExecutor):
 def make_executor(workers: int | None = None, dask_address: str | None = None, **dask_options) -> Executor:
     """The executor the command line asks for: Dask at an address, one in-process worker, or local processes."""
     if dask_address is not None:
-        from .dask_executor import DaskExecutor
+        from ..execution.dask_executor import DaskExecutor
 
         return DaskExecutor.connect(dask_address, **dask_options)
     if workers == 1:

@@ -25,14 +25,14 @@ from crosswind.reports.calibration_report import (
 )
 from crosswind.reports.latex import ReportFiles, build
 
-from .calibrate_run import Stage1Run, input_data, run_stage1, stage1_summary
+from ..inputs import CalibrationSpec, read_screening
+from ..outputs.outdir import atomic_write_text
+from ..outputs.results import ResumeMismatch
 from .calibration_reporting import final_rows, stage2_summary, validation_summary
-from .inputs import CalibrationSpec, read_screening
-from .outdir import atomic_write_text
-from .results import ResumeMismatch
-from .screening_run import run_screening
-from .stage2_run import Stage2Run, run_stage2, stage1_vehicle
-from .validation_run import ValidationTable, condition_extremes, validation_table
+from .screening import run_screening
+from .stage1 import Stage1Run, input_data, run_stage1, stage1_summary
+from .stage2 import Stage2Run, run_stage2, stage1_vehicle
+from .validation import ValidationTable, condition_extremes, validation_table
 
 
 @dataclass(frozen=True)

@@ -28,11 +28,11 @@ from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.parameters import Provenance, Vehicle
 from crosswind.symbolic.status import CwcStatus
 
-from .cwc_run import progress_bar
-from .inputs import CalibrationSpec, read_screening
-from .outdir import atomic_write_text
-from .results import check_log, fingerprint
-from .writer import calibration_record, write_run, write_vehicle
+from ..inputs import CalibrationSpec, read_screening
+from ..outputs.outdir import atomic_write_text
+from ..outputs.progress import progress_bar
+from ..outputs.results import check_log, fingerprint
+from ..outputs.writer import calibration_record, write_run, write_vehicle
 
 
 @dataclass(frozen=True)

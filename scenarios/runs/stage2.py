@@ -18,13 +18,13 @@ from crosswind.reports import figures
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.parameters import Vehicle
 
-from .calibrate_run import calibration_cwc_rows, cwc_at_calibration_points, points_of, read_summary, write_calibrated
-from .cwc_run import progress_bar
-from .errors import UsageError
-from .inputs import CalibrationSpec
-from .outdir import atomic_write_text
-from .results import check_log, fingerprint
-from .writer import calibration_record
+from ..errors import UsageError
+from ..inputs import CalibrationSpec
+from ..outputs.outdir import atomic_write_text
+from ..outputs.progress import progress_bar
+from ..outputs.results import check_log, fingerprint
+from ..outputs.writer import calibration_record
+from .stage1 import calibration_cwc_rows, cwc_at_calibration_points, points_of, read_summary, write_calibrated
 
 
 @dataclass(frozen=True)

@@ -20,10 +20,10 @@ from crosswind.optimise.risk.surface import NoTargets, content_key, surface_axes
 from crosswind.reports.latex import ReportFiles
 from crosswind.symbolic.cwc_table import CwcJob
 
-from .cwc_run import compute_table
-from .executors import SerialExecutor, executor_name
-from .inputs import DEFAULT_LINE, Scenario, load_line, load_scenario
-from .results import resumable
+from ..execution.executors import SerialExecutor, executor_name
+from ..inputs import DEFAULT_LINE, Scenario, load_line, load_scenario
+from ..outputs.results import resumable
+from .cwc import compute_table
 
 
 @dataclass(frozen=True)

@@ -30,12 +30,12 @@ from crosswind.reports.gradient_report import GradientSummary, gradient_converge
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcPoint
 
-from .calibrate_run import calibration_cwc_rows, cwc_at_calibration_points, input_data, write_calibrated
-from .errors import UsageError
-from .inputs import CalibrationSpec, read_screening
-from .outdir import atomic_write_text
-from .results import check_log, fingerprint
-from .writer import calibration_record
+from ..errors import UsageError
+from ..inputs import CalibrationSpec, read_screening
+from ..outputs.outdir import atomic_write_text
+from ..outputs.results import check_log, fingerprint
+from ..outputs.writer import calibration_record
+from .stage1 import calibration_cwc_rows, cwc_at_calibration_points, input_data, write_calibrated
 
 VARIABLE_SETS = ("retained", "stage2", "all")
 
@@ -169,9 +169,9 @@ def method_of(args) -> str:
 
 def calibrate_gradient_command(args, spec: CalibrationSpec) -> int:
     """The command body: run, print the outcome and the calibration CWCs, --json last."""
-    from .cli import EXIT_FAILED, EXIT_OK, executor_for, print_json
-    from .commands import print_calibration_cwc
-    from .outdir import claimed, command_line
+    from ..cli import EXIT_FAILED, EXIT_OK, executor_for, print_json
+    from ..commands import print_calibration_cwc
+    from ..outputs.outdir import claimed, command_line
 
     out = args.out / "gradient"
     variables = args.variables or "all"

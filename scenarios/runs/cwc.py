@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -16,9 +15,10 @@ from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.grid import Grid, TargetSet
 
-from .executors import SerialExecutor, executor_name
-from .inputs import RunSpec, Scenario, load_grid, load_scenario, load_targets
-from .results import ResultsWriter, fingerprint, resumable
+from ..execution.executors import SerialExecutor, executor_name
+from ..inputs import RunSpec, Scenario, load_grid, load_scenario, load_targets
+from ..outputs.progress import progress_bar
+from ..outputs.results import ResultsWriter, fingerprint, resumable
 
 
 @dataclass(frozen=True)
@@ -44,12 +44,6 @@ class CwcRun:
                 "report_reason": None if self.report is None else self.report.reason,
                 "tex": str(self.report.tex) if self.report else None,
                 "figures": {k: str(v) for k, v in self.figures.items()}}
-
-
-def progress_bar(total: int, enabled: bool, what: str = "CWC points", unit: str = "point"):
-    from tqdm import tqdm
-
-    return tqdm(total=total, disable=not enabled, unit=unit, file=sys.stderr, desc=what, dynamic_ncols=True)
 
 
 def cwc_job(run: RunSpec, scenario: Scenario) -> CwcJob:

@@ -8,7 +8,7 @@ import yaml
 from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.parameters import VEHICLE_GROUP_NAMES, Provenance, Vehicle, flatten
 
-from .outdir import atomic_write_text
+from ..outputs.outdir import atomic_write_text
 
 
 def _nested(flat: dict) -> dict:

@@ -17,7 +17,7 @@ import threading
 import time
 from concurrent.futures import Executor, Future
 
-from .errors import UsageError
+from ..errors import UsageError
 
 
 def check_address(address: str) -> tuple[str, int]:

@@ -14,7 +14,7 @@ from crosswind.reports import risk_figures
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.reports.risk_report import RiskReportData, risk_report
 
-from .outdir import atomic_write_text
+from ..outputs.outdir import atomic_write_text
 
 COLUMNS = ("from_km", "to_km", "direction", "speed_kmh", "anc_ms2", "curve", "cant_mm", "bearing_deg", "exposure",
            "barrier", "climate", "trains_per_year", "worst_sector_from_deg", "worst_wind_angle_deg",

@@ -10,9 +10,9 @@ from pathlib import Path
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint
 from crosswind.symbolic.parameters import Vehicle
 
-from .cwc_run import compute_table
-from .inputs import CalibrationSpec
-from .results import ResumeMismatch
+from ..inputs import CalibrationSpec
+from ..outputs.results import ResumeMismatch
+from .cwc import compute_table
 
 
 @dataclass(frozen=True)

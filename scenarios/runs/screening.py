@@ -17,11 +17,11 @@ from crosswind.optimise.log import EvaluationLog
 from crosswind.reports import figures
 from crosswind.reports.calibration_report import screening_table_tex
 
-from .cwc_run import progress_bar
-from .errors import ScenarioError
-from .inputs import CalibrationSpec
-from .outdir import atomic_write_text
-from .results import check_log, fingerprint
+from ..errors import ScenarioError
+from ..inputs import CalibrationSpec
+from ..outputs.outdir import atomic_write_text
+from ..outputs.progress import progress_bar
+from ..outputs.results import check_log, fingerprint
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,1 @@
+"""Where batches run: local worker processes, a Dask cluster, or this process."""

@@ -1,0 +1,1 @@
+"""What runs write: output folders and their locks, results files, vehicle and run files, progress."""

@@ -14,7 +14,7 @@ import argparse
 import json
 import math
 
-from crosswind.scenarios import load_scenario
+from crosswind.scenarios.inputs import load_scenario
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.reference import reference_max_unloading
 from timing import median_ms

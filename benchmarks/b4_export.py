@@ -20,7 +20,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from crosswind.scenarios import load_scenario
+from crosswind.scenarios.inputs import load_scenario
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.cwc import critical_gust
 from crosswind.symbolic.export import ExportInfo, write_c_package

@@ -31,9 +31,8 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.gradient import objective
-from crosswind.scenarios import load_vehicle
 from crosswind.scenarios.execution.executors import LocalExecutor
-from crosswind.scenarios.inputs import load_calibration
+from crosswind.scenarios.inputs import load_calibration, load_vehicle
 from crosswind.scenarios.runs.gradient import run_gradient
 from crosswind.scenarios.runs.pipeline import run_all
 from crosswind.scenarios.runs.validation import validation_table

@@ -5,11 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.parameters import Environment, Provenance, Vehicle
 from crosswind.symbolic.structure import Integration
 from crosswind.symbolic.wind import WindModel
 
+from . import figures
 from .latex import Report, Table
 from .provenance import provenance_rows, provenance_table, run_rows, vehicle_table
 
@@ -110,3 +112,33 @@ def cwc_report(d: CwcReportData) -> Report:
             ("All points", [points_table(d.points)]),
             ("Run information", [Table("Run", ["item", "value"], run, "lp{12cm}")]),
         ])
+
+
+def input_provenance(vehicle, wind, grid, targets) -> list[tuple]:
+    """(kind, name, provenance) of every data set a CWC table used."""
+    return [("vehicle", vehicle.name, vehicle.provenance),
+            ("coefficients", vehicle.aerodynamics.name, vehicle.aerodynamics.provenance),
+            ("wind model", wind.name, wind.provenance), ("grid", grid.name, grid.provenance),
+            ("target set", targets.name, targets.provenance)]
+
+
+def cwc_report_data(run_name: str, scenario, grid, targets, result, which: str, executor: str,
+                    files: list[tuple[str, str]], tolerance_ms: float, bracket_top_ms: float) -> CwcReportData:
+    """The report's content from a CWC run's result (``scenario``: vehicle, wind, env and settings)."""
+    return CwcReportData(run_name, scenario.vehicle, scenario.wind, scenario.env, scenario.settings.integration,
+                         result.points, which, result.figures,
+                         input_provenance(scenario.vehicle, scenario.wind, grid, targets), files,
+                         (targets.name, targets.provenance.status), tolerance_ms, bracket_top_ms,
+                         result.wall_s, result.computed, result.simulations, executor)
+
+
+def cwc_table_figures(vehicle_name: str, rows: list[dict], beta_deg: np.ndarray, model_curves: dict, table,
+                      out_dir: Path) -> dict[str, Path]:
+    """The six-panel CWC figure and the coefficient curves (model spline over the table points)."""
+    return {
+        "cwc": figures.cwc_panels({vehicle_name: rows}, out_dir / "cwc.png"),
+        "coefficients": figures.coefficient_curves(
+            beta_deg, {f"{table.name} (model spline)": model_curves}, out_dir / "coefficients.png",
+            {"beta_deg": table.beta_deg} | {c: np.asarray(v) for c, v in table.curves.items()},
+            f"Aerodynamic coefficients ({table.provenance.status})"),
+    }

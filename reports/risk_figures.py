@@ -146,3 +146,33 @@ def surface_map(speeds_kmh, angles_deg, ancs_ms2, cwc_ms, status, path: Path, ti
     fig.suptitle((title + "\n" if title else "") + "crosses: not assessed (the yaw angle passes the coefficient "
                  "table's end)", fontsize=10)
     return _save(fig, path)
+
+
+def risk_run_figures(line, s, main, second, threshold, out: Path) -> dict:
+    """The figures of a risk run: along the line, a wind rose per climate, each CWC surface as a map."""
+    series = {main.name: main.risk.p_per_passage.max(axis=0)}
+    if second is not None:
+        series[second.name] = second.risk.p_per_passage.max(axis=0)
+    without = None if main.without_barrier is None else np.where(
+        s.barrier < 1, main.without_barrier.p_per_passage.max(axis=0), np.nan)  # drawn where a barrier stands
+    restricted = None
+    if main.restricted_kmh is not None:
+        r = np.where(np.isnan(main.restricted_kmh), np.inf, main.restricted_kmh).min(axis=0)
+        restricted = np.where(np.isinf(r) & (r > 0), np.nan, r)
+    figs = {"along_line": along_line(
+        s.from_km, s.to_km, s.speed_kmh, series, s.exposure, s.barrier, out / "risk-along-line.png",
+        threshold=None if threshold is None else (threshold.value, threshold.per), without_barrier=without,
+        restricted_kmh=restricted, floor_kmh=line.restriction_floor_kmh, title=f"{line.name} ({line.provenance.status})")}
+    for name, c in line.climates.items():
+        figs[f"wind_rose_{name}"] = wind_rose(c.frequency, c.weibull_a_ms, out / f"wind-rose-{name}.png",
+                                                           f"wind climate '{c.name}' ({c.provenance.status})")
+    for tag, v in (("", main), ("_compare", second)):
+        if v is None:
+            continue
+        for k, (cant, surf) in enumerate(v.surfaces.items()):
+            suffix = tag + (f"_{k + 1}" if len(v.surfaces) > 1 else "")
+            figs[f"surface{suffix}"] = surface_map(
+                surf.speeds_kmh, surf.angles_deg, surf.ancs_ms2, surf.cwc_ms, surf.status,
+                out / f"cwc-surface{suffix.replace('_', '-')}.png",
+                f"CWC surface of '{v.name}' (cant {cant * 1000:g} mm in curves)", surf.bracket_top_ms)
+    return figs

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from crosswind.symbolic.parameters import Provenance
 
-from .latex import Report, Table
+from .latex import Report, ReportFiles, Table, build
 from .provenance import provenance_rows, provenance_table, run_rows
 
 #: rows of the summary's "worst sections" table
@@ -185,3 +185,47 @@ def risk_report(d: RiskReportData) -> Report:
                   ("Surface nodes not assessed", [not_assessed_table(d.not_assessed, d.vehicle)]
                    + ([not_assessed_table(d.compare_not_assessed, d.compare)] if d.compare else [])),
                   ("Run information", [Table("Run", ["item", "value"], run, "lp{12cm}")])])
+
+
+def risk_report_files(run, rows: list[dict], out: Path) -> ReportFiles:
+    """The PDF report of a risk run (``rows``: risk.csv's rows) in ``out``."""
+    line, main, second = run.line, run.vehicle, run.compare
+    data = RiskReportData(
+        line_name=line.name, vehicle=main.name, compare=None if second is None else second.name,
+        provenance=provenance_items(run), files=input_files(run),
+        rows=rows, threshold=None if run.threshold is None else
+        run.threshold.describe(), threshold_per=None if run.threshold is None else run.threshold.per,
+        line_annual_exceedances=main.risk.line_annual_exceedances,
+        compare_annual_exceedances=None if second is None else second.risk.line_annual_exceedances,
+        figures=run.figures, not_assessed=main.not_assessed(),
+        compare_not_assessed=[] if second is None else second.not_assessed(),
+        gust_factors=[(c.name, c.gust_factor, c.gust_factor_source, c.gust_factor_status)
+                      for c in line.climates.values()],
+        floor_kmh=line.restriction_floor_kmh, bracket_top_ms=next(iter(main.surfaces.values())).bracket_top_ms,
+        surface_nodes=main.nodes + (second.nodes if second else 0),
+        computed=main.computed + (second.computed if second else 0), wall_s=run.wall_s, executor=run.executor)
+    return build(risk_report(data), out, "risk-report")
+
+
+def provenance_items(run) -> list[tuple]:
+    line = run.line
+    items = [("line", line.name, line.provenance)]
+    items += [("wind climate", c.name, c.provenance) for c in line.climates.values()]
+    for v in (run.vehicle, run.compare):
+        if v is None:
+            continue
+        veh = v.scenario.vehicle
+        items += [("vehicle", veh.name, veh.provenance), ("coefficients", veh.aerodynamics.name,
+                                                          veh.aerodynamics.provenance)]
+    w = run.vehicle.scenario.wind
+    return items + [("wind model", w.name, w.provenance)]
+
+
+def input_files(run) -> list[tuple[str, str]]:
+    files = [("line file", run.line.file)] + [(f"climate '{k}'", v) for k, v in run.line.climate_files.items()]
+    files += [("vehicle file", run.vehicle.scenario.vehicle_file)]
+    if run.compare is not None:
+        files.append(("compared vehicle file", run.compare.scenario.vehicle_file))
+    files.append(("wind-model file", run.vehicle.scenario.wind_file))
+    files += [("surface file", str(p)) for v in (run.vehicle, run.compare) if v for p in v.surface_files]
+    return files

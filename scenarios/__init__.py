@@ -1,15 +1,5 @@
-"""Application layer: YAML scenarios, runs and the command line."""
+"""Application layer: input files, runs, outputs, executors, the Python API and the command line.
 
-from .errors import ScenarioError
-from .inputs import (
-           Scenario,
-           load_coefficients,
-           load_scenario,
-           load_vehicle,
-           load_wind,
-           quasi_static_point,
-           simulate_point,
-)
-
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "load_vehicle", "load_wind", "load_coefficients",
-           "simulate_point", "quasi_static_point"]
+Kept empty on purpose: the console entry point imports nothing heavy before it has installed its signal
+handling, and ``import crosswind`` maps the Python API lazily (see ``package_root``).
+"""

@@ -11,7 +11,7 @@ import pytest
 # across the session (and across runs on the same machine)
 os.environ.setdefault("CROSSWIND_CACHE", os.path.join(tempfile.gettempdir(), "crosswind-test-cache"))
 
-from crosswind.scenarios import load_scenario  # noqa: E402
+from crosswind.scenarios.inputs import load_scenario  # noqa: E402
 from crosswind.symbolic import OperatingPoint  # noqa: E402
 
 

@@ -17,7 +17,9 @@ def _config():
 def test_every_subpackage_is_listed():
     listed = set(_config()["options"]["packages"].split())
     found = {"crosswind." + ".".join(p.parent.relative_to(ROOT).parts)
-             for top in ("symbolic", "scenarios", "optimise", "reports") for p in (ROOT / top).rglob("__init__.py")}
+             for top in ("symbolic", "scenarios", "optimise", "reports") for p in (ROOT / top).rglob("__init__.py")
+             if p.parent.name != "package_root"}  # the root, installed as crosswind itself
+    found.add("crosswind")
     assert found <= listed, sorted(found - listed)
 
 

@@ -45,6 +45,21 @@ def _fmt(point: CwcPoint, column: str) -> str:
     return str(value)
 
 
+#: columns read back as numbers (the rest are text)
+_NUMERIC = {"anc_ms2": float, "wind_angle_deg": float, "speed_kmh": float, "cwc_ms": float, "rcwc_ms": float,
+            "margin_ms": float, "simulations": int, "bogie": int, "wall_s": float, "cwc_unrounded_ms": float}
+
+
+def csv_values(point: CwcPoint) -> dict:
+    """The row cwc.csv writes for ``point``, as values (numbers as written, None where the cell is empty)."""
+    out = {}
+    for column in COLUMNS:
+        text = _fmt(point, column)
+        kind = _NUMERIC.get(column)
+        out[column] = text if kind is None else (kind(text) if text != "" else None)
+    return out
+
+
 def _parse(row: dict) -> CwcPoint | None:
     try:
         def num(k):
@@ -118,6 +133,22 @@ def check_log(log, resume: bool) -> None:
     if found != log.key:
         raise ResumeMismatch(f"cannot resume {log.path}: it was computed for other inputs or settings; "
                              "run without --resume or choose another --out")
+
+
+class MemoryWriter:
+    """Collects rows like ResultsWriter without a file (the Python API without an output folder)."""
+
+    def __init__(self, keep: dict[tuple, CwcPoint] | None = None):
+        self.rows: dict[tuple, CwcPoint] = dict(keep or {})
+
+    def add(self, point: CwcPoint) -> None:
+        self.rows[point.key] = point
+
+    def close(self) -> None:
+        pass
+
+    def finish(self, order: list[tuple]) -> None:
+        pass
 
 
 class ResultsWriter:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 from crosswind.reports import figures
-from crosswind.reports.cwc_report import CwcReportData, cwc_report
+from crosswind.reports.cwc_report import cwc_report, cwc_report_data, cwc_table_figures
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.grid import Grid, TargetSet
@@ -18,32 +18,48 @@ from crosswind.symbolic.grid import Grid, TargetSet
 from ..execution.executors import SerialExecutor, executor_name
 from ..inputs import RunSpec, Scenario, load_grid, load_scenario, load_targets
 from ..outputs.progress import progress_bar
-from ..outputs.results import ResultsWriter, fingerprint, resumable
+from ..outputs.results import MemoryWriter, ResultsWriter, csv_values, fingerprint, resumable
 
 
 @dataclass(frozen=True)
 class CwcRun:
-    points: list[CwcPoint]  # the requested points, grid order
-    csv: Path
+    """The CWC table of one vehicle: one point per requested grid point, grid order."""
+
+    points: list[CwcPoint]
+    csv: Path | None  # None: computed in memory (the Python API without an output folder)
     figures: dict
     report: ReportFiles | None
     wall_s: float
     simulations: int
     computed: int  # points computed in this invocation (the others were resumed)
     targets: str = ""  # "name (provenance status)" of the target set
+    vehicle: str = ""
 
     @property
     def failed(self) -> int:
         return sum(p.status != "ok" for p in self.points)
 
-    def summary(self) -> dict:
+    def required(self) -> list[CwcPoint]:
+        return [p for p in self.points if p.mark.endswith("*")]
+
+    def to_json(self) -> dict:
         return {"points": len(self.points), "failed": self.failed, "simulations": self.simulations,
-                "computed": self.computed, "wall_s": round(self.wall_s, 3), "results": str(self.csv),
-                "targets": self.targets,
-                "report": str(self.report.pdf) if self.report and self.report.pdf else None,
+                "computed": self.computed, "wall_s": round(self.wall_s, 3),
+                "results": None if self.csv is None else str(self.csv), "targets": self.targets,
+                "vehicle": self.vehicle, "report": str(self.report.pdf) if self.report and self.report.pdf else None,
                 "report_reason": None if self.report is None else self.report.reason,
                 "tex": str(self.report.tex) if self.report else None,
                 "figures": {k: str(v) for k, v in self.figures.items()}}
+
+    summary = to_json  # the earlier name
+
+    def rows(self) -> list[dict]:
+        """One dict per point keyed by the CSV header, holding the values cwc.csv writes."""
+        return [csv_values(p) for p in self.points]
+
+    def plot(self, path: Path) -> Path:
+        """The six-panel CWC figure (Figure 2 layout) of this table."""
+        return figures.cwc_panels({self.vehicle or "vehicle": rows_of(self.points)}, Path(path))
 
 
 def cwc_job(run: RunSpec, scenario: Scenario) -> CwcJob:
@@ -51,15 +67,16 @@ def cwc_job(run: RunSpec, scenario: Scenario) -> CwcJob:
                   run.bracket_top_ms)
 
 
-def compute_table(job: CwcJob, points: list, targets: TargetSet, csv_path: Path, executor: Executor,
+def compute_table(job: CwcJob, points: list, targets: TargetSet, csv_path: Path | None, executor: Executor,
                   resume: bool, progress: bool = False, key: str | None = None) -> tuple[list[CwcPoint], int]:
     """CWCs of ``points`` into ``csv_path`` as they finish; (requested rows in grid order, points computed now).
 
-    ``key`` records the inputs in the file (default: the job and the targets, names included).
+    ``key`` records the inputs in the file (default: the job and the targets, names included); without a
+    ``csv_path`` the rows stay in memory.
     """
     key = key or fingerprint(job, targets.rcwc_ms)
-    known = resumable(csv_path, key) if resume else {}
-    writer = ResultsWriter(csv_path, key, known)
+    known = resumable(csv_path, key) if resume and csv_path is not None else {}
+    writer = MemoryWriter(known) if csv_path is None else ResultsWriter(csv_path, key, known)
     computed = 0
     requested = {p.key for p in points}
     try:
@@ -74,25 +91,48 @@ def compute_table(job: CwcJob, points: list, targets: TargetSet, csv_path: Path,
     return [writer.rows[p.key] for p in points if p.key in writer.rows], computed
 
 
-def run_cwc(run: RunSpec, out_dir: Path, which: str = "all", executor: Executor | None = None, resume: bool = False,
-            progress: bool = False, report: bool | None = None) -> CwcRun:
-    t0 = time.perf_counter()
+def run_cwc(run: RunSpec, out_dir: Path | None, which: str = "all", executor: Executor | None = None,
+            resume: bool = False, progress: bool = False, report: bool | None = None) -> CwcRun:
+    """The CWC table of a run file's vehicle at the ``which`` points of its grid, against its targets."""
     scenario = load_scenario(run.vehicle, run.wind, run.coefficients)
     grid = load_grid(run.grid)
     targets = load_targets(run.targets, grid)
+    return cwc_table(scenario, grid, targets, which, out_dir, executor, resume, progress,
+                     run.report if report is None else report, run.tolerance_ms, run.bracket_top_ms, run.name,
+                     run_files(run))
+
+
+def cwc_table(scenario: Scenario, grid: Grid, targets: TargetSet, which: str = "all", out_dir: Path | None = None,
+              executor: Executor | None = None, resume: bool = False, progress: bool = False, report: bool = True,
+              tolerance_ms: float = 0.05, bracket_top_ms: float = 80.0, name: str = "cwc",
+              files: list[tuple[str, str]] | None = None) -> CwcRun:
+    """The CWC table of ``scenario``'s vehicle at the ``which`` points of ``grid``, against ``targets``.
+
+    With an ``out_dir``: cwc.csv (rows as they finish), the figures and, with ``report``, the PDF report;
+    without one the table is computed in memory only.
+    """
+    t0 = time.perf_counter()
     points = list(grid.select(which))
-    out_dir = Path(out_dir)
     executor = executor or SerialExecutor()
-    job = cwc_job(run, scenario)
-    ordered, computed = compute_table(job, points, targets, out_dir / "cwc.csv", executor, resume, progress)
+    job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings, tolerance_ms, bracket_top_ms)
+    csv_path = None if out_dir is None else Path(out_dir) / "cwc.csv"
+    ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
     wall = time.perf_counter() - t0
-    figs = cwc_figures(scenario, ordered, out_dir)
-    result = CwcRun(ordered, out_dir / "cwc.csv", figs, None, wall, sum(p.simulations for p in ordered), computed,
-                    f"{targets.name} ({targets.provenance.status})")
-    if run.report if report is None else report:
-        data = report_data(run, scenario, grid, targets, result, which, executor_name(executor))
-        result = dataclasses.replace(result, report=build(cwc_report(data), out_dir, "cwc-report"))
+    figs = {} if out_dir is None else cwc_figures(scenario, ordered, Path(out_dir))
+    result = CwcRun(ordered, csv_path, figs, None, wall, sum(p.simulations for p in ordered), computed,
+                    f"{targets.name} ({targets.provenance.status})", scenario.vehicle.name)
+    if out_dir is not None and report:
+        data = cwc_report_data(name, scenario, grid, targets, result, which, executor_name(executor),
+                               files or [("vehicle file", scenario.vehicle_file), ("wind-model file",
+                                                                                   scenario.wind_file)],
+                               tolerance_ms, bracket_top_ms)
+        result = dataclasses.replace(result, report=build(cwc_report(data), Path(out_dir), "cwc-report"))
     return result
+
+
+def run_files(run: RunSpec) -> list[tuple[str, str]]:
+    return [("run file", str(run.file)), ("vehicle file", str(run.vehicle)), ("wind-model file", str(run.wind)),
+            ("grid file", str(run.grid)), ("target-set file", str(run.targets))]
 
 
 def rows_of(points: list[CwcPoint]) -> list[dict]:
@@ -101,29 +141,6 @@ def rows_of(points: list[CwcPoint]) -> list[dict]:
 
 def cwc_figures(scenario: Scenario, points: list[CwcPoint], out_dir: Path) -> dict:
     beta = np.linspace(0.0, 90.0, 181)
-    curves = scenario.simulator().coefficient_curves(beta)
-    table = scenario.vehicle.final_coefficients()
-    return {
-        "cwc": figures.cwc_panels({scenario.vehicle.name: rows_of(points)}, out_dir / "cwc.png"),
-        "coefficients": figures.coefficient_curves(
-            beta, {f"{table.name} (model spline)": curves}, out_dir / "coefficients.png",
-            {"beta_deg": table.beta_deg} | {c: np.asarray(v) for c, v in table.curves.items()},
-            f"Aerodynamic coefficients ({table.provenance.status})"),
-    }
-
-
-def input_provenance(scenario: Scenario, grid: Grid, targets: TargetSet) -> list[tuple]:
-    v = scenario.vehicle
-    return [("vehicle", v.name, v.provenance), ("coefficients", v.aerodynamics.name, v.aerodynamics.provenance),
-            ("wind model", scenario.wind.name, scenario.wind.provenance), ("grid", grid.name, grid.provenance),
-            ("target set", targets.name, targets.provenance)]
-
-
-def report_data(run: RunSpec, scenario: Scenario, grid: Grid, targets: TargetSet, result: CwcRun, which: str,
-                executor: str) -> CwcReportData:
-    files = [("run file", str(run.file)), ("vehicle file", str(run.vehicle)), ("wind-model file", str(run.wind)),
-             ("grid file", str(run.grid)), ("target-set file", str(run.targets))]
-    return CwcReportData(run.name, scenario.vehicle, scenario.wind, scenario.env, scenario.settings.integration,
-                         result.points, which, result.figures, input_provenance(scenario, grid, targets), files,
-                         (targets.name, targets.provenance.status), run.tolerance_ms, run.bracket_top_ms,
-                         result.wall_s, result.computed, result.simulations, executor)
+    return cwc_table_figures(scenario.vehicle.name, rows_of(points), beta,
+                             scenario.simulator().coefficient_curves(beta), scenario.vehicle.final_coefficients(),
+                             out_dir)

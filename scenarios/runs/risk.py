@@ -8,9 +8,11 @@ vehicle content and cant, reused by later runs), hand the arrays to
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
@@ -18,12 +20,15 @@ from crosswind.optimise.risk import CwcSurface, Line, LineRisk, Threshold, asses
 from crosswind.optimise.risk.inputs import SectionArrays
 from crosswind.optimise.risk.surface import NoTargets, content_key, surface_axes, surface_nodes
 from crosswind.reports.latex import ReportFiles
+from crosswind.reports.risk_figures import risk_run_figures
+from crosswind.reports.risk_report import risk_report_files
 from crosswind.symbolic.cwc_table import CwcJob
 
 from ..execution.executors import SerialExecutor, executor_name
 from ..inputs import DEFAULT_LINE, Scenario, load_line, load_scenario
 from ..outputs.results import resumable
 from .cwc import compute_table
+from .risk_outputs import rows_of, write_csv
 
 
 @dataclass(frozen=True)
@@ -61,7 +66,11 @@ class RiskRun:
     wall_s: float
     executor: str
 
-    def summary(self) -> dict:
+    def rows(self) -> list[dict]:
+        """risk.csv's rows: one per section and direction (up first, then down)."""
+        return rows_of(self.line, self.sections, self.vehicle, self.compare)
+
+    def to_json(self) -> dict:
         risk, s = self.vehicle.risk, self.sections
         d, i = risk.worst()
         over = [] if self.threshold is None else np.argwhere(risk.over(self.threshold))
@@ -87,6 +96,8 @@ class RiskRun:
                               "surface_nodes_computed": self.compare.computed}
         return out
 
+    summary = to_json  # the earlier name
+
 
 def _speed(v: float):
     return None if not np.isfinite(v) else float(v)
@@ -97,8 +108,6 @@ def surface_job(scenario: Scenario) -> CwcJob:
 
 
 def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
     try:
         return version("crosswind")
     except PackageNotFoundError:
@@ -137,8 +146,6 @@ def build_surfaces(scenario: Scenario, line: Line, out_dir: Path, executor: Exec
 
 
 def _at_cant(job: CwcJob, cant_m: float) -> CwcJob:
-    import dataclasses
-
     return dataclasses.replace(job, env=dataclasses.replace(job.env, default_cant_m=cant_m))
 
 
@@ -156,8 +163,6 @@ def vehicle_risk(scenario: Scenario, line: Line, sections: SectionArrays, out_di
 def run_risk(line_file: Path | None = None, out_dir: Path = Path("out/risk"), vehicle_file: Path | None = None,
              compare_file: Path | None = None, wind_file: Path | None = None, threshold: Threshold | None = None,
              executor: Executor | None = None, progress: bool = False, report: bool = True) -> RiskRun:
-    from .risk_outputs import figures_of, report_of, write_csv
-
     t0 = time.perf_counter()
     scenario = load_scenario(vehicle_file, wind_file)
     other = load_scenario(compare_file, wind_file) if compare_file else None
@@ -169,11 +174,9 @@ def run_risk(line_file: Path | None = None, out_dir: Path = Path("out/risk"), ve
     main = vehicle_risk(scenario, line, sections, out_dir, executor, threshold, progress)
     second = None if other is None else vehicle_risk(other, line, sections, out_dir, executor, threshold, progress)
     csv_path = write_csv(out_dir / "risk.csv", line, sections, main, second)
-    figs = figures_of(line, sections, main, second, threshold, out_dir)
+    figs = risk_run_figures(line, sections, main, second, threshold, out_dir)
     run = RiskRun(line, sections, main, second, threshold, csv_path, figs, None, time.perf_counter() - t0,
                   executor_name(executor))
     if report:
-        import dataclasses
-
-        run = dataclasses.replace(run, report=report_of(run, out_dir))
+        run = dataclasses.replace(run, report=risk_report_files(run, run.rows(), out_dir))
     return run

@@ -8,9 +8,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from crosswind.scenarios import load_vehicle
 from crosswind.scenarios.cli import main
-from crosswind.scenarios.inputs import DEFAULT_CALIBRATION
+from crosswind.scenarios.inputs import DEFAULT_CALIBRATION, load_vehicle
 
 
 def _json(capsys) -> dict:

@@ -7,9 +7,8 @@ import json
 import pytest
 import yaml
 from crosswind.optimise.log import EvaluationLog
-from crosswind.scenarios import ScenarioError, load_vehicle
 from crosswind.scenarios.cli import main
-from crosswind.scenarios.inputs import DEFAULT_CALIBRATION, load_calibration
+from crosswind.scenarios.inputs import DEFAULT_CALIBRATION, ScenarioError, load_calibration, load_vehicle
 from crosswind.symbolic import Simulator
 
 

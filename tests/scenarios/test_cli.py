@@ -10,7 +10,7 @@ import sys
 import pytest
 from crosswind.scenarios.cli import main
 
-POINT = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--anc", "0", "--gust-ms", "30"]
+POINT = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--anc-ms2", "0", "--gust-peak-ms", "30"]
 JSON_KEYS = {"max_dq_q0", "bogie", "t_max_s", "mean_wind_ms", "gust_peak_ms", "speed_kmh", "wind_angle_deg",
              "anc_ms2", "model", "backend", "provenance"}
 
@@ -51,16 +51,16 @@ def test_vm_backend_agrees(capsys):
 
 
 @pytest.mark.parametrize("args,words", [
-    (["--speed-kmh", "-10", "--wind-angle-deg", "90", "--gust-ms", "30"], "must not be negative"),
-    (["--speed-kmh", "50", "--wind-angle-deg", "90", "--gust-ms", "30"], "below the model's range"),
-    (["--speed-kmh", "300", "--wind-angle-deg", "200", "--gust-ms", "30"], "0-180"),
-    (["--speed-kmh", "inf", "--wind-angle-deg", "90", "--gust-ms", "30"], "finite"),
-    (["--speed-kmh", "300", "--wind-angle-deg", "nan", "--gust-ms", "30"], "finite"),
-    (["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "-1"], "must not be negative"),
+    (["--speed-kmh", "-10", "--wind-angle-deg", "90", "--gust-peak-ms", "30"], "must not be negative"),
+    (["--speed-kmh", "50", "--wind-angle-deg", "90", "--gust-peak-ms", "30"], "below the model's range"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "200", "--gust-peak-ms", "30"], "0-180"),
+    (["--speed-kmh", "inf", "--wind-angle-deg", "90", "--gust-peak-ms", "30"], "finite"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "nan", "--gust-peak-ms", "30"], "finite"),
+    (["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "-1"], "must not be negative"),
     (["--speed-kmh", "300", "--wind-angle-deg", "90"], "required"),
 ])
 def test_invalid_arguments_exit_2_with_one_line(args, words, capsys):
-    with pytest.raises(SystemExit) if "required" in words or "finite" in words else _no_exit() as ctx:
+    with pytest.raises(SystemExit) if "finite" in words else _no_exit() as ctx:
         code = main(["simulate", *args])
     code = ctx.value.code if ctx is not None and hasattr(ctx, "value") else code
     err = capsys.readouterr().err.strip()
@@ -79,7 +79,7 @@ class _no_exit:
 def test_bad_vehicle_file_exits_2(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: broken\ncar_body: {mass_kg: -1}\n")
-    assert main(["simulate", str(bad), *POINT]) == 2
+    assert main(["simulate", "--vehicle", str(bad), *POINT]) == 2
     err = capsys.readouterr().err
     assert "bad.yaml" in err and "expected" in err and len(err.strip().splitlines()) == 1
 
@@ -88,6 +88,28 @@ def test_console_script_help_and_exit_code():
     exe = shutil.which("crosswind") or str(__import__("pathlib").Path(sys.executable).parent / "crosswind")
     help_text = subprocess.run([exe, "simulate", "--help"], capture_output=True, text=True)
     assert help_text.returncode == 0 and "--gust-peak-ms" in help_text.stdout and "illustrative" in help_text.stdout
-    bad = subprocess.run([exe, "simulate", "--speed-kmh", "300", "--wind-angle-deg", "95.5", "--gust-ms", "x"],
+    bad = subprocess.run([exe, "simulate", "--speed-kmh", "300", "--wind-angle-deg", "95.5", "--gust-peak-ms", "x"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "expected a number" in bad.stderr
+
+
+def test_earlier_spellings_keep_working_with_one_deprecation_line_each(capsys):
+    from crosswind.scenarios.inputs import DEFAULT_VEHICLE
+
+    code = main(["simulate", str(DEFAULT_VEHICLE), "--speed-kmh", "300", "--wind-angle-deg", "90", "--anc", "0",
+                 "--gust-ms", "30", "--model", "quasi-static", "--json"])
+    captured = capsys.readouterr()
+    assert code == 0
+    lines = captured.err.strip().splitlines()
+    assert sorted(lines) == sorted(["crosswind: --anc is deprecated; use --anc-ms2",
+                                    "crosswind: --gust-ms is deprecated; use --gust-peak-ms",
+                                    f"crosswind: the positional vehicle is deprecated; use --vehicle {DEFAULT_VEHICLE}"])
+    summary = json.loads(captured.out.strip().splitlines()[-1])
+    assert summary["gust_peak_ms"] == 30.0 and summary["anc_ms2"] == 0.0 and summary["vehicle"] == "hs-baseline"
+
+
+def test_help_lists_every_subcommand_without_loading_the_numerical_stack():
+    code = ("import sys; from crosswind.scenarios.cli import root; parser, module = root.build_parser([]); "
+            "print(module is None, 'casadi' in sys.modules, 'numpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60).stdout.split()
+    assert out == ["True", "False", "False"]

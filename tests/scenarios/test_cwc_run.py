@@ -13,10 +13,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from crosswind.scenarios import ScenarioError
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.execution.executors import LocalExecutor, SerialExecutor
-from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
+from crosswind.scenarios.inputs import DATA, ScenarioError, load_grid, load_run, load_targets
 from crosswind.scenarios.outputs.results import read_results
 from crosswind.scenarios.runs.cwc import run_cwc
 

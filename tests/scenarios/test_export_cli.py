@@ -33,7 +33,7 @@ def test_export_c_of_a_calibrated_vehicle_builds_and_agrees(tmp_path, calibratio
                                   aero_scale={**calibration.scenario.vehicle.aero_scale, "C_Mx": 1.07})
     files = write_calibrated(calibration, vehicle, tmp_path, "stage 1", "pytest", {"C_Mx": 1.07})
     out = tmp_path / "pkg"
-    assert main(["export", "c", str(files["vehicle"]), "--out", str(out)]) == 0
+    assert main(["export", "c", "--vehicle", str(files["vehicle"]), "--out", str(out)]) == 0
     assert "interoperable-test" in (out / "README.md").read_text()
     make = subprocess.run(["make", "-j2", "example"], cwd=out, capture_output=True, text=True, timeout=600)
     assert make.returncode == 0 and "warning" not in make.stderr.lower(), make.stderr
@@ -43,7 +43,7 @@ def test_export_c_of_a_calibrated_vehicle_builds_and_agrees(tmp_path, calibratio
         OperatingPoint.from_kmh(300, 90), 28.0)
     assert abs(value - py.max_dq_q0) <= 1e-9
     fmu = tmp_path / "interoperable.fmu"
-    assert main(["export", "fmu", str(files["vehicle"]), "--out", str(fmu), "--mean-wind-ms", "20"]) == 0
+    assert main(["export", "fmu", "--vehicle", str(files["vehicle"]), "--out", str(fmu), "--mean-wind-ms", "20"]) == 0
     validation = pytest.importorskip("fmpy.validation", reason="fmpy (a development dependency) validates the FMU")
     assert validation.validate_fmu(str(fmu)) == []
 

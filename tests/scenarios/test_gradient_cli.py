@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 
 import pytest
-from crosswind.scenarios import load_vehicle
 from crosswind.scenarios.cli import main
+from crosswind.scenarios.inputs import load_vehicle
 
 
 @pytest.mark.parametrize("argv", [

@@ -8,8 +8,15 @@ from pathlib import Path
 
 import pytest
 import yaml
-from crosswind.scenarios import ScenarioError, load_coefficients, load_vehicle, load_wind
-from crosswind.scenarios.inputs import DEFAULT_VEHICLE, DEFAULT_WIND, read_yaml
+from crosswind.scenarios.inputs import (
+    DEFAULT_VEHICLE,
+    DEFAULT_WIND,
+    ScenarioError,
+    load_coefficients,
+    load_vehicle,
+    load_wind,
+    read_yaml,
+)
 
 
 def test_embedded_files_load_with_provenance():

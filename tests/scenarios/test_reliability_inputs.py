@@ -14,7 +14,7 @@ from crosswind.scenarios.inputs import DATA, DEFAULT_CALIBRATION, DEFAULT_VEHICL
 
 from .reliability_helpers import CLI, one_line
 
-QS = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "30", "--model", "quasi-static"]
+QS = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "30", "--model", "quasi-static"]
 RUN = DATA / "runs" / "cwc-baseline.yaml"
 KINDS = ("vehicle", "wind", "coefficients", "run", "grid", "targets", "calibration", "retained")
 
@@ -40,7 +40,7 @@ def _feed(kind: str, path, tmp_path) -> list[str]:
     """The command line that reads ``path`` as a file of ``kind``."""
     out = ["--out", str(tmp_path / "out")]
     if kind == "vehicle":
-        return ["simulate", str(path), *QS]
+        return ["simulate", "--vehicle", str(path), *QS]
     if kind == "wind":
         return ["simulate", "--wind", str(path), *QS]
     if kind == "calibration":
@@ -87,7 +87,7 @@ def test_an_alias_bomb_is_refused_cheaply_in_a_child_with_little_memory(tmp_path
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
 
-    r = subprocess.run([*CLI, "simulate", str(path), *QS], capture_output=True, text=True, timeout=120,
+    r = subprocess.run([*CLI, "simulate", "--vehicle", str(path), *QS], capture_output=True, text=True, timeout=120,
                        preexec_fn=limit)
     assert r.returncode == 2 and "alias bomb" in one_line(r.stderr)
 
@@ -123,7 +123,7 @@ def _vehicle(tmp_path, **changes):
     ({"wheelset__rolling_radius_m": -0.46}, ["wheelset.rolling_radius_m", "positive"]),
 ])
 def test_physically_impossible_vehicles_are_refused_with_the_range(changes, words, tmp_path, capsys):
-    _refused(["simulate", str(_vehicle(tmp_path, **changes)), *QS], capsys, "vehicle.yaml", *words)
+    _refused(["simulate", "--vehicle", str(_vehicle(tmp_path, **changes)), *QS], capsys, "vehicle.yaml", *words)
 
 
 def test_an_absurd_aerodynamic_factor_is_refused(tmp_path, capsys):
@@ -131,7 +131,7 @@ def test_an_absurd_aerodynamic_factor_is_refused(tmp_path, capsys):
     data["aero_scale"] = {"C_Mx": 1e9}
     path = tmp_path / "vehicle.yaml"
     path.write_text(yaml.safe_dump(data))
-    _refused(["simulate", str(path), *QS], capsys, "aero_scale.C_Mx", "within 0.01-100")
+    _refused(["simulate", "--vehicle", str(path), *QS], capsys, "aero_scale.C_Mx", "within 0.01-100")
     coefficients = yaml.safe_load((DATA / "coefficients" / "hs-generic-leading-car.yaml").read_text())
     coefficients["reference_area_m2"] = 1e-300
     path = tmp_path / "coefficients.yaml"
@@ -235,7 +235,7 @@ def test_a_malformed_or_wrongly_shaped_screening_result(mutate, words, tmp_path,
 def test_a_failing_simulation_says_why(tmp_path, capsys):
     path = _vehicle(tmp_path, primary__vertical_stiffness_per_bogie_n_m=1e5,
                     primary__lateral_stiffness_per_axle_box_n_m=1e4)
-    assert main(["simulate", str(path), *QS[:-2], "--json"]) == 1
+    assert main(["simulate", "--vehicle", str(path), *QS[:-2], "--json"]) == 1
     captured = capsys.readouterr()
     line = one_line(captured.err)
     assert "simulation failed:" in line and "equilibrium" in line and "stiffnesses" in line
@@ -266,7 +266,7 @@ def test_a_lock_file_that_is_a_folder_is_a_usage_error(tmp_path, capsys):
 def test_no_traceback_reaches_the_user_from_a_real_process(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_bytes(b"name: \xff\n")
-    r = subprocess.run([*CLI, "simulate", str(bad), *QS], capture_output=True, text=True, timeout=120)
+    r = subprocess.run([*CLI, "simulate", "--vehicle", str(bad), *QS], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "UTF-8" in one_line(r.stderr)
     line = failure_line(KeyError("x"))  # what an unforeseen failure would print instead of a traceback
     assert "internal error (KeyError" in line and "CROSSWIND_TRACEBACK=1" in line and "\n" not in line

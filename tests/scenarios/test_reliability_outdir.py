@@ -107,7 +107,7 @@ def test_an_unusable_out_is_refused_before_any_simulation(tmp_path, command, cap
     monkeypatch.setattr(simulate.Simulator, "simulate", no_simulation)
     afile = tmp_path / "a-file"
     afile.write_text("not a folder\n")
-    extra = {"simulate": ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-ms", "30"],
+    extra = {"simulate": ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "30"],
              "cwc": ["--workers", "1"], "screen": ["--workers", "1", "--trajectories", "2"],
              "calibrate": ["--stage", "1", "--budget", "2", "--workers", "1"]}[command]
     for out in (afile, afile / "sub", tmp_path / ("x" * 300)):

@@ -1,0 +1,161 @@
+"""The Python API: every run as a function returning a typed result (``to_json()``, ``rows()``, ``plot()``).
+
+``import crosswind as cw`` maps these names onto the package root (lazily, so that the command line stays
+fast).  Every ``crosswind`` subcommand is a thin layer over one of them.  Batches run in this process unless
+an ``executor`` is given (anything with ``submit``: ``concurrent.futures``, a Dask client's executor, or
+``cw.local_workers(n)``).
+
+    import crosswind as cw
+    table = cw.cwc_table(cw.load_scenario(), points="calibration")
+    for row in table.rows():
+        print(row["speed_kmh"], row["cwc_ms"], row["rcwc_ms"])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from concurrent.futures import Executor
+from pathlib import Path
+
+from crosswind.optimise.risk import Threshold
+from crosswind.symbolic.parameters import OperatingPoint
+
+from .execution.executors import LocalExecutor
+from .inputs import (
+    DEFAULT_CALIBRATION,
+    DEFAULT_RUN,
+    Scenario,
+    load_calibration,
+    load_grid,
+    load_run,
+    load_scenario,
+    load_targets,
+)
+from .runs import cwc as cwc_run
+from .runs import export as export_run
+from .runs import risk as risk_run
+from .runs import screening as screening_run
+from .runs.cwc import CwcRun
+from .runs.export import ExportRun
+from .runs.gradient import run_gradient
+from .runs.pipeline import run_all
+from .runs.risk import RiskRun
+from .runs.screening import ScreeningRun
+from .runs.simulate import SimulationRun
+from .runs.simulate import simulate as simulate_run
+from .runs.stage1 import run_stage1
+from .runs.stage2 import run_stage2
+
+__all__ = ["calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario", "local_workers", "risk", "screen",
+           "simulate"]
+
+CALIBRATION_OUT = Path("out/calibration")
+
+
+def local_workers(workers: int | None = None) -> LocalExecutor:
+    """Worker processes on this machine (all cores by default); close it with ``.close()`` or ``with``."""
+    return LocalExecutor(workers)
+
+
+def _scenario(scenario: Scenario | None) -> Scenario:
+    return load_scenario() if scenario is None else scenario
+
+
+def simulate(scenario: Scenario | None = None, speed_kmh: float = 300.0, wind_angle_deg: float = 90.0,
+             anc_ms2: float = 0.0, gust_peak_ms: float = 30.0, cant_mm: float | None = None, model: str = "mbd",
+             backend: str = "compiled", out: Path | None = None) -> SimulationRun:
+    """One gust at one operating point (``cant_mm`` None: the wind file's default cant in curves)."""
+    scenario = _scenario(scenario)
+    cant_m = scenario.env.default_cant_m if cant_mm is None else cant_mm / 1000.0
+    op = OperatingPoint.from_kmh(speed_kmh, wind_angle_deg, anc_ms2, cant_m)
+    return simulate_run(scenario, op, gust_peak_ms, model, backend, out)
+
+
+def cwc_table(scenario: Scenario | None = None, points: str = "all", grid: Path | None = None,
+              targets: Path | None = None, out: Path | None = None, executor: Executor | None = None,
+              resume: bool = False, report: bool = True, tolerance_ms: float = 0.05,
+              bracket_top_ms: float = 80.0, progress: bool = False) -> CwcRun:
+    """The CWCs at ``points`` (all, calibration, required) of the grid file against the target file.
+
+    Grid and targets default to the embedded run's; without ``out`` nothing is written.
+    """
+    run = load_run(DEFAULT_RUN)
+    grid_data = load_grid(grid or run.grid)
+    target_data = load_targets(targets or run.targets, grid_data)
+    return cwc_run.cwc_table(_scenario(scenario), grid_data, target_data, points, out, executor, resume, progress,
+                             report, tolerance_ms, bracket_top_ms)
+
+
+def cwc_file(run_file: Path | None = None, out: Path | None = None, points: str = "all",
+             executor: Executor | None = None, resume: bool = False, report: bool | None = None,
+             progress: bool = False, vehicle: Path | None = None) -> CwcRun:
+    """The CWC table of a run file; ``vehicle`` replaces its vehicle (which then keeps its own coefficients)."""
+    run = load_run(run_file or DEFAULT_RUN)
+    if vehicle is not None:  # its own coefficient table: the run file's override is for the run file's vehicle
+        run = dataclasses.replace(run, vehicle=Path(vehicle).resolve(), coefficients=None)
+    return cwc_run.run_cwc(run, run.output_dir if out is None else out, points, executor, resume, progress,
+                           report)
+
+
+def screen(calibration: Path | None = None, out: Path = CALIBRATION_OUT / "screening",
+           executor: Executor | None = None, trajectories: int | None = None, seed: int | None = None,
+           model: str = "mbd", resume: bool = False, progress: bool = False, vehicle: Path | None = None
+           ) -> ScreeningRun:
+    """Morris screening of the calibration file's candidates; ``vehicle`` replaces its baseline."""
+    spec = _calibration(calibration, vehicle)
+    return screening_run.run_screening(spec, Path(out), executor or _serial(), trajectories, seed, model, progress,
+                                       resume)
+
+
+def calibrate(calibration: Path | None = None, method: str = "stages", stage: str = "all",
+              out: Path = CALIBRATION_OUT, executor: Executor | None = None, vehicle: Path | None = None,
+              **options):
+    """The interoperable vehicle: ``method`` 'stages' (``stage`` '1', '2' or 'all') or 'gradient'.
+
+    ``options`` are the run functions' own (budget, batch, seed, iterations, resume, report, progress for the
+    stages; variables, screening_file, jacobian, constrain, resume, report for the gradient method).
+    """
+    spec = _calibration(calibration, vehicle)
+    out, executor = Path(out), executor or _serial()
+    if method == "gradient":
+        return run_gradient(spec, out / "gradient", executor, **options)
+    if stage == "1":
+        screening = options.pop("screening_file", None) or out / "screening" / "retained.yaml"
+        return run_stage1(spec, out / "stage1", executor, screening, **options)
+    if stage == "2":
+        return run_stage2(spec, out / "stage2", executor, out / "stage1", **options)
+    return run_all(spec, out, executor, **options)
+
+
+def risk(line: Path | None = None, vehicle: Path | None = None, compare: Path | None = None,
+         wind: Path | None = None, threshold: Threshold | None = None, out: Path = Path("out/risk"),
+         executor: Executor | None = None, report: bool = True, progress: bool = False) -> RiskRun:
+    """Line-level risk of a vehicle (and a second one to compare) on a line file (default: the example line)."""
+    return risk_run.run_risk(line, Path(out), vehicle, compare, wind, threshold, executor, progress, report)
+
+
+def export_c(scenario: Scenario | None = None, out: Path = Path("out/c-package"),
+             command: str = "crosswind (Python API)") -> ExportRun:
+    """The vehicle as a standalone C package in the folder ``out``."""
+    return export_run.export_c(_scenario(scenario), Path(out), command)
+
+
+def export_fmu(scenario: Scenario | None = None, out: Path = Path("out/vehicle.fmu"), speed_kmh: float = 300.0,
+               wind_angle_deg: float = 90.0, anc_ms2: float = 0.0, cant_mm: float | None = None,
+               mean_wind_ms: float = 0.0, command: str = "crosswind (Python API)") -> ExportRun:
+    """The vehicle as an FMI 3.0 Model Exchange FMU at ``out``, starting at rest at the given point."""
+    scenario = _scenario(scenario)
+    cant_m = scenario.env.default_cant_m if cant_mm is None else cant_mm / 1000.0
+    op = OperatingPoint.from_kmh(speed_kmh, wind_angle_deg, anc_ms2, cant_m)
+    return export_run.export_fmu(scenario, op, mean_wind_ms, Path(out), command)
+
+
+def _calibration(path: Path | None, vehicle: Path | None):
+    """The calibration file, its baseline replaced by ``vehicle`` when one is given."""
+    if vehicle is None:
+        return load_calibration(path or DEFAULT_CALIBRATION)
+    return load_calibration(path or DEFAULT_CALIBRATION, vehicle=vehicle)
+
+
+def _serial():
+    return cwc_run.SerialExecutor()

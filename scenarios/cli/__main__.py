@@ -1,0 +1,7 @@
+"""``python -m crosswind.scenarios.cli``: the same as the ``crosswind`` command."""
+
+import sys
+
+from .root import main
+
+sys.exit(main())

@@ -1,0 +1,206 @@
+"""``crosswind calibrate``: the interoperable vehicle — stage 1, stage 2, the whole pipeline, or the gradient method."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from contextlib import ExitStack
+from pathlib import Path
+
+from .. import api
+from ..errors import UsageError
+from ..outputs.outdir import claimed, command_line
+from . import flags
+from .common import executor_for, print_json, progress_wanted
+from .root import EXIT_FAILED, EXIT_OK, PROVENANCE_NOTE
+from .screen import CALIBRATION_OUT, calibration_flags
+
+METHODS = ("stages", "gradient")
+VARIABLE_SETS = ("retained", "stage2", "all")
+CONSTRAINT_SETS = ("calibration", "required", "all")
+STAGE_FOLDERS = ("screening", "stage1", "stage2", "validation")
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.description = (
+        "Stage 1: Bayesian optimisation (GPy) of the retained multibody and aerodynamic variables so that max ΔQ/Q0 "
+        "at the 16 calibration points, driven by their target gusts, sits at the limit. Stage 2: from stage 1's "
+        "best vehicle, an Ipopt NLP over factor knots of C_Fy, C_Fz, C_Mx, C_Mz (cumulative change and topology "
+        "kept) with hard constraints y_k >= 0.9 (CWC <= RCWC), on GP models checked by simulation until the "
+        "simulated responses comply. 'all': screening, stage 1, stage 2 and the 77-point validation of the "
+        "nominal, stage-1 and stage-2 vehicles, with one report; each stage continues from results of the same "
+        "inputs. --method gradient: SLSQP from the nominal vehicle with exact sensitivities through the compiled "
+        "model, hard y_k >= 0.9 over the points --constrain names. Every evaluation is logged as it finishes; "
+        "--resume continues a killed run. Writes the vehicle as a complete YAML file and a run file for "
+        "'crosswind cwc'. Exit 1 when the constraints cannot be met. " + PROVENANCE_NOTE)
+    calibration_flags(p)
+    p.add_argument("--stage", choices=("1", "2", "all"), default=None,
+                   help="1: Bayesian optimisation; 2: constrained refinement (reads OUT/stage1); all: the pipeline "
+                        "(required unless --method gradient)")
+    p.add_argument("--method", choices=METHODS, default=None,
+                   help="stages: the two-stage pipeline (--stage); gradient: SLSQP with exact sensitivities "
+                        "through the compiled model, hard y_k >= 0.9 (writes OUT/gradient)")
+    p.add_argument("--variables", choices=VARIABLE_SETS, default=None,
+                   help="gradient method's variables: the screening's retained set, all 24 candidates "
+                        "(default), or all with the stage-2 knot factors and their curve constraints")
+    p.add_argument("--jacobian", choices=("exact", "fd"), default=None,
+                   help="gradient method's Jacobians: exact adjoint (default) or finite differences")
+    p.add_argument("--constrain", choices=CONSTRAINT_SETS, default=None,
+                   help="gradient method's table points for the hard constraint CWC <= RCWC and the objective: the "
+                        "16 calibration points (default), the points the standard requires, or all 77")
+    p.add_argument("--iterations", type=flags.at_least(1, 1000), default=None,
+                   help="stage-2 verify iterations (default: the file's)")
+    p.add_argument("--budget", type=flags.at_least(2, 100_000), default=None,
+                   help="stage-1 objective evaluations (default: the file's, 150)")
+    p.add_argument("--batch", type=int, choices=(1, 2), default=None,
+                   help="stage-1 points per BO step (default: the file's)")
+    p.add_argument("--screening", type=Path, default=None,
+                   help="retained.yaml of the screening (default: OUT/screening/retained.yaml)")
+    flags.output(p, CALIBRATION_OUT, "calibration folder; each stage writes its own subfolder",
+                 resume="continue from the evaluation log of the same inputs")
+    p.set_defaults(func=run)
+
+
+def method_of(args) -> str:
+    """'gradient' or 'stages'; UsageError (exit 2) for contradictory combinations."""
+    method = args.method or "stages"
+    gradient_only = [f"--{n}" for n in ("variables", "jacobian", "constrain") if getattr(args, n) is not None]
+    if method == "gradient":
+        if args.stage is not None:
+            raise UsageError(f"--stage {args.stage} contradicts --method gradient (the gradient method is one step)")
+        stage_only = [f"--{n}" for n in ("budget", "batch", "iterations", "seed") if getattr(args, n) is not None]
+        if stage_only:
+            raise UsageError(f"{', '.join(stage_only)} apply to the staged method, not to --method gradient")
+        return method
+    if gradient_only:
+        raise UsageError(f"{', '.join(gradient_only)} apply to --method gradient only")
+    if args.stage is None:
+        raise UsageError("give --stage 1|2|all, or --method gradient")
+    if args.stage == "all" and args.screening is not None:
+        raise UsageError("--screening names stage 1's input; --stage all runs its own screening into OUT/screening")
+    return method
+
+
+def run(args) -> int:
+    method = method_of(args)
+    if method == "gradient":
+        return _gradient(args)
+    return {"1": _stage1, "2": _stage2, "all": _pipeline}[args.stage](args)
+
+
+def _claims(args, folders) -> ExitStack:
+    held = ExitStack()
+    for folder in folders:
+        held.enter_context(claimed(folder, command_line()))
+    return held
+
+
+def _stage1(args) -> int:
+    with _claims(args, [args.out / "stage1"]), executor_for(args) as executor:
+        r = api.calibrate(args.calibration, "stages", "1", args.out, executor, args.vehicle,
+                          screening_file=args.screening, budget=args.budget, batch=args.batch, seed=args.seed,
+                          resume=args.resume, progress=progress_wanted(args), report=not args.no_report)
+    s = r.to_json() if hasattr(r, "to_json") else r.summary()
+    print(f"crosswind calibrate --stage 1 — {s['evaluations']} evaluations ({s['failed']} failed), best J = "
+          f"{s['best_J']:.4g} (evaluation {s['best_index'] + 1}), {s['simulations']} simulations, "
+          f"{s['wall_s']:.1f} s, main-process share {s['main_process_share']:.2f}")
+    print("  y_k at the best point: " + " ".join("--" if y is None else f"{y:.3f}" for y in s["y"]))
+    print_calibration_cwc(s["calibration_cwc"])
+    for kind in ("log", "vehicle", "run"):
+        print(f"  {kind}: {s[kind]}")
+    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + ')'}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK
+
+
+def _stage2(args) -> int:
+    with _claims(args, [args.out / "stage2"]), executor_for(args) as executor:
+        r = api.calibrate(args.calibration, "stages", "2", args.out, executor, args.vehicle, resume=args.resume,
+                          progress=progress_wanted(args), iterations=args.iterations)
+    s = r.to_json() if hasattr(r, "to_json") else r.summary()
+    print(f"crosswind calibrate --stage 2 — {s['evaluations']} evaluations, {s['iterations']} verify iterations "
+          f"({'converged' if s['converged'] else 'iteration budget used'}), best objective {s['best_J']:.4g}, "
+          f"{s['simulations']} simulations, {s['wall_s']:.1f} s, main-process share {s['main_process_share']:.2f}")
+    _print_compliance(s)
+    for kind in ("log", "vehicle", "run"):
+        print(f"  {kind}: {s[kind]}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK if s["compliant"] and s["max_violation_ms"] <= 0 else EXIT_FAILED
+
+
+def _pipeline(args) -> int:
+    # the pipeline's folder and each stage's: a single-stage run into one of them must wait too
+    folders = [args.out, *(args.out / name for name in STAGE_FOLDERS)]
+    with _claims(args, folders), executor_for(args) as executor:
+        r = api.calibrate(args.calibration, "stages", "all", args.out, executor, args.vehicle,
+                          progress=progress_wanted(args), report=not args.no_report, budget=args.budget,
+                          batch=args.batch, seed=args.seed, iterations=args.iterations)
+    s = r.to_json() if hasattr(r, "to_json") else r.summary()
+    print(f"crosswind calibrate --stage all — {s['simulations']} simulations, {s['wall_s']:.1f} s")
+    for name, st in s["stages"].items():
+        print(f"  {name}: {st['wall_s']:.1f} s, {st['simulations']} simulations, main-process share "
+              f"{st['main_process_share']:.2f}{' (complete results reused)' if st['skipped'] else ''}")
+    stage2 = r.stage2.to_json() if hasattr(r.stage2, "to_json") else r.stage2.summary()
+    _print_compliance(stage2)
+    for label, v in s["validation"].items():
+        for c in v["per_condition"]:
+            lo, hi = c["min_margin_ms"], c["max_margin_ms"]
+            text = "--" if lo is None else f"{lo:+.2f} .. {hi:+.2f}"
+            print(f"  validation {label}: a_nc {c['anc_ms2']:g} β_w {c['wind_angle_deg']:g}°: CWC − RCWC {text} m/s "
+                  f"over {c['points']} points")
+    print(f"  vehicle: {s['vehicle']}")
+    print(f"  run: {s['run']}")
+    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + '); LaTeX source: ' + str(s['tex'])}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK if s["compliant"] else EXIT_FAILED
+
+
+def _gradient(args) -> int:
+    out = args.out / "gradient"
+    variables = args.variables or "all"
+    screening = args.screening or args.out / "screening" / "retained.yaml"
+    if variables == "retained" and not screening.is_file():  # before any folder is claimed or worker started
+        raise UsageError("--variables retained needs the screening's retained.yaml (run 'crosswind screen' or give "
+                         "--screening)")
+    options = {"constrain": args.constrain} if args.constrain is not None else {}
+    with _claims(args, [out]), executor_for(args) as executor:
+        r = api.calibrate(args.calibration, "gradient", "all", args.out, executor, args.vehicle, variables=variables,
+                          screening_file=screening, jacobian=args.jacobian or "exact", resume=args.resume,
+                          report=not args.no_report, **options)
+    s = r.to_json() if hasattr(r, "to_json") else r.summary()
+    print(f"crosswind calibrate --method gradient — {s['iterations']} iterations ({s['message']}), J = {s['J']:.4g}, "
+          f"{s['simulations']} simulations + {s['sensitivity_simulations']} sensitivity simulations, "
+          f"{s['wall_s']:.1f} s, variables {variables} ({len(s['active'])})"
+          + (f", constrained at the {s['constrain']} points" if "constrain" in s else ""))
+    print("  y_k: " + " ".join(f"{y:.4f}" for y in s["y"]))
+    print_calibration_cwc(s["calibration_cwc"])
+    print("  all calibration CWCs within [RCWC - 0.25, RCWC]" if s["within_goal"]
+          else "  NOT all calibration CWCs within [RCWC - 0.25, RCWC]")
+    for kind in ("log", "vehicle", "run"):
+        print(f"  {kind}: {s[kind]}")
+    skipped = "skipped (--no-report)" if args.no_report else f"no PDF ({s['report_reason']})"
+    print(f"  report: {s['report'] or skipped}")
+    if args.json:
+        print_json(s)
+    return EXIT_OK if s["feasible"] and s["within_goal"] else EXIT_FAILED
+
+
+def _print_compliance(s: dict) -> None:
+    print_calibration_cwc(s["calibration_cwc"])
+    if s["compliant"] and s["max_violation_ms"] <= 0:
+        print("  compliant: every calibration CWC at or below its RCWC (simulated)")
+    else:
+        print(f"  NOT compliant within the budget: smallest simulated shortfall of y_k below 0.9 reached "
+              f"{s['best_violation']:.4f}; worst calibration CWC above its RCWC by {s['max_violation_ms']:.3f} m/s; "
+              "the compliant-most vehicle was written")
+
+
+def print_calibration_cwc(rows: list[dict]) -> None:
+    for p in rows:
+        margin = "--" if p["margin_ms"] is None else f"{p['margin_ms']:+.2f}"
+        cwc = "--" if p["cwc_ms"] is None else format(p["cwc_ms"], ".2f")
+        print(f"  CWC a_nc {p['anc_ms2']:g} β_w {p['wind_angle_deg']:g}° {p['speed_kmh']:g} km/h: {cwc} m/s vs "
+              f"RCWC {p['rcwc_ms']:.2f} ({margin})", file=sys.stdout)

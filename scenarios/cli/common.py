@@ -1,0 +1,97 @@
+"""What every subcommand shares once its module is loaded: the error types the root maps to exit codes,
+the executor a command asks for, the vehicle it names, the operating point it checks, how it prints."""
+
+from __future__ import annotations
+
+import json
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+from crosswind.symbolic.parameters import MIN_SPEED_KMH, OperatingPoint
+from crosswind.symbolic.simulate import OutOfRange
+
+from ..errors import ScenarioError, UsageError
+from ..execution.dask_executor import ClusterLost
+from ..execution.executors import close, make_executor
+from ..outputs.results import ResumeMismatch
+
+#: exit 2, "error: ..."
+USAGE_ERRORS = (UsageError, OutOfRange, ResumeMismatch)
+#: exit 2, "error in input file: ..."
+INPUT_ERRORS = (ScenarioError,)
+#: exit 1, the results so far kept
+RUN_FAILURES = (ClusterLost,)
+
+#: limits a value has whether it comes from a file or from the command line
+SPEED_RANGE_KMH = (108.0, 600.0)
+ANC_RANGE_MS2 = (0.0, 3.0)
+CANT_RANGE_MM = (0.0, 250.0)
+GUST_RANGE_MS = (0.0, 150.0)
+WIND_ANGLE_RANGE_DEG = (0.0, 180.0)
+
+
+def within(name: str, value: float, bounds: tuple[float, float], unit: str) -> float:
+    lo, hi = bounds
+    if not lo <= value <= hi:
+        word = "must not be negative" if value < 0 <= lo else f"must be within {lo:g}-{hi:g} {unit}"
+        raise UsageError(f"{name} {word}, found {value:g}")
+    return value
+
+
+def operating_point(args, default_cant_m: float) -> OperatingPoint:
+    """The operating point of ``--speed-kmh --wind-angle-deg --anc-ms2 --cant-mm``, checked like file values."""
+    if args.speed_kmh < 0:
+        raise UsageError(f"--speed-kmh must not be negative, found {args.speed_kmh:g}")
+    if args.speed_kmh < MIN_SPEED_KMH:
+        raise UsageError(f"--speed-kmh {args.speed_kmh:g} is below the model's range (>= {MIN_SPEED_KMH:.0f} km/h)")
+    within("--speed-kmh", args.speed_kmh, SPEED_RANGE_KMH, "km/h")
+    within("--wind-angle-deg", args.wind_angle_deg, WIND_ANGLE_RANGE_DEG, "deg")
+    within("--anc-ms2", args.anc_ms2, ANC_RANGE_MS2, "m/s²")
+    cant_mm = default_cant_m * 1000.0 if args.cant_mm is None else args.cant_mm
+    within("--cant-mm", cant_mm, CANT_RANGE_MM, "mm")
+    return OperatingPoint.from_kmh(args.speed_kmh, args.wind_angle_deg, args.anc_ms2, cant_mm / 1000.0)
+
+
+def vehicle_file(args) -> Path | None:
+    """``--vehicle``, or the earlier positional vehicle (deprecated); both at once is a contradiction."""
+    positional = getattr(args, "vehicle_positional", None)
+    if positional is not None:
+        if args.vehicle is not None:
+            raise UsageError(f"give the vehicle once: --vehicle {args.vehicle} and the positional {positional}")
+        print(f"crosswind: the positional vehicle is deprecated; use --vehicle {positional}", file=sys.stderr)
+        return positional
+    return args.vehicle
+
+
+@contextmanager
+def executor_for(args):
+    """The executor the arguments ask for, closed when the command is done."""
+    if args.dask_wait_s < 0:
+        raise UsageError(f"--dask-wait-s must not be negative, found {args.dask_wait_s:g}")
+    options = {"wait_for_workers_s": args.dask_wait_s} if args.dask is not None else {}
+    executor = make_executor(args.workers, args.dask, **options)
+    try:
+        yield executor
+    finally:
+        close(executor)
+
+
+def progress_wanted(args) -> bool:
+    return sys.stderr.isatty() and not args.json
+
+
+def _json_default(obj):
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    return str(obj)
+
+
+def print_json(summary: dict) -> None:
+    print(json.dumps(summary, default=_json_default))
+
+
+def print_provenance(provenance: dict[str, str]) -> None:
+    for name, status in provenance.items():
+        print(f"  data: {name}: {status}")

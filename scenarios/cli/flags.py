@@ -1,0 +1,103 @@
+"""Flag groups shared by the subcommands, defined once and meaning the same everywhere.
+
+Documented names carry their units (``--anc-ms2``, ``--gust-peak-ms``, ``--cant-mm``); earlier spellings
+keep working, hidden from ``--help``, each with one deprecation line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+VEHICLE_HELP = "vehicle YAML (default: embedded hs-baseline)"
+WIND_HELP = "wind-model YAML (default: embedded en14067-6-reconstructed)"
+
+
+def at_least(minimum: int, maximum: int | None = None):
+    """argparse type: a whole number >= minimum (and <= maximum)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, found {text!r}") from None
+        if value < minimum or (maximum is not None and value > maximum):
+            top = f" and at most {maximum}" if maximum is not None else ""
+            raise argparse.ArgumentTypeError(f"expected at least {minimum}{top}, found {value}")
+        return value
+
+    return parse
+
+
+def finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, found {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, found {text!r}")
+    return value
+
+
+def deprecated(new: str):
+    """An argparse action for an earlier spelling: stores like ``new`` and says so once on stderr."""
+    class Deprecated(argparse.Action):
+        def __call__(self, parser, namespace, values, option_string=None):
+            print(f"crosswind: {option_string} is deprecated; use {new}", file=sys.stderr)
+            setattr(namespace, self.dest, values)
+
+    return Deprecated
+
+
+def alias(p: argparse.ArgumentParser, old: str, new: str, dest: str, **kwargs) -> None:
+    """``old`` as a hidden, deprecated spelling of ``new``."""
+    p.add_argument(old, dest=dest, action=deprecated(new), help=argparse.SUPPRESS, **kwargs)
+
+
+def vehicle(p: argparse.ArgumentParser, what: str = VEHICLE_HELP, positional: bool = False) -> None:
+    """``--vehicle FILE``; ``positional``: the earlier positional vehicle too (deprecated, hidden)."""
+    p.add_argument("--vehicle", type=Path, default=None, help=what)
+    if positional:
+        p.add_argument("vehicle_positional", nargs="?", type=Path, metavar="VEHICLE", help=argparse.SUPPRESS)
+
+
+def wind(p: argparse.ArgumentParser, what: str = WIND_HELP) -> None:
+    p.add_argument("--wind", type=Path, default=None, help=what)
+
+
+def operating_point(p: argparse.ArgumentParser, required: bool = True) -> None:
+    """Speed, wind angle, a_nc and cant of one operating point (limits are checked against the quantity table)."""
+    p.add_argument("--speed-kmh", type=finite_float, required=required, default=None if required else 300.0,
+                   help="train speed [km/h], 108-600" + ("" if required else " (default 300)"))
+    p.add_argument("--wind-angle-deg", type=finite_float, required=required, default=None if required else 90.0,
+                   help="angle between wind and track [deg], 0-180 (90 = perpendicular)"
+                        + ("" if required else " (default 90)"))
+    p.add_argument("--anc-ms2", dest="anc_ms2", type=finite_float, default=0.0,
+                   help="uncompensated lateral acceleration a_nc [m/s²], 0-3 (0 = straight track; default 0)")
+    alias(p, "--anc", "--anc-ms2", "anc_ms2", type=finite_float)
+    p.add_argument("--cant-mm", type=finite_float, default=None,
+                   help="cant in curves [mm], 0-250 (default: the wind file's; straight track has none)")
+
+
+def execution(p: argparse.ArgumentParser) -> None:
+    """Where the batches run: local worker processes, or a Dask cluster."""
+    p.add_argument("--workers", type=at_least(1, 256), default=None,
+                   help="local worker processes (default: all cores; 1: in this process)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS instead "
+                   "(e.g. tcp://host:8786); an unreachable address fails within a few seconds")
+    p.add_argument("--dask-wait-s", type=finite_float, default=60.0, metavar="SECONDS",
+                   help="with --dask: how long to wait for a worker when every worker is gone before stopping "
+                        "with the results so far (default 60)")
+
+
+def output(p: argparse.ArgumentParser, default: Path | None, what: str, resume: str | None = None,
+           report: bool = True, required: bool = False) -> None:
+    """``--out`` (a folder unless ``what`` says a file), ``--resume`` where it exists, ``--no-report``, ``--json``."""
+    text = what + ("" if default is None else f" (default: {default})")
+    p.add_argument("--out", type=Path, default=default, required=required, help=text)
+    if resume:
+        p.add_argument("--resume", action="store_true", help=resume)
+    if report:
+        p.add_argument("--no-report", action="store_true", help="skip the LaTeX/PDF report")
+    p.add_argument("--json", action="store_true", help="last stdout line: one JSON summary; no progress bar")

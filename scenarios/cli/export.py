@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import zipfile
 from pathlib import Path
 
 from .. import api
@@ -65,7 +66,18 @@ def fmu_path(out: Path) -> Path:
     check_output_dir(path.parent if str(path.parent) else Path("."), "the folder of --out")
     if path.is_dir():
         raise UsageError(f"--out {path} is a folder, not a .fmu file")
+    if path.exists() and not _our_fmu(path):
+        raise UsageError(f"--out {path} exists and is not an FMU crosswind wrote; choose another file name")
     return path
+
+
+def _our_fmu(path: Path) -> bool:
+    """An FMU crosswind wrote: a zip whose model description carries crosswind's provenance block."""
+    try:
+        with zipfile.ZipFile(path) as fmu:
+            return "crosswind version:" in fmu.read("modelDescription.xml").decode("utf-8", "replace")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
 
 
 def run_fmu(args) -> int:

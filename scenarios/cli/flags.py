@@ -40,6 +40,13 @@ def finite_float(text: str) -> float:
     return value
 
 
+def out_path(text: str) -> Path:
+    """argparse type of --out: a path, never an empty text (which would mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a folder or file name, found an empty text")
+    return Path(text)
+
+
 def deprecated(new: str):
     """An argparse action for an earlier spelling: stores like ``new`` and says so once on stderr."""
     class Deprecated(argparse.Action):
@@ -95,7 +102,7 @@ def output(p: argparse.ArgumentParser, default: Path | None, what: str, resume: 
            report: bool = True, required: bool = False) -> None:
     """``--out`` (a folder unless ``what`` says a file), ``--resume`` where it exists, ``--no-report``, ``--json``."""
     text = what + ("" if default is None else f" (default: {default})")
-    p.add_argument("--out", type=Path, default=default, required=required, help=text)
+    p.add_argument("--out", type=out_path, default=default, required=required, help=text)
     if resume:
         p.add_argument("--resume", action="store_true", help=resume)
     if report:

@@ -1,8 +1,12 @@
 """Output folders: checked before any work starts, owned by one run at a time, written atomically.
 
-A run takes an ``fcntl`` lock on ``OUT/.crosswind.lock`` for its whole
-duration; a second run into the same folder stops at once with a one-line
-error naming the holder.  The lock dies with its process (a kill frees it).
+The rule every subcommand follows (one function, ``claimed``): a run writes only into a new or empty folder
+or one crosswind marked as its own — the ``.crosswind.lock`` file every run leaves there, which folders of
+earlier versions hold too; a non-empty folder without it is a user's and is refused, naming a few of its
+files.  While it runs, the run holds an ``fcntl`` lock on that file, and the lock covers the whole tree: a
+second run into the same folder, into a folder inside it or into one around it stops at once with a
+one-line error naming the holder; the runs one command nests share its claim.  The lock dies with its
+process (a kill frees it).
 """
 
 from __future__ import annotations
@@ -41,10 +45,94 @@ def _short(path: Path) -> str:
     return text if len(text) <= 120 else f"{text[:60]}...{text[-40:]}"
 
 
+#: folders this process holds: the runs one command nests (stages, variants) share its claim
+_HELD: set[Path] = set()
+#: how many entries of a folder tree are looked through for runs holding a subfolder
+_SCAN_LIMIT = 20_000
+
+
+def _holder(lock_path: Path) -> str | None:
+    """Who holds ``lock_path`` (None: nobody alive does)."""
+    try:
+        fh = open(lock_path)
+    except OSError:
+        return None
+    with fh:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            return _describe(fh.read().strip())
+        fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+    return None
+
+
+def _describe(text: str) -> str:
+    try:
+        info = json.loads(text)
+        return f"pid {info['pid']} on {info['host']} ({info['command']}, since {info['since']})"
+    except (ValueError, KeyError, TypeError):
+        return text or "another crosswind run"
+
+
+def _shared(real: Path) -> bool:
+    return any(real == held or held in real.parents for held in _HELD)
+
+
+def refuse_foreign(path: Path) -> None:
+    """A folder with files but without crosswind's mark (its lock file) is a user's: never written into."""
+    if not path.is_dir() or (path / LOCK_NAME).exists():
+        return
+    found = sorted(p.name for p in path.iterdir() if not p.name.startswith(".crosswind-"))
+    if found:
+        shown = ", ".join(found[:3]) + (f" and {len(found) - 3} more" if len(found) > 3 else "")
+        raise UsageError(f"output folder {_short(path)} holds files crosswind did not write ({shown}); "
+                         "choose a new or empty folder (or one an earlier crosswind run wrote)")
+
+
+def refuse_nested(real: Path) -> None:
+    """Any live run holding a folder above ``real`` or below it owns that whole tree."""
+    for above in real.parents:
+        holder = _holder(above / LOCK_NAME)
+        if holder:
+            raise UsageError(f"output folder {_short(real)} lies inside {_short(above)}, in use by {holder}; "
+                             "wait for it or choose another --out")
+    if not real.is_dir():
+        return
+    for n, (folder, _dirs, files) in enumerate(os.walk(real)):
+        if n > _SCAN_LIMIT:
+            break
+        if Path(folder) != real and LOCK_NAME in files and (holder := _holder(Path(folder) / LOCK_NAME)):
+            raise UsageError(f"output folder {_short(real)} contains {_short(Path(folder))}, in use by {holder}; "
+                             "wait for it or choose another --out")
+
+
 @contextmanager
 def claimed(path: Path, command: str):
-    """Hold ``path`` for this run; refuses (UsageError) when another live run holds it."""
+    """Hold ``path`` (and the tree below it) for this run; refuses (UsageError) a folder another live run
+    holds, one inside or around such a folder, and a non-empty folder crosswind did not write."""
+    if str(path) == "":
+        raise UsageError("--out must name a folder, found an empty text")
+    real = Path(path).resolve()
+    if _shared(real):  # a run nested in this command's own claim (a stage of --stage all, say)
+        yield check_output_dir(path)
+        return
+    try:
+        refuse_nested(real)
+        refuse_foreign(real)
+    except OSError as exc:  # a name too long, a folder that cannot be read
+        raise UsageError(f"--out {_short(real)} cannot be written ({exc.strerror or exc})") from None
     path = check_output_dir(path)
+    with _locked(path, command):
+        _HELD.add(real)
+        try:
+            yield path
+        finally:
+            _HELD.discard(real)
+
+
+@contextmanager
+def _locked(path: Path, command: str):
     lock_path = path / LOCK_NAME
     try:
         fh = open(lock_path, "a+")
@@ -55,13 +143,8 @@ def claimed(path: Path, command: str):
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
         fh.seek(0)
-        holder = fh.read().strip() or "another crosswind run"
+        holder = _describe(fh.read().strip())
         fh.close()
-        try:
-            info = json.loads(holder)
-            holder = f"pid {info['pid']} on {info['host']} ({info['command']}, since {info['since']})"
-        except (ValueError, KeyError, TypeError):
-            pass
         raise UsageError(f"output folder {path} is in use by {holder}; wait for it or choose another --out") from None
     try:
         fh.seek(0)
@@ -69,7 +152,7 @@ def claimed(path: Path, command: str):
         fh.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "command": command,
                              "since": time.strftime("%Y-%m-%d %H:%M:%S")}))
         fh.flush()
-        yield path
+        yield
     finally:
         try:
             fh.seek(0)

@@ -1,0 +1,111 @@
+"""Output folders belong to crosswind or are refused; one live run holds a whole folder tree (issue 17)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from crosswind.scenarios.cli import main
+from crosswind.scenarios.cli.export import _our_fmu
+from crosswind.scenarios.errors import UsageError
+from crosswind.scenarios.outputs.outdir import LOCK_NAME, claimed
+
+QS = ["--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "30"]
+
+
+def _one_line(err: str) -> str:
+    lines = [line for line in err.strip().splitlines() if line]
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+@pytest.mark.parametrize("command,name", [
+    (["cwc", "--points", "calibration", "--workers", "1", "--no-report"], "cwc.csv"),
+    (["simulate", *QS], "time_series.csv"),
+    (["export", "c"], "Makefile"),
+    (["risk", "--workers", "1", "--no-report"], "risk.csv"),
+])
+def test_a_folder_crosswind_did_not_write_is_refused_and_left_untouched(command, name, tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / name).write_text("the user's own file\n")
+    (mine / "notes.txt").write_text("keep me\n")
+    assert main([*command, "--out", str(mine)]) == 2
+    line = _one_line(capsys.readouterr().err)
+    assert "crosswind did not write" in line and name in line
+    assert (mine / name).read_text() == "the user's own file\n"
+    assert sorted(p.name for p in mine.iterdir()) == sorted([name, "notes.txt"])
+
+
+def test_screen_into_a_users_folder_refuses_its_subfolder(tmp_path, capsys):
+    (tmp_path / "screening").mkdir()
+    (tmp_path / "screening" / "morris.csv").write_text("mine\n")
+    assert main(["screen", "--workers", "1", "--trajectories", "2", "--out", str(tmp_path)]) == 2
+    assert "morris.csv" in _one_line(capsys.readouterr().err)
+    assert (tmp_path / "screening" / "morris.csv").read_text() == "mine\n"
+
+
+def test_an_empty_out_and_a_folder_of_an_earlier_version(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", *QS, "--out", ""])
+    assert exc.value.code == 2 and "empty" in _one_line(capsys.readouterr().err)
+    earlier = tmp_path / "earlier"
+    earlier.mkdir()
+    (earlier / LOCK_NAME).write_text("")
+    (earlier / "time_series.csv").write_text("written by an earlier crosswind\n")
+    assert main(["simulate", *QS, "--model", "mbd", "--out", str(earlier)]) == 0
+    assert (earlier / "time_series.csv").read_text().startswith("t_s,")
+
+
+def test_export_fmu_replaces_only_an_fmu_it_wrote(tmp_path, capsys):
+    theirs = tmp_path / "theirs.fmu"
+    theirs.write_text("not an FMU\n")
+    assert main(["export", "fmu", "--out", str(theirs)]) == 2
+    assert "not an FMU crosswind wrote" in _one_line(capsys.readouterr().err)
+    assert theirs.read_text() == "not an FMU\n"
+    ours = tmp_path / "ours.fmu"
+    with zipfile.ZipFile(ours, "w") as z:
+        z.writestr("modelDescription.xml", '<fmiModelDescription description="crosswind version: 0.1"/>')
+    other = tmp_path / "other.fmu"
+    with zipfile.ZipFile(other, "w") as z:
+        z.writestr("modelDescription.xml", '<fmiModelDescription description="another tool"/>')
+    assert _our_fmu(ours) and not _our_fmu(other) and not _our_fmu(theirs)
+
+
+def _hold(folder: Path) -> subprocess.Popen:
+    code = ("import sys, time; from crosswind.scenarios.outputs.outdir import claimed\n"
+            f"with claimed({str(folder)!r}, 'crosswind test-holder'):\n"
+            "    print('held', flush=True); time.sleep(60)\n")
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "held"
+    return child
+
+
+def test_one_live_run_holds_the_whole_tree(tmp_path, capsys):
+    held = tmp_path / "run"
+    child = _hold(held)
+    try:
+        for command in (["screen", "--workers", "1", "--trajectories", "2", "--out", str(held)],
+                        ["calibrate", "--method", "gradient", "--workers", "1", "--out", str(held)],
+                        ["simulate", *QS, "--out", str(held / "deeper" / "sim")],
+                        ["cwc", "--points", "calibration", "--workers", "1", "--out", str(tmp_path)]):
+            assert main(command) == 2, command
+            line = _one_line(capsys.readouterr().err)
+            assert "in use by" in line and "test-holder" in line, line
+    finally:
+        child.kill()
+        child.wait()
+        child.stdout.close()
+    assert main(["simulate", *QS, "--out", str(held / "deeper" / "sim")]) == 0  # the lock died with its holder
+
+
+def test_runs_one_command_nests_share_its_claim(tmp_path):
+    with claimed(tmp_path / "all", "outer"):
+        with claimed(tmp_path / "all" / "stage1", "inner") as inner:
+            assert inner.is_dir()
+    with pytest.raises(UsageError):
+        with claimed(Path(""), "empty"):
+            pass

@@ -40,8 +40,17 @@ class Terminated(BaseException):
     """SIGTERM arrived: unwind like Ctrl-C (pools closed, files complete), then exit 143."""
 
 
+#: set when Ctrl-C arrived: whatever a compiler or a worker raises after it is the interrupt's doing
+_SIGNALLED: dict[str, bool] = {"interrupt": False}
+
+
 def _terminate(signum, frame):
     raise Terminated()
+
+
+def _interrupt(signum, frame):
+    _SIGNALLED["interrupt"] = True
+    raise KeyboardInterrupt()
 
 
 class Parser(argparse.ArgumentParser):
@@ -77,7 +86,8 @@ def _version() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """The console entry point: one line and an exit code for every outcome, never a traceback."""
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = signal.signal(signal.SIGTERM, _terminate), signal.signal(signal.SIGINT, _interrupt)
+    _SIGNALLED["interrupt"] = False
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), "crosswind")
     resumable = False
@@ -93,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"crosswind {command}: terminated{_kept(resumable)}", file=sys.stderr)
         return EXIT_TERMINATED
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGTERM, previous[0])
+        signal.signal(signal.SIGINT, previous[1])
 
 
 def _kept(resumable: bool) -> str:
@@ -115,6 +126,8 @@ def _run(args, module) -> int:
         print(f"crosswind {args.command}: error: {exc}{_kept(resumable)}", file=sys.stderr)
         return EXIT_FAILED
     except Exception as exc:  # noqa: BLE001 - the last safety net: one line, never a traceback
+        if _SIGNALLED["interrupt"]:  # e.g. "Compilation failed" from a compiler that Ctrl-C stopped
+            raise KeyboardInterrupt() from None
         if os.environ.get("CROSSWIND_TRACEBACK"):
             raise
         print(f"crosswind {args.command}: {failure_line(exc, resumable)}", file=sys.stderr)

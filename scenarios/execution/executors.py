@@ -10,6 +10,7 @@ orphans behind.
 from __future__ import annotations
 
 import os
+import signal
 import threading
 import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -27,7 +28,12 @@ class SerialExecutor(Executor):
 
 
 def _watch_parent(parent_pid: int) -> None:
-    """In a worker: exit within a second of the parent process going away (a kill leaves no orphans)."""
+    """In a worker: exit within a second of the parent process going away (a kill leaves no orphans).
+
+    Ctrl-C reaches every process of the terminal's group: the workers leave it to the parent, which shuts
+    the pool down and prints the one line (a worker's own KeyboardInterrupt would print a traceback).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if os.getppid() != parent_pid:
         os._exit(1)
 

@@ -1,20 +1,24 @@
-"""The results file of a CWC run: one CSV row per point, appended as points finish.
+"""The results file of a CWC run (or a risk surface): one CSV row per point, appended as points finish.
 
-The file's first line records the key of the inputs it was computed from
-(``# crosswind-inputs <key>``), so the key and the rows can never come from
-two different runs.  Rows are flushed one by one: a killed run loses only
-the points in flight; ``--resume`` reads back the complete rows (a
-half-written last line is dropped) of a file whose key matches, keeps every
-row, and computes only what is missing.
+The CSV is plain CSV (a spreadsheet or ``pandas.read_csv`` reads it as it is).  Beside it, the hidden
+record file ``.NAME.records`` holds the key of the inputs the rows were computed from and a SHA-256 of
+every row, appended row by row.  Nothing is read back unverified: a resumed or reused file
+whose rows fail their checksums is set aside (renamed, said in one line) and computed again — never used,
+never a dead end.  Each record is written just before its row, so a killed run loses at most the row in
+flight; a half-written last line is dropped.
 """
 
 from __future__ import annotations
 
 import csv
 import hashlib
+import io
+import json
 import math
 import os
 import pickle
+import sys
+import time
 from pathlib import Path
 
 from crosswind.symbolic.cwc_table import CwcPoint
@@ -23,7 +27,7 @@ from crosswind.symbolic.status import CwcStatus
 #: the columns of cwc.csv; ``cwc_unrounded_ms`` keeps full precision so that a resumed run is exact
 COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
            "bogie", "status", "wall_s", "cwc_unrounded_ms")
-KEY_PREFIX = "# crosswind-inputs "
+KEY_PREFIX = "# crosswind-inputs "  # the first line of results files of earlier versions
 
 
 class ResumeMismatch(ValueError):
@@ -86,15 +90,18 @@ def _lines(path: Path) -> list[str]:
     return lines
 
 
-def stored_key(path: Path) -> str | None:
-    lines = _lines(Path(path))
-    if lines and lines[0].startswith(KEY_PREFIX):
-        return lines[0][len(KEY_PREFIX):].strip()
-    return None
+def records_path(path: Path) -> Path:
+    """The record file (key and row checksums) beside a results file."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.records")
+
+
+def _digest(line: str) -> str:
+    return hashlib.sha256(line.rstrip("\r\n").encode("utf-8")).hexdigest()
 
 
 def read_results(path: Path) -> dict[tuple, CwcPoint]:
-    """Complete rows of an existing results file, by point key."""
+    """The complete rows of a results file, by point key, as written (unverified: for looking, not reusing)."""
     path = Path(path)
     if not path.exists():
         return {}
@@ -107,19 +114,67 @@ def read_results(path: Path) -> dict[tuple, CwcPoint]:
     return out
 
 
-def resumable(path: Path, key: str) -> dict[tuple, CwcPoint]:
-    """The rows of ``path`` if they were computed for ``key``; ResumeMismatch otherwise."""
+class Damaged(ValueError):
+    """A results file whose rows or records do not match."""
+
+
+def _verified(path: Path, key: str) -> dict[tuple, CwcPoint]:
+    """The rows of ``path`` whose checksums hold; Damaged when a complete row fails; ResumeMismatch for a
+    file without records or of another key."""
+    lines, records = _lines(path), _lines(records_path(path))
+    try:
+        head = json.loads(records[0]) if records else None
+    except ValueError:
+        raise Damaged("its record file is unreadable") from None
+    if not isinstance(head, dict) or "key" not in head:
+        raise ResumeMismatch(f"cannot resume {path}: no record of the inputs it was computed from; "
+                             "run without --resume or choose another --out")
+    if head["key"] != key:
+        raise ResumeMismatch(f"cannot resume {path}: it was computed for another vehicle, wind model, target set "
+                             "or setting; run without --resume or choose another --out")
+    if not lines or lines[0].rstrip("\r\n") != ",".join(COLUMNS):
+        raise Damaged("its header is not crosswind's")
+    out = {}
+    for i, line in enumerate(lines[1:], start=1):
+        if i >= len(records):
+            raise Damaged(f"row {i} has no record")
+        if records[i].strip() != _digest(line):
+            raise Damaged(f"row {i} fails its checksum")
+        point = _parse(next(csv.DictReader([lines[0], line])))
+        if point is None or (point.status == "ok" and (point.cwc_ms is None or not math.isfinite(point.cwc_ms))):
+            raise Damaged(f"row {i} is not a valid result")
+        out[point.key] = point
+    return out
+
+
+def set_aside(path: Path, why: str) -> Path:
+    """Rename a damaged results file (and its records) out of the way, saying so in one line."""
+    path = Path(path)
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    aside = path.with_name(f"{path.name}.damaged-{stamp}")
+    os.replace(path, aside)
+    if records_path(path).exists():
+        os.replace(records_path(path), records_path(aside))
+    print(f"crosswind: {path} {why}: set aside as {aside.name}; its points are computed again", file=sys.stderr)
+    return aside
+
+
+def resumable(path: Path, key: str, strict: bool = True) -> dict[tuple, CwcPoint]:
+    """The verified rows of ``path`` if they were computed for ``key``; {} for no file or a damaged one (set
+    aside).  ``strict`` (an explicit --resume): a file of other inputs, or without records, is ResumeMismatch;
+    otherwise (a cache reused without asking) it is set aside too."""
     path = Path(path)
     if not path.exists():
         return {}
-    found = stored_key(path)
-    if found is None:
-        raise ResumeMismatch(f"cannot resume {path}: no record of the inputs it was computed from; "
-                             "run without --resume or choose another --out")
-    if found != key:
-        raise ResumeMismatch(f"cannot resume {path}: it was computed for another vehicle, wind model, target set "
-                             "or setting; run without --resume or choose another --out")
-    return read_results(path)
+    try:
+        return _verified(path, key)
+    except Damaged as exc:
+        set_aside(path, str(exc))
+    except ResumeMismatch as exc:
+        if strict:
+            raise
+        set_aside(path, "has no record of matching inputs" if "no record" in str(exc) else "is of other inputs")
+    return {}
 
 
 def check_log(log, resume: bool) -> None:
@@ -152,7 +207,7 @@ class MemoryWriter:
 
 
 class ResultsWriter:
-    """Writes the key and the kept rows at once, appends rows as they come; ``finish`` sorts them."""
+    """Writes the kept rows (and their records) at once, appends rows as they come; ``finish`` sorts them."""
 
     def __init__(self, path: Path, key: str, keep: dict[tuple, CwcPoint] | None = None):
         self.path = Path(path)
@@ -161,32 +216,42 @@ class ResultsWriter:
         self.rows: dict[tuple, CwcPoint] = dict(keep or {})
         self._rewrite(list(self.rows.values()))
         self._fh = self.path.open("a", newline="")
-        self._csv = csv.writer(self._fh)
+        self._records = records_path(self.path).open("a")
 
     def _rewrite(self, rows) -> None:
-        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        with tmp.open("w", newline="") as fh:
-            fh.write(f"{KEY_PREFIX}{self.key}\n")
-            w = csv.writer(fh)
-            w.writerow(COLUMNS)
-            for r in rows:
-                w.writerow([_fmt(r, c) for c in COLUMNS])
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, self.path)
+        lines = [",".join(COLUMNS)] + [_row_line(r) for r in rows]
+        records = [json.dumps({"key": self.key, "columns": list(COLUMNS)})] + [_digest(line) for line in lines[1:]]
+        for target, text in ((self.path, lines), (records_path(self.path), records)):
+            tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+            with tmp.open("w", newline="") as fh:
+                fh.write("".join(f"{line}\n" for line in text))
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, target)
 
     def add(self, point: CwcPoint) -> None:
         self.rows[point.key] = point
-        self._csv.writerow([_fmt(point, c) for c in COLUMNS])
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
+        line = _row_line(point)
+        # the record first, then the row: every complete row on disk has its record (a kill in between
+        # leaves a record without a row, which is ignored)
+        for fh, text in ((self._records, _digest(line)), (self._fh, line)):
+            fh.write(text + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
 
     def finish(self, order: list[tuple]) -> None:
         """Rewrite every row (requested or kept), in ``order`` first, the rest after."""
-        self._fh.close()
+        self.close()
         rank = {k: i for i, k in enumerate(order)}
         self._rewrite(sorted(self.rows.values(), key=lambda r: (rank.get(r.key, len(rank)), r.key)))
 
     def close(self) -> None:
-        if not self._fh.closed:
-            self._fh.close()
+        for fh in (self._fh, self._records):
+            if not fh.closed:
+                fh.close()
+
+
+def _row_line(point: CwcPoint) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="").writerow([_fmt(point, c) for c in COLUMNS])
+    return buffer.getvalue()

@@ -133,7 +133,7 @@ def build_surfaces(scenario: Scenario, line: Line, out_dir: Path, executor: Exec
         points = surface_nodes(speeds, angles, anc_axis)
         key = content_key(job, cant, _version())
         path = Path(out_dir) / f"cwc-surface-{key[:16]}.csv"
-        known = resumable(path, key)
+        known = resumable(path, key, strict=False)  # reused without asking: a damaged file is set aside
         if all(p.key in known for p in points):  # the whole surface is on disk: no guesses, no workers
             rows, n = [known[p.key] for p in points], 0
         else:

@@ -16,7 +16,7 @@ import yaml
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.execution.executors import LocalExecutor, SerialExecutor
 from crosswind.scenarios.inputs import DATA, ScenarioError, load_grid, load_run, load_targets
-from crosswind.scenarios.outputs.results import read_results
+from crosswind.scenarios.outputs.results import read_results, records_path
 from crosswind.scenarios.runs.cwc import run_cwc
 
 GRID = DATA / "grids" / "en14067-6-non-tilting.yaml"
@@ -64,7 +64,7 @@ def test_baseline_cwc_falls_with_speed_and_with_anc(small_run):
 
 def test_results_file_has_the_columns(small_run):
     _, result = small_run
-    header = result.csv.read_text().splitlines()[1].split(",")
+    header = result.csv.read_text().splitlines()[0].split(",")  # plain CSV: the header comes first
     for column in ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
                    "bogie", "status"):
         assert column in header
@@ -72,7 +72,8 @@ def test_results_file_has_the_columns(small_run):
     assert len(rows) == len(result.points)
     p = rows[(0.0, 90.0, 300.0)]
     assert p.rcwc_ms == 31.7 and p.margin_ms == pytest.approx(p.cwc_ms - 31.7, abs=1e-3)
-    assert result.csv.read_text().startswith("# crosswind-inputs ")  # the key travels with the rows
+    records = records_path(result.csv).read_text().splitlines()  # the key and checksums live beside the rows
+    assert json.loads(records[0])["key"] and len(records) == 1 + len(result.points)
 
 
 def test_report_builds_with_compliance_table_and_provenance_warning(small_run):

@@ -17,7 +17,7 @@ from crosswind.scenarios.cli import main
 from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import load_run
 from crosswind.scenarios.outputs.outdir import claimed
-from crosswind.scenarios.outputs.results import read_results
+from crosswind.scenarios.outputs.results import read_results, records_path
 from crosswind.scenarios.runs.cwc import run_cwc
 
 from .reliability_helpers import crosswind, heavier_vehicle, kill_when, lock_holder, one_line, run_file, start, wait_for
@@ -63,9 +63,8 @@ def test_a_second_run_into_a_held_folder_stops_at_once_naming_the_holder_and_nev
     assert "cannot resume" in line and "another vehicle" in line
     assert read_results(out / "cwc.csv") == a_rows  # and the refusal touched nothing
 
-    # without the key line there is no record of the inputs: say exactly that
-    text = (out / "cwc.csv").read_text().splitlines(keepends=True)
-    (out / "cwc.csv").write_text("".join(text[1:]))
+    # without the record file beside the rows there is no record of the inputs: say exactly that
+    records_path(out / "cwc.csv").unlink()
     assert main(resume_b) == 2
     line = one_line(capsys.readouterr().err)
     assert "cannot resume" in line and "no record of the inputs" in line

@@ -15,7 +15,7 @@ from crosswind.optimise.risk.surface import surface_axes
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import DATA, DEFAULT_LINE, load_line, load_vehicle
-from crosswind.scenarios.outputs.results import read_results
+from crosswind.scenarios.outputs.results import read_results, records_path
 from crosswind.scenarios.runs.risk import run_risk, surface_job
 
 CLIMATE = {"name": "test-climate", "provenance": {"source": "test", "status": "illustrative"},
@@ -78,7 +78,7 @@ def test_surface_is_written_with_its_key_and_interpolates_to_its_nodes(small):
     _, out, run = small
     (surf,) = run.vehicle.surfaces.values()
     (path,) = run.vehicle.surface_files
-    assert path.read_text().startswith("# crosswind-inputs ") and run.vehicle.nodes == 68
+    assert path.read_text().startswith("anc_ms2,") and records_path(path).is_file() and run.vehicle.nodes == 68
     nodes = read_results(path)
     assert len(nodes) == 68
     checked = 0

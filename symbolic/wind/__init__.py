@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from .base import SampledHistory, WindHistory, WindModel, evaluation_offsets_m
 from .chinese_hat import ChineseHatGust
+from .turbulent import RealisationKey, TurbulentHistory, TurbulentWind
 
-WIND_MODELS: dict[str, type[WindModel]] = {ChineseHatGust.key: ChineseHatGust}
+WIND_MODELS: dict[str, type[WindModel]] = {ChineseHatGust.key: ChineseHatGust, TurbulentWind.key: TurbulentWind}
 #: the model a wind file without a ``model:`` key means, and the one used when none is given
 DEFAULT_MODEL = ChineseHatGust.key
 
@@ -20,4 +21,4 @@ def default_wind_model() -> WindModel:
 
 
 __all__ = ["WIND_MODELS", "DEFAULT_MODEL", "WindModel", "WindHistory", "SampledHistory", "default_wind_model",
-           "evaluation_offsets_m"]
+           "evaluation_offsets_m", "TurbulentWind", "TurbulentHistory", "RealisationKey"]

@@ -1,0 +1,292 @@
+"""Turbulent along-wind field along the track, read by the moving car (stochastic-wind.md §1).
+
+The along-wind fluctuation u′ has a von Kármán spectrum with σ_u = I_u·U.
+It is generated at points fixed along the track, ``point_spacing_m`` apart,
+over one period of the inverse FFT (``period_s`` ≥ 600 s, so that the
+spectrum's low frequencies are present).  Two points Δ apart have Davenport's
+coherence ``exp(−n·Δ·√((C_y sin β_w)² + (C_x cos β_w)²)/U)`` and, frozen
+turbulence, the advection phase of the along-wind separation Δ·cos β_w.
+Both factors are exponential in Δ, so each frequency's complex amplitudes
+form a first-order Markov chain along the track,
+``a_{j+1} = ρ a_j + √(1−|ρ|²) w_j``: O(points) per frequency, no Cholesky.
+
+The car's middle is at x = 0 at t = 0 and runs at V towards +x; it reads the
+field (bilinear in x and t) at x = V·t plus the evaluation offsets along the
+car, averaged over them as the Chinese hat is.  A record starts from
+equilibrium under U, runs ``run_in_s`` that are not assessed, then
+``record_s`` assessed seconds.
+
+A realisation is a function of (base seed, point, level, index) only: the
+four enter ``numpy.random.SeedSequence`` as its entropy.
+
+Sign of the advection phase: below 90° the wind has a head-wind component
+(method.md §1: air speed v + u·cos β_w), so eddies travel towards −x and a
+point further along the track sees them Δ·cos β_w / U earlier.  With the
+amplitudes multiplying exp(+2πi·n·t) (numpy's inverse FFT), that lead is the
+phase factor exp(+2πi·n·Δ·cos β_w / U) from one point to the next.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import scipy.fft
+
+from ..parameters import Provenance
+from .base import WindHistory, WindModel
+
+#: von Kármán constant of the along-wind spectrum n·S/σ² = 4f/(1 + 70.8 f²)^(5/6), f = n·L_u/U
+VON_KARMAN_B = 70.8
+#: points per block of the inverse FFT (bounds the memory of one field to a few MB)
+FFT_BLOCK_POINTS = 128
+
+
+def von_karman_spectrum(frequency_hz: np.ndarray, mean_wind_ms: float, length_scale_m: float,
+                        sigma_ms: float) -> np.ndarray:
+    """One-sided along-wind spectrum S_u(n) [m²/s² per Hz] (∫₀^∞ S dn = σ²)."""
+    n = np.asarray(frequency_hz, dtype=float)
+    f = n * length_scale_m / mean_wind_ms
+    return sigma_ms**2 * 4.0 * length_scale_m / mean_wind_ms / (1.0 + VON_KARMAN_B * f**2) ** (5.0 / 6.0)
+
+
+def _zigzag(value: int) -> int:
+    """Signed integer -> non-negative integer, one to one (SeedSequence takes non-negative entropy)."""
+    return 2 * value if value >= 0 else -2 * value - 1
+
+
+@dataclass(frozen=True)
+class RealisationKey:
+    """What a realisation is a function of: base seed, operating point, mean-wind level, index."""
+
+    base_seed: int = 0
+    point: tuple[int, int, int] = (0, 0, 0)
+    level: int = 0
+    index: int = 0
+
+    def seed_sequence(self) -> np.random.SeedSequence:
+        words = [self.base_seed, *self.point, self.level, self.index]
+        return np.random.SeedSequence([_zigzag(int(w)) for w in words])
+
+
+def point_key(speed_ms: float, wind_angle_deg: float, anc_ms2: float) -> tuple[int, int, int]:
+    """An operating point as integers (mm/s, millidegrees, mm/s²): the same point gives the same key anywhere."""
+    return (round(speed_ms * 1000.0), round(wind_angle_deg * 1000.0), round(anc_ms2 * 1000.0))
+
+
+def level_key(mean_wind_ms: float) -> int:
+    """A mean-wind level as an integer (mm/s)."""
+    return round(mean_wind_ms * 1000.0)
+
+
+@dataclass(frozen=True)
+class TurbulentWind(WindModel):
+    name: str = "turbulent-reconstructed"
+    peak_factor: float = 3.0  # A, shared with the Chinese hat: gust peak = U·(1 + A·I_u)
+    turbulence_intensity: float = 0.10  # I_u, shared with the Chinese hat
+    decay_constant: float = 5.0  # C_y, across the wind: the Chinese hat's C
+    decay_constant_along: float = 3.0  # C_x, along the wind
+    length_scale_m: float = 60.0  # L_u
+    period_s: float = 600.0  # of the inverse FFT
+    time_step_s: float = 0.1  # of the fixed-point series
+    cutoff_hz: float = 2.0  # highest frequency generated
+    point_spacing_m: float = 5.0  # of the fixed points along the track
+    run_in_s: float = 5.0  # not assessed
+    record_s: float = 30.0  # assessed, T
+    admittance_length_m: float = 0.0  # Vickery admittance length (√A_ref); 0: off
+    provenance: Provenance = Provenance("stochastic-wind.md §1, constants assumed", "assumed")
+
+    key = "turbulent"
+    stochastic = True
+    NON_NEGATIVE = ("run_in_s", "admittance_length_m")
+    #: highest plausible value of each constant
+    UPPER = {"peak_factor": 10.0, "turbulence_intensity": 1.0, "decay_constant": 1000.0,
+             "decay_constant_along": 1000.0, "length_scale_m": 1000.0, "period_s": 7200.0, "time_step_s": 1.0,
+             "cutoff_hz": 50.0, "point_spacing_m": 50.0, "run_in_s": 120.0, "record_s": 600.0,
+             "admittance_length_m": 20.0}
+
+    # -- the WindModel interface -------------------------------------------
+    def gust_factor(self) -> float:
+        return 1.0 + self.peak_factor * self.turbulence_intensity
+
+    def history(self, gust_peak_ms: float, speed_ms: float, car_length_m: float,
+                seed: int | None = None) -> TurbulentHistory:
+        """The interface's history: mean wind û / gust factor, wind at 90° to the track, key (seed, 0, 0, 0).
+
+        The interface carries no wind angle; ``realisation`` takes the operating point's.
+        """
+        return self.realisation(self.mean_wind_ms(gust_peak_ms), speed_ms, 90.0, car_length_m,
+                                RealisationKey(seed or 0))
+
+    def realisation(self, mean_wind_ms: float, speed_ms: float, wind_angle_deg: float, car_length_m: float,
+                    key: RealisationKey) -> TurbulentHistory:
+        """One record: the wind a car of ``car_length_m`` at ``speed_ms`` sees in a turbulent wind of mean U."""
+        return TurbulentHistory(self, mean_wind_ms, speed_ms, wind_angle_deg, car_length_m, key,
+                                self.run_in_s + self.record_s, mean_wind_ms)
+
+    def describe(self) -> str:
+        admittance = (f"admittance length {self.admittance_length_m:g} m" if self.admittance_length_m > 0
+                      else "no aerodynamic admittance")
+        return (f"turbulent along-wind field (von Kármán, I_u {self.turbulence_intensity:g}, "
+                f"L_u {self.length_scale_m:g} m; Davenport coherence C_y {self.decay_constant:g}, "
+                f"C_x {self.decay_constant_along:g}; points every {self.point_spacing_m:g} m, "
+                f"{self.period_s:g} s period up to {self.cutoff_hz:g} Hz; {admittance}); "
+                f"records of {self.run_in_s:g} s run-in + {self.record_s:g} s assessed; "
+                f"gust factor {self.gust_factor():g} (A {self.peak_factor:g})")
+
+    def constants(self) -> dict[str, float]:
+        return {k: getattr(self, k) for k in self.UPPER}
+
+    def problems(self) -> list[tuple[str, str, object]]:
+        out = [(k, f"a value of at most {top:g} (plausible for a turbulent wind)", getattr(self, k))
+               for k, top in self.UPPER.items() if getattr(self, k) > top]
+        if self.period_s < 600.0:
+            out.append(("period_s", "at least 600 s (the spectrum's low frequencies)", self.period_s))
+        if self.period_s < self.run_in_s + self.record_s:
+            out.append(("period_s", "at least run_in_s + record_s", self.period_s))
+        if self.cutoff_hz > 0.5 / self.time_step_s:
+            out.append(("cutoff_hz", f"at most the Nyquist frequency {0.5 / self.time_step_s:g} Hz",
+                        self.cutoff_hz))
+        return out
+
+    # -- the field ------------------------------------------------------
+    @property
+    def sigma_fraction(self) -> float:
+        """σ_u / U."""
+        return self.turbulence_intensity
+
+    def frequencies_hz(self) -> np.ndarray:
+        """The generated frequencies: multiples of 1/period from 1/period up to the cutoff (below Nyquist)."""
+        n_time = self.n_time()
+        k = np.arange(1, n_time // 2)
+        n = k / (n_time * self.time_step_s)
+        return n[n <= self.cutoff_hz]
+
+    def n_time(self) -> int:
+        return 2 * int(math.ceil(self.period_s / self.time_step_s / 2.0))
+
+    def target_spectrum(self, frequency_hz: np.ndarray, mean_wind_ms: float) -> np.ndarray:
+        """The one-sided spectrum the generator draws from [m²/s² per Hz], admittance included.
+
+        The von Kármán spectrum is scaled so that its generated lines sum to
+        σ_u² exactly: the tails below 1/period and above the cutoff (a few per
+        cent of σ_u²) are folded in, so that σ_u over a period is I_u·U.
+        """
+        sigma = self.sigma_fraction * mean_wind_ms
+        return self.variance_scale(mean_wind_ms) * self._raw_spectrum(frequency_hz, mean_wind_ms, sigma)
+
+    def variance_scale(self, mean_wind_ms: float) -> float:
+        """σ_u² over the generated lines' von Kármán variance (≥ 1: the truncated tails folded in)."""
+        n = self.frequencies_hz()
+        dn = 1.0 / (self.n_time() * self.time_step_s)
+        lines = von_karman_spectrum(n, mean_wind_ms, self.length_scale_m, 1.0).sum() * dn
+        return 1.0 / lines
+
+    def _raw_spectrum(self, frequency_hz, mean_wind_ms, sigma_ms):
+        s = von_karman_spectrum(frequency_hz, mean_wind_ms, self.length_scale_m, sigma_ms)
+        if self.admittance_length_m > 0:
+            s = s / (1.0 + (2.0 * np.asarray(frequency_hz) * self.admittance_length_m / mean_wind_ms) ** (4 / 3))
+        return s
+
+    def step_correlation(self, frequency_hz: np.ndarray, mean_wind_ms: float, wind_angle_deg: float,
+                         separation_m: float) -> np.ndarray:
+        """ρ(n) between two points ``separation_m`` apart along the track: coherence times advection phase."""
+        beta = math.radians(wind_angle_deg)
+        decay = math.hypot(self.decay_constant * math.sin(beta), self.decay_constant_along * math.cos(beta))
+        n = np.asarray(frequency_hz, dtype=float)
+        coherence = np.exp(-n * separation_m * decay / mean_wind_ms)
+        return coherence * np.exp(2j * np.pi * n * separation_m * math.cos(beta) / mean_wind_ms)
+
+    def fixed_point_field(self, mean_wind_ms: float, wind_angle_deg: float, n_points: int,
+                          rng: np.random.Generator, n_keep: int | None = None) -> np.ndarray:
+        """u′ [m/s] at ``n_points`` points ``point_spacing_m`` apart, rows: points, columns: time steps.
+
+        Only the first ``n_keep`` time steps (default: the whole period) are returned.
+        """
+        n = self.frequencies_hz()
+        n_time = self.n_time()
+        dn = 1.0 / (n_time * self.time_step_s)
+        # single precision: the field's statistics need no more, and it halves the cost of the
+        # random numbers and of the inverse FFT (generation must stay cheaper than the simulation)
+        amplitude = (np.sqrt(2.0 * self.target_spectrum(n, mean_wind_ms) * dn) * (n_time / 2.0)).astype(np.float32)
+        rho = self.step_correlation(n, mean_wind_ms, wind_angle_deg, self.point_spacing_m).astype(np.complex64)
+        innovation = np.sqrt(np.maximum(1.0 - np.abs(rho) ** 2, 0.0)).astype(np.float32)
+        noise = rng.standard_normal((n_points, 2, len(n)), dtype=np.float32) * np.float32(math.sqrt(0.5))
+        a = np.empty((n_points, len(n)), dtype=np.complex64)  # complex normal w, E|w|² = 1
+        a.real, a.imag = noise[:, 0], noise[:, 1]
+        a[1:] *= innovation
+        for j in range(1, n_points):  # the Markov chain along the track, all frequencies at once
+            a[j] += rho * a[j - 1]
+        a *= amplitude
+        keep = n_time if n_keep is None else min(int(n_keep), n_time)
+        out = np.empty((n_points, keep))
+        block = np.zeros((min(FFT_BLOCK_POINTS, n_points), n_time // 2 + 1), dtype=np.complex64)
+        for start in range(0, n_points, FFT_BLOCK_POINTS):
+            stop = min(start + FFT_BLOCK_POINTS, n_points)
+            block[: stop - start, 1: 1 + len(n)] = a[start:stop]
+            out[start:stop] = scipy.fft.irfft(block[: stop - start], n=n_time, axis=1)[:, :keep]
+        return out
+
+
+@dataclass(frozen=True)
+class TurbulentHistory(WindHistory):
+    """One realisation: the field at the fixed points the car passes, read at the car's positions."""
+
+    model: TurbulentWind
+    mean_wind_ms: float
+    speed_ms: float
+    wind_angle_deg: float
+    car_length_m: float
+    key: RealisationKey
+    duration_s: float
+    equilibrium_wind_ms: float
+    align_time_s: float | None = field(default=None)
+
+    @property
+    def assessed_from_s(self) -> float:
+        """Start of the assessed record [s] (the run-in before it is not assessed)."""
+        return self.model.run_in_s
+
+    @property
+    def first_point_m(self) -> float:
+        """Track position of the first fixed point (the car's middle is at 0 at t = 0)."""
+        return -0.5 * self.car_length_m - self.model.point_spacing_m
+
+    @property
+    def n_points(self) -> int:
+        span = self.speed_ms * self.duration_s + self.car_length_m + 2.0 * self.model.point_spacing_m
+        return int(math.ceil(span / self.model.point_spacing_m)) + 2
+
+    @property
+    def field_t_s(self) -> np.ndarray:
+        """Times of the field's columns [s]."""
+        return np.arange(self.field_ms.shape[1]) * self.model.time_step_s
+
+    @property
+    def field_x_m(self) -> np.ndarray:
+        """Track positions of the field's rows [m]."""
+        return self.first_point_m + np.arange(self.n_points) * self.model.point_spacing_m
+
+    @cached_property
+    def field_ms(self) -> np.ndarray:
+        """u′ at the fixed points over the run (rows: points, columns: time steps) [m/s]."""
+        if self.mean_wind_ms <= 0.0:
+            return np.zeros((self.n_points, 2))
+        rng = np.random.default_rng(self.key.seed_sequence())
+        n_keep = int(math.ceil(self.duration_s / self.model.time_step_s)) + 2
+        return self.model.fixed_point_field(self.mean_wind_ms, self.wind_angle_deg, self.n_points, rng, n_keep)
+
+    def wind_ms(self, t_s: np.ndarray, offsets_m: np.ndarray) -> np.ndarray:
+        """U + u′ at the car's points x = V·t + offset, averaged over the offsets (bilinear in x and t)."""
+        t = np.asarray(t_s, dtype=float)[:, None]
+        x = self.speed_ms * t + np.asarray(offsets_m, dtype=float)[None, :]
+        u = self.field_ms
+        fx = np.clip((x - self.first_point_m) / self.model.point_spacing_m, 0.0, u.shape[0] - 1.000001)
+        ft = np.clip(np.broadcast_to(t, x.shape) / self.model.time_step_s, 0.0, u.shape[1] - 1.000001)
+        i, k = fx.astype(int), ft.astype(int)
+        wx, wt = fx - i, ft - k
+        value = ((1 - wx) * ((1 - wt) * u[i, k] + wt * u[i, k + 1])
+                 + wx * ((1 - wt) * u[i + 1, k] + wt * u[i + 1, k + 1]))
+        return self.mean_wind_ms + value.mean(axis=1)

@@ -251,12 +251,13 @@ class TurbulentHistory(WindHistory):
 
     @property
     def first_point_m(self) -> float:
-        """Track position of the first fixed point (the car's middle is at 0 at t = 0)."""
-        return -0.5 * self.car_length_m - self.model.point_spacing_m
+        """Track position of the first fixed point; the points are whole spacings from the car's start x = 0."""
+        spacing = self.model.point_spacing_m
+        return -spacing * (math.ceil(0.5 * self.car_length_m / spacing) + 1)
 
     @property
     def n_points(self) -> int:
-        span = self.speed_ms * self.duration_s + self.car_length_m + 2.0 * self.model.point_spacing_m
+        span = self.speed_ms * self.duration_s + 0.5 * self.car_length_m - self.first_point_m
         return int(math.ceil(span / self.model.point_spacing_m)) + 2
 
     @property

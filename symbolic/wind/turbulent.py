@@ -213,9 +213,9 @@ class TurbulentWind(WindModel):
         amplitude = (np.sqrt(2.0 * self.target_spectrum(n, mean_wind_ms) * dn) * (n_time / 2.0)).astype(np.float32)
         rho = self.step_correlation(n, mean_wind_ms, wind_angle_deg, self.point_spacing_m).astype(np.complex64)
         innovation = np.sqrt(np.maximum(1.0 - np.abs(rho) ** 2, 0.0)).astype(np.float32)
-        noise = rng.standard_normal((n_points, 2, len(n)), dtype=np.float32) * np.float32(math.sqrt(0.5))
-        a = np.empty((n_points, len(n)), dtype=np.complex64)  # complex normal w, E|w|² = 1
-        a.real, a.imag = noise[:, 0], noise[:, 1]
+        # complex normal w, E|w|² = 1: pairs of float32 normals viewed as complex64
+        a = rng.standard_normal((n_points, 2 * len(n)), dtype=np.float32).view(np.complex64)
+        a *= np.float32(math.sqrt(0.5))
         a[1:] *= innovation
         for j in range(1, n_points):  # the Markov chain along the track, all frequencies at once
             a[j] += rho * a[j - 1]

@@ -71,7 +71,7 @@ def test_the_interface_admits_a_seeded_stochastic_history(scenario):
     a, b, c = (sim.simulate(op, 28.0, seed=s) for s in (1, 1, 2))
     assert a.status == "ok" and a.max_dq_q0 == b.max_dq_q0 != c.max_dq_q0
     assert sim.time_grid_s(sim.history(op, 28.0, 1))[0] == 0.0  # no alignment time: the grid starts at 0
-    assert list(WIND_MODELS) == ["chinese-hat"]
+    assert "test-noise" not in WIND_MODELS and list(WIND_MODELS) == ["chinese-hat", "turbulent"]
 
 
 def test_averaging_over_the_car_lowers_the_peak(scenario, sim):

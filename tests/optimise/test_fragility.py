@@ -12,8 +12,17 @@ import math
 
 import numpy as np
 import pytest
-from crosswind.optimise.fragility import (FragilityCurve, GumbelLinear, LevelPlan, adaptive_levels, fit_fragility,
-                                          fit_gumbel, goodness_of_fit, wilson_interval, wind_at_probability)
+from crosswind.optimise.fragility import (
+    FragilityCurve,
+    GumbelLinear,
+    LevelPlan,
+    adaptive_levels,
+    fit_fragility,
+    fit_gumbel,
+    goodness_of_fit,
+    wilson_interval,
+    wind_at_probability,
+)
 from crosswind.reports.fragility_figures import fragility_figure
 
 TRUE = GumbelLinear(0.90, 0.040, math.log(0.05), 0.02, 24.0)
@@ -21,8 +30,11 @@ LIMIT = 0.9
 U50 = wind_at_probability(TRUE, LIMIT, 0.5, 20.0, 28.0)
 
 
-def _sample(per_level, seed, levels=np.linspace(21.0, 27.0, 6), model=TRUE):
-    u = np.repeat(levels, per_level)
+LEVELS_MS = np.linspace(21.0, 27.0, 6)
+
+
+def _sample(per_level, seed, model=TRUE):
+    u = np.repeat(LEVELS_MS, per_level)
     return u, model.sample(u, np.random.default_rng(seed))
 
 

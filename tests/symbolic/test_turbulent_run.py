@@ -9,13 +9,12 @@ import time
 import numpy as np
 import pytest
 from crosswind.optimise.fragility import LevelPlan, adaptive_levels, fit_fragility
-from crosswind.scenarios.inputs import load_wind
+from crosswind.scenarios.inputs import DATA, load_wind
 from crosswind.symbolic import OperatingPoint, SimulationStatus
 from crosswind.symbolic.cwc import critical_gust
-from crosswind.symbolic.turbulent_run import (level_maxima, record_keys, record_time_grid_s, run_records,
-                                              wind_samples_ms)
+from crosswind.symbolic.turbulent_run import level_maxima, record_keys, record_time_grid_s, run_records, wind_samples_ms
 
-FILE = "scenarios/data/wind/turbulent-reconstructed.yaml"
+FILE = DATA / "wind" / "turbulent-reconstructed.yaml"
 
 
 @pytest.fixture(scope="module")

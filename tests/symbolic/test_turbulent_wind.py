@@ -15,12 +15,12 @@ import math
 
 import numpy as np
 import pytest
-from crosswind.scenarios.inputs import load_wind
+from crosswind.scenarios.inputs import DATA, DEFAULT_WIND, load_wind
 from crosswind.symbolic.wind import WIND_MODELS, ChineseHatGust, RealisationKey, TurbulentWind
 from crosswind.symbolic.wind.turbulent import von_karman_spectrum
 
 WIND = TurbulentWind()
-FILE = "scenarios/data/wind/turbulent-reconstructed.yaml"
+FILE = DATA / "wind" / "turbulent-reconstructed.yaml"
 
 
 def _fields(mean_ms, angle_deg, n_points, realisations, seed=7):
@@ -142,7 +142,7 @@ def test_realisations_depend_on_the_key_only():
 
 def test_the_file_shares_the_chinese_hat_constants_and_loads_through_the_registry():
     wind, env, points = load_wind(FILE)
-    hat, _, _ = load_wind("scenarios/data/wind/en14067-6-reconstructed.yaml")
+    hat, _, _ = load_wind(DEFAULT_WIND)
     assert WIND_MODELS["turbulent"] is TurbulentWind and isinstance(wind, TurbulentWind)
     assert isinstance(hat, ChineseHatGust)
     assert wind.turbulence_intensity == hat.turbulence_intensity

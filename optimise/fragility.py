@@ -34,6 +34,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from crosswind.symbolic.parameters import OperatingPoint
+from crosswind.symbolic.simulate import Simulator
+from crosswind.symbolic.turbulent_run import level_maxima, record_keys, run_records
+from crosswind.symbolic.wind.turbulent import TurbulentWind
 from scipy.optimize import brentq, minimize
 from scipy.stats import kstest, norm
 
@@ -430,3 +434,31 @@ def adaptive_levels(simulate: Callable[[float, int], tuple[np.ndarray, np.ndarra
             break
         levels.run(q, plan.batch)
     return levels.runs()
+
+
+def point_fragility(sim: Simulator, wind: TurbulentWind, op: OperatingPoint, cwc_deterministic_ms: float,
+                    base_seed: int = 0, probabilities: Sequence[float] = (0.5,), plan: LevelPlan = LevelPlan(),
+                    replicates: int = 200) -> FragilityCurve:
+    """The fragility curve of one operating point on the real model, from the deterministic CWC û (gust peak).
+
+    Levels start at û / gust factor; realisation i at level U has the key
+    (base seed, point, U, i).  ``meta`` of the curve keeps the point, the
+    realisations, the simulations (records integrated) and the numerical failures.
+    """
+    failures = simulated = 0
+
+    def simulate(mean_wind_ms: float, n: int):
+        nonlocal failures, simulated
+        results = run_records(sim, op, mean_wind_ms, record_keys(base_seed, op, mean_wind_ms, range(n)), wind)
+        maxima, censored, failed = level_maxima(results)
+        failures += failed
+        simulated += sum(not r.censored for r in results)
+        return maxima, censored
+
+    runs = adaptive_levels(simulate, cwc_deterministic_ms / wind.gust_factor(), sim.env.unloading_limit,
+                           probabilities, plan)
+    meta = {"speed_kmh": op.speed_kmh, "wind_angle_deg": op.wind_angle_deg, "anc_ms2": op.anc_ms2,
+            "cwc_deterministic_ms": cwc_deterministic_ms, "realisations": int(len(runs.maxima) + failures),
+            "simulations": simulated, "base_seed": base_seed, "wind": wind.name}
+    return fit_fragility(runs.mean_wind_ms, runs.maxima, runs.censored, sim.env.unloading_limit, wind.gust_factor(),
+                         probabilities, replicates, base_seed, failures, meta)

@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 import pytest
-from crosswind.optimise.fragility import LevelPlan, adaptive_levels, fit_fragility
+from crosswind.optimise.fragility import LevelPlan, point_fragility
 from crosswind.scenarios.inputs import DATA, load_wind
 from crosswind.symbolic import OperatingPoint, SimulationStatus
 from crosswind.symbolic.cwc import critical_gust
@@ -55,24 +55,17 @@ def test_a_gust_model_is_refused(sim, op300):
 def test_median_gust_equivalent_cwc_is_near_the_deterministic_one(sim, turbulent):
     op = OperatingPoint.from_kmh(300, 90, 0.0)
     det = critical_gust(lambda u: (lambda r: (r.max_dq_q0, r.bogie))(sim.simulate(op, u)), 0.9, 30.0)
-    cost = []
-
-    def simulate(mean_wind_ms, n):
-        t0 = time.perf_counter()
-        results = run_records(sim, op, mean_wind_ms, record_keys(2026, op, mean_wind_ms, range(n)), turbulent)
-        cost.append((time.perf_counter() - t0) / n)
-        maxima, censored, failures = level_maxima(results)
-        assert failures == 0
-        return maxima, censored
-
-    start = det.cwc_ms / turbulent.gust_factor()
-    runs = adaptive_levels(simulate, start, 0.9, (0.5,), LevelPlan(budget=48, pilot=12, batch=12))
-    curve = fit_fragility(runs.mean_wind_ms, runs.maxima, runs.censored, 0.9, turbulent.gust_factor(), (0.5,),
-                          replicates=100, seed=1)
+    t0 = time.perf_counter()
+    curve = point_fragility(sim, turbulent, op, det.cwc_ms, base_seed=2026, plan=LevelPlan(budget=48, pilot=12, batch=12),
+                            replicates=100)
+    wall = time.perf_counter() - t0
     c = curve.cwc(0.5)
     ratio = c.gust_equivalent_ms / det.cwc_ms
     print(f"\ndeterministic CWC {det.cwc_ms:.2f} m/s; U_0.5 {c.mean_wind_ms:.2f} m/s [{c.low_ms:.2f}, {c.high_ms:.2f}]"
-          f", gust equivalent {c.gust_equivalent_ms:.2f} m/s, ratio {ratio:.3f}; {len(runs.maxima)} records at "
-          f"{len(runs.levels)} levels, {np.median(cost):.3f} s per record; GOF p {curve.goodness_of_fit.p_value:.2f}")
+          f", gust equivalent {c.gust_equivalent_ms:.2f} m/s, ratio {ratio:.3f}; {curve.meta['realisations']} records "
+          f"at {len(curve.levels)} levels, {wall / curve.meta['realisations']:.3f} s per record (fit and bootstrap "
+          f"included); GOF p {curve.goodness_of_fit.p_value:.2f}")
+    assert curve.meta["realisations"] == 48 and curve.failures == 0
     assert 0.5 <= ratio <= 1.5
     assert c.low_ms <= c.mean_wind_ms <= c.high_ms
+    assert min(lv.p_exceed for lv in curve.levels) < 0.5 < max(lv.p_exceed for lv in curve.levels)

@@ -44,6 +44,8 @@ from scipy.stats import kstest, norm
 EULER_GAMMA = 0.5772156649015329
 #: standardised Gumbel variates are clipped here: beyond it the likelihood is nil and exp() would overflow
 Z_MIN, Z_MAX = -30.0, 700.0
+#: |log σ| is held below this in the likelihood (σ between 1e-13 and 1e13: far beyond any fit of ΔQ/Q0)
+LOG_SCALE_BOUND = 30.0
 
 
 @dataclass(frozen=True)
@@ -87,7 +89,8 @@ def negative_log_likelihood(theta: np.ndarray, du: np.ndarray, maxima: np.ndarra
                             limit: float) -> tuple[float, np.ndarray]:
     """−log L and its gradient in (a, b, c, d); ``du`` = U − U_ref; censored maxima are ignored (above ``limit``)."""
     a, b, c, d = theta
-    mu, s = a + b * du, c + d * du
+    # a level entirely censored pulls the fit towards a degenerate scale: keep σ finite (a line search may try it)
+    mu, s = a + b * du, np.clip(c + d * du, -LOG_SCALE_BOUND, LOG_SCALE_BOUND)
     sigma = np.exp(s)
     x = np.where(censored, limit, np.nan_to_num(maxima, nan=limit))
     z = np.clip((x - mu) / sigma, Z_MIN, Z_MAX)
@@ -110,10 +113,10 @@ def _initial_theta(du: np.ndarray, maxima: np.ndarray, censored: np.ndarray) -> 
         if len(m) >= 2 and np.std(m) > 0:
             sigma = np.std(m) * math.sqrt(6.0) / math.pi
             rows.append((level, np.mean(m) - EULER_GAMMA * sigma, math.log(sigma), len(m)))
-    if not rows:
+    if not rows:  # fewer than two maxima at every level (at least one somewhere: fit_gumbel checks)
         m = maxima[~censored]
         spread = np.std(m) if len(m) >= 2 and np.std(m) > 0 else 0.05
-        return np.array([np.mean(m) if len(m) else 1.0, 0.0, math.log(spread), 0.0])
+        return np.array([np.mean(m), 0.0, math.log(spread), 0.0])
     lv, mu, ls, w = (np.array(c, float) for c in zip(*rows))
     if len(rows) == 1:
         return np.array([mu[0], 0.0, ls[0], 0.0])
@@ -129,6 +132,8 @@ def fit_gumbel(mean_wind_ms: np.ndarray, maxima: np.ndarray, censored: np.ndarra
     m, cens = np.asarray(maxima, float), np.asarray(censored, bool)
     if len(np.unique(u)) < 2:
         raise ValueError("a fragility fit needs realisations at two mean-wind levels at least")
+    if cens.all():
+        raise ValueError("a fragility fit needs one realisation with a maximum at least (all are censored)")
     u_ref = float(np.mean(u)) if reference_wind_ms is None else reference_wind_ms
     du = u - u_ref
     theta0 = _initial_theta(du, m, cens) if start is None else np.asarray(start, float)

@@ -91,6 +91,17 @@ def test_censored_realisations_enter_above_the_limit():
     assert sum(lv.realisations for lv in curve.levels) == len(u) > sum(lv.realisations for lv in dropped.levels)
 
 
+def test_a_fit_without_any_maximum_is_refused():
+    u = np.repeat([20.0, 22.0], 5)
+    with pytest.raises(ValueError, match="censored"):
+        fit_gumbel(u, np.full(10, np.nan), np.ones(10, bool), LIMIT)
+    with pytest.raises(ValueError, match="two mean-wind levels"):
+        fit_gumbel(np.full(10, 20.0), np.linspace(0.5, 0.8, 10), np.zeros(10, bool), LIMIT)
+    mostly = np.r_[np.full(9, np.nan), 0.95]
+    fit = fit_gumbel(u, mostly, np.isnan(mostly), LIMIT)  # one maximum, the rest censored: still a fit
+    assert np.all(np.isfinite(fit.theta))
+
+
 def test_wilson_interval():
     lo, hi = wilson_interval(np.array([0, 5, 10]), np.array([10, 10, 10]))
     np.testing.assert_allclose(lo, [0.0, 0.2366, 0.7225], atol=1e-4)

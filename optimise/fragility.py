@@ -297,6 +297,23 @@ class FragilityCurve:
                 "cwcs": [asdict(c) for c in self.cwcs], "gof_accepted": self.goodness_of_fit.accepted,
                 "gof_p_value": self.goodness_of_fit.p_value, "limit": self.limit, "gust_factor": self.gust_factor}
 
+    def fragility_rows(self) -> list[dict]:
+        """One row per level with the fragility CSV's columns (stochastic-wind.md §3); the point from ``meta``."""
+        point = {k: self.meta.get(k, math.nan) for k in ("anc_ms2", "wind_angle_deg", "speed_kmh")}
+        return [{**point, "mean_wind_ms": lv.mean_wind_ms, "realisations": lv.realisations,
+                 "exceedances": lv.exceedances, "p_exceed": lv.p_exceed, "p_exceed_low": lv.p_exceed_low,
+                 "p_exceed_high": lv.p_exceed_high, "p_exceed_fit": float(self.p_exceed(lv.mean_wind_ms))}
+                for lv in self.levels]
+
+    def cwc_columns(self) -> dict[str, float]:
+        """The CWC CSV's columns of every requested p, e.g. ``cwc_p50_mean_ms`` … ``cwc_p50_gust_equivalent_ms``."""
+        out = {}
+        for c in self.cwcs:
+            tag = f"cwc_p{c.probability * 100:g}".replace(".", "_")
+            out.update({f"{tag}_mean_ms": c.mean_wind_ms, f"{tag}_low_ms": c.low_ms, f"{tag}_high_ms": c.high_ms,
+                        f"{tag}_gust_equivalent_ms": c.gust_equivalent_ms})
+        return out
+
     def to_json(self) -> str:
         return json.dumps(asdict(self), allow_nan=True)
 

@@ -186,7 +186,7 @@ class TurbulentWind(WindModel):
 
     def _raw_spectrum(self, frequency_hz, mean_wind_ms, sigma_ms):
         s = von_karman_spectrum(frequency_hz, mean_wind_ms, self.length_scale_m, sigma_ms)
-        if self.admittance_length_m > 0:
+        if self.admittance_length_m > 0:  # Vickery: |χ|² = 1 / (1 + (2·n·ℓ/U)^(4/3)), ℓ ≈ √A_ref; not in σ_u's scaling
             s = s / (1.0 + (2.0 * np.asarray(frequency_hz) * self.admittance_length_m / mean_wind_ms) ** (4 / 3))
         return s
 

@@ -139,6 +139,13 @@ def test_the_curve_object_evaluates_serialises_and_plots(tmp_path):
     np.testing.assert_array_equal(again(grid), p)
     with pytest.raises(KeyError):
         curve.cwc(0.9)
+    rows = curve.fragility_rows()
+    assert len(rows) == 6 and rows[0]["speed_kmh"] == 300.0 and rows[0]["realisations"] == 30
+    assert set(rows[0]) == {"anc_ms2", "wind_angle_deg", "speed_kmh", "mean_wind_ms", "realisations", "exceedances",
+                            "p_exceed", "p_exceed_low", "p_exceed_high", "p_exceed_fit"}
+    columns = curve.cwc_columns()
+    assert columns["cwc_p50_mean_ms"] == curve.cwc(0.5).mean_wind_ms and "cwc_p10_gust_equivalent_ms" in columns
+    assert len(columns) == 8
     data = curve.plot_data()
     assert len(data["mean_wind_ms"]) == 200 and len(data["p_exceed"]) == 6
     out = fragility_figure([data], ["300 km/h, 90°"], tmp_path / "fragility.pdf")

@@ -11,7 +11,8 @@ from matplotlib.figure import Figure
 
 from .figures import _save
 
-LEGEND = {"fontsize": 7, "loc": "upper left"}
+#: lower right: a fragility curve rises to the right, so that corner stays empty on either axis
+LEGEND = {"fontsize": 7, "loc": "lower right"}
 #: probabilities below this are drawn at it on the log axis
 P_FLOOR = 1e-4
 

@@ -1,0 +1,72 @@
+"""Whole files a later run reads back (a stage's summary.json): written with a SHA-256 beside them, read only
+when it holds.  A file that fails is set aside in one line, and the caller computes it again."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+from .outdir import atomic_write_text
+
+
+def digest_path(path: Path) -> Path:
+    path = Path(path)
+    return path.with_name(f".{path.name}.sha256")
+
+
+def _sha(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def write_json(path: Path, data: dict, key: str = "") -> Path:
+    """``data`` as JSON at ``path`` (atomically), its checksum and the inputs ``key`` beside it."""
+    text = json.dumps(data, indent=2, default=str, allow_nan=False)
+    atomic_write_text(Path(path), text)
+    atomic_write_text(digest_path(path), json.dumps({"sha256": _sha(text), "key": key}) + "\n")
+    return Path(path)
+
+
+def _finite(value) -> bool:
+    if isinstance(value, float):
+        return math.isfinite(value)
+    if isinstance(value, dict):
+        return all(_finite(v) for v in value.values())
+    if isinstance(value, list):
+        return all(_finite(v) for v in value)
+    return True
+
+
+def read_json(path: Path, key: str | None = None) -> dict | None:
+    """The verified content of ``path``; None when it is missing, of other inputs (``key``), or damaged — a
+    damaged file is set aside first, so the caller recomputes it and never meets it again."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        text = path.read_text(encoding="utf-8")
+        record = json.loads(digest_path(path).read_text(encoding="utf-8"))
+        data = json.loads(text)
+        ok = (isinstance(record, dict) and record.get("sha256") == _sha(text) and isinstance(data, dict)
+              and _finite(data))
+    except (OSError, ValueError, UnicodeDecodeError):
+        ok = False
+    if not ok:
+        set_aside(path, "fails its checksum")
+        return None
+    if key is not None and record.get("key") != key:
+        return None
+    return data
+
+
+def set_aside(path: Path, why: str) -> Path:
+    aside = path.with_name(f"{path.name}.damaged-{time.strftime('%Y%m%d-%H%M%S')}")
+    os.replace(path, aside)
+    if digest_path(path).exists():
+        os.replace(digest_path(path), digest_path(aside))
+    print(f"crosswind: {path} {why}: set aside as {aside.name}; it is computed again", file=sys.stderr)
+    return aside

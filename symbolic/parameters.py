@@ -14,6 +14,7 @@ import numpy as np
 
 from . import splines
 from .conventions import COEFFICIENTS, GRAVITY_MS2
+from .quantities import MIN_SPEED_KMH, MIN_SPEED_MS, quantity
 
 PROVENANCE_STATUSES = ("published", "assumed", "illustrative", "reconstructed")
 
@@ -42,86 +43,86 @@ class Provenance:
 
 @dataclass(frozen=True)
 class CarBody:
-    mass_kg: float
-    cg_height_m: float
-    roll_inertia_kgm2: float
-    pitch_inertia_kgm2: float
-    yaw_inertia_kgm2: float
-    length_m: float
+    mass_kg: float = quantity("car_body.mass_kg")
+    cg_height_m: float = quantity("car_body.cg_height_m")
+    roll_inertia_kgm2: float = quantity("car_body.roll_inertia_kgm2")
+    pitch_inertia_kgm2: float = quantity("car_body.pitch_inertia_kgm2")
+    yaw_inertia_kgm2: float = quantity("car_body.yaw_inertia_kgm2")
+    length_m: float = quantity("car_body.length_m")
 
 
 @dataclass(frozen=True)
 class Bogie:
-    mass_kg: float
-    cg_height_m: float
-    roll_inertia_kgm2: float
-    pitch_inertia_kgm2: float
-    yaw_inertia_kgm2: float
-    centre_spacing_m: float  # 2·a2
-    wheelbase_m: float  # 2·a1
+    mass_kg: float = quantity("bogie.mass_kg")
+    cg_height_m: float = quantity("bogie.cg_height_m")
+    roll_inertia_kgm2: float = quantity("bogie.roll_inertia_kgm2")
+    pitch_inertia_kgm2: float = quantity("bogie.pitch_inertia_kgm2")
+    yaw_inertia_kgm2: float = quantity("bogie.yaw_inertia_kgm2")
+    centre_spacing_m: float = quantity("bogie.centre_spacing_m")  # 2·a2
+    wheelbase_m: float = quantity("bogie.wheelbase_m")  # 2·a1
 
 
 @dataclass(frozen=True)
 class Wheelset:
-    mass_kg: float
-    roll_inertia_kgm2: float
-    yaw_inertia_kgm2: float
-    rolling_radius_m: float  # r0
-    contact_half_distance_m: float  # b0
+    mass_kg: float = quantity("wheelset.mass_kg")
+    roll_inertia_kgm2: float = quantity("wheelset.roll_inertia_kgm2")
+    yaw_inertia_kgm2: float = quantity("wheelset.yaw_inertia_kgm2")
+    rolling_radius_m: float = quantity("wheelset.rolling_radius_m")  # r0
+    contact_half_distance_m: float = quantity("wheelset.contact_half_distance_m")  # b0
 
 
 @dataclass(frozen=True)
 class Primary:
-    vertical_stiffness_per_bogie_n_m: float
-    vertical_damping_per_bogie_ns_m: float
-    lateral_stiffness_per_axle_box_n_m: float
-    longitudinal_stiffness_per_axle_box_n_m: float
-    half_spacing_m: float  # d_p
-    height_above_axle_m: float  # h_p
+    vertical_stiffness_per_bogie_n_m: float = quantity("primary.vertical_stiffness_per_bogie_n_m")
+    vertical_damping_per_bogie_ns_m: float = quantity("primary.vertical_damping_per_bogie_ns_m")
+    lateral_stiffness_per_axle_box_n_m: float = quantity("primary.lateral_stiffness_per_axle_box_n_m")
+    longitudinal_stiffness_per_axle_box_n_m: float = quantity("primary.longitudinal_stiffness_per_axle_box_n_m")
+    half_spacing_m: float = quantity("primary.half_spacing_m")  # d_p
+    height_above_axle_m: float = quantity("primary.height_above_axle_m")  # h_p
 
 
 @dataclass(frozen=True)
 class Secondary:
-    vertical_stiffness_per_bogie_n_m: float
-    vertical_damping_per_bogie_ns_m: float
-    lateral_stiffness_per_bogie_n_m: float
-    lateral_damping_per_bogie_ns_m: float
-    longitudinal_stiffness_per_spring_n_m: float
-    half_spacing_m: float  # b2
-    height_m: float  # air-spring height above rail
-    lateral_damper_height_m: float
-    yaw_damping_per_bogie_ns_m: float
-    yaw_damper_half_spacing_m: float
-    yaw_damper_height_m: float
-    anti_roll_stiffness_per_bogie_nm_rad: float = 0.0
+    vertical_stiffness_per_bogie_n_m: float = quantity("secondary.vertical_stiffness_per_bogie_n_m")
+    vertical_damping_per_bogie_ns_m: float = quantity("secondary.vertical_damping_per_bogie_ns_m")
+    lateral_stiffness_per_bogie_n_m: float = quantity("secondary.lateral_stiffness_per_bogie_n_m")
+    lateral_damping_per_bogie_ns_m: float = quantity("secondary.lateral_damping_per_bogie_ns_m")
+    longitudinal_stiffness_per_spring_n_m: float = quantity("secondary.longitudinal_stiffness_per_spring_n_m")
+    half_spacing_m: float = quantity("secondary.half_spacing_m")  # b2
+    height_m: float = quantity("secondary.height_m")  # air-spring height above rail
+    lateral_damper_height_m: float = quantity("secondary.lateral_damper_height_m")
+    yaw_damping_per_bogie_ns_m: float = quantity("secondary.yaw_damping_per_bogie_ns_m")
+    yaw_damper_half_spacing_m: float = quantity("secondary.yaw_damper_half_spacing_m")
+    yaw_damper_height_m: float = quantity("secondary.yaw_damper_height_m")
+    anti_roll_stiffness_per_bogie_nm_rad: float = quantity("secondary.anti_roll_stiffness_per_bogie_nm_rad", 0.0)
 
 
 @dataclass(frozen=True)
 class BumpStop:
-    clearance_m: float
-    height_m: float
-    deflection_m: tuple[float, ...]  # deflection beyond the clearance, increasing from 0
-    force_n: tuple[float, ...]  # force at each deflection
-    scale: float = 1.0  # bump-stop curve factor (design variable)
+    clearance_m: float = quantity("bump_stop.clearance_m")
+    height_m: float = quantity("bump_stop.height_m")
+    deflection_m: tuple[float, ...] = quantity("bump_stop.deflection_m")  # deflection beyond the clearance, increasing from 0
+    force_n: tuple[float, ...] = quantity("bump_stop.force_n")  # force at each deflection
+    scale: float = quantity("bump_stop.scale", 1.0)  # bump-stop curve factor (design variable)
 
 
 @dataclass(frozen=True)
 class Kalker:
-    f11_n: float
-    f22_n: float
-    f23_nm: float
-    f33_nm2: float
-    reference_load_n: float  # wheel load at which the f_ij are given
+    f11_n: float = quantity("contact.kalker.f11_n")
+    f22_n: float = quantity("contact.kalker.f22_n")
+    f23_nm: float = quantity("contact.kalker.f23_nm")
+    f33_nm2: float = quantity("contact.kalker.f33_nm2")
+    reference_load_n: float = quantity("contact.kalker.reference_load_n")  # wheel load at which the f_ij are given
 
 
 @dataclass(frozen=True)
 class Contact:
-    friction_coefficient: float
-    conicity: float
-    contact_angle_rad: float
-    contact_angle_parameter: float  # epsilon: d(delta)/d(y/b0)
-    flange_clearance_m: float
-    flange_stiffness_n_m: float
+    friction_coefficient: float = quantity("contact.friction_coefficient")
+    conicity: float = quantity("contact.conicity")
+    contact_angle_rad: float = quantity("contact.contact_angle_rad")
+    contact_angle_parameter: float = quantity("contact.contact_angle_parameter")  # epsilon: d(delta)/d(y/b0)
+    flange_clearance_m: float = quantity("contact.flange_clearance_m")
+    flange_stiffness_n_m: float = quantity("contact.flange_stiffness_n_m")
     kalker: Kalker
 
 
@@ -130,10 +131,10 @@ class AeroCoefficients:
     """Quasi-steady coefficient curves over yaw angle, tunnel sign convention."""
 
     name: str
-    beta_deg: tuple[float, ...]
-    curves: dict[str, tuple[float, ...]]  # coefficient name -> values on beta_deg
-    reference_area_m2: float = 10.0
-    reference_length_m: float = 3.0
+    beta_deg: tuple[float, ...] = quantity("aero.beta_deg")
+    curves: dict[str, tuple[float, ...]] = quantity("aero.coefficient")  # coefficient name -> values on beta_deg
+    reference_area_m2: float = quantity("aero.reference_area_m2", 10.0)
+    reference_length_m: float = quantity("aero.reference_length_m", 3.0)
     provenance: Provenance = Provenance("unspecified", "assumed")
 
     def curve(self, name: str) -> np.ndarray:
@@ -196,7 +197,7 @@ class Vehicle:
     #: the original (baseline) coefficient table; calibration factors are kept beside it
     aerodynamics: AeroCoefficients
     #: whole-curve factors on the coefficient table (stage-1 calibration variables)
-    aero_scale: dict[str, float] = field(default_factory=lambda: {c: 1.0 for c in COEFFICIENTS})
+    aero_scale: dict[str, float] = quantity("aero_scale.factor", default_factory=lambda: {c: 1.0 for c in COEFFICIENTS})
     #: factor curves over yaw angle (stage-2 calibration variables); None: no knot factors
     aero_knots: AeroKnots | None = None
     provenance: Provenance = Provenance("unspecified", "assumed")
@@ -255,27 +256,24 @@ def bounce_frequency_hz(primary_per_bogie_n_m: float, secondary_per_bogie_n_m: f
 class Environment:
     """Air and gravity, and the assessment settings shared by all points."""
 
-    air_density_kg_m3: float = 1.225
-    gravity_ms2: float = GRAVITY_MS2
-    default_cant_m: float = 0.150
-    unloading_limit: float = 0.90
-    filter_hz: float | None = 2.0  # None: no filter
-    filter_order: int = 2
+    air_density_kg_m3: float = quantity("env.air_density_kg_m3", 1.225)
+    gravity_ms2: float = quantity("env.gravity_ms2", GRAVITY_MS2)
+    default_cant_m: float = quantity("env.default_cant_m", 0.150)
+    unloading_limit: float = quantity("env.unloading_limit", 0.90)
+    filter_hz: float | None = quantity("env.filter_hz", 2.0)  # None: no filter
+    filter_order: int = quantity("env.filter_order", 2)
 
 
-#: lowest train speed the model covers [m/s] (vehicle.md §4: the creep model needs running speed)
-MIN_SPEED_MS = 30.0
-MIN_SPEED_KMH = MIN_SPEED_MS * 3.6
 
 
 @dataclass(frozen=True)
 class OperatingPoint:
     """One point of the CWC table; SI inside (km/h only at the edges)."""
 
-    speed_ms: float
-    wind_angle_deg: float
-    anc_ms2: float = 0.0
-    cant_m: float = 0.150
+    speed_ms: float = quantity("speed_ms")
+    wind_angle_deg: float = quantity("wind_angle_deg")
+    anc_ms2: float = quantity("anc_ms2", 0.0)
+    cant_m: float = quantity("cant_m", 0.150)
 
     @property
     def speed_kmh(self) -> float:

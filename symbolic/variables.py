@@ -5,11 +5,13 @@ Every parameter, state, input and output of the vehicle model is a
 can be listed, documented, and handed to ``casadi.DaeBuilder`` or an FMU
 exporter without guessing what a vector entry means.
 
-Units come from the name: a quantity's name ends in its unit (``mass_kg``,
-``vertical_stiffness_per_bogie_n_m``).  Dimensionless quantities are listed by
-name; a name that neither ends in a known unit nor is a known dimensionless
-quantity is an error, so a typo such as ``mass_kgs`` cannot slip through as
-unit "1".
+Units come from the quantity table (``symbolic.quantities``) for every
+quantity it describes; other names (states, outputs) carry their unit as a
+suffix (``mass_kg``, ``vertical_stiffness_per_bogie_n_m``), and a test keeps
+the table's units and the suffixes in agreement.  Dimensionless quantities
+are listed by name; a name that neither ends in a known unit nor is a known
+dimensionless quantity is an error, so a typo such as ``mass_kgs`` cannot
+slip through as unit "1".
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from .quantities import QUANTITIES
 
 # longest suffix first, so "_nm_rad" wins over "_rad"
 UNIT_SUFFIXES = (
@@ -56,7 +60,11 @@ class UnknownUnit(ValueError):
 
 
 def unit_of(name: str) -> str:
-    """Unit from a name's suffix (``mass_kg`` -> ``kg``); '1' for the listed dimensionless quantities."""
+    """Unit of a quantity of the table; else from a name's suffix (``mass_kg`` -> ``kg``), '1' for the listed
+    dimensionless quantities."""
+    known = QUANTITIES.get(name.split("[", 1)[0])
+    if known is not None:
+        return known.unit
     leaf = name.rsplit(".", 1)[-1].split("[", 1)[0]
     if leaf in DIMENSIONLESS:
         return "1"

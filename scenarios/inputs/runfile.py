@@ -1,13 +1,14 @@
 """Run files: which vehicle, wind model, grid and targets an assessment uses, and where it writes."""
 
-from __future__ import annotations
-
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional
+
+from pydantic import StrictBool
 
 from ..errors import ScenarioError
-from .fields import check_keys, in_range, mapping, number
 from .loader import DATA
+from .schema import Strict, num, renamed, text, validate
 from .yamlio import read_yaml
 
 DEFAULT_RUN = DATA / "runs" / "cwc-baseline.yaml"
@@ -28,10 +29,31 @@ class RunSpec:
     report: bool = True
 
 
-def _path(data, key, base: Path, file) -> Path:
-    value = data.get(key)
-    if not isinstance(value, str) or not value.strip():
-        raise ScenarioError(file, key, "a file path (relative to the run file)", value)
+class Search(Strict):
+    tolerance_ms: num("search.tolerance_ms") = 0.05
+    bracket_top_ms: num("search.bracket_top_ms") = 80.0
+
+
+class Outputs(Strict):
+    directory: Optional[text("a directory path")] = None
+    report: StrictBool = True
+
+
+_file = text("a file path (relative to the run file)")
+
+
+class RunFile(Strict):
+    name: text("a non-empty name")
+    vehicle: _file
+    wind: _file
+    grid: _file
+    targets: _file
+    coefficients: Optional[_file] = None
+    search: Search = Search()
+    outputs: Outputs = Outputs()
+
+
+def _path(value: str, key: str, base: Path, file) -> Path:
     path = (base / value).resolve()
     if not path.is_file():
         raise ScenarioError(file, key, "an existing file", f"{value} (looked for {path})")
@@ -41,27 +63,11 @@ def _path(data, key, base: Path, file) -> Path:
 def load_run(path=DEFAULT_RUN) -> RunSpec:
     path = Path(path).resolve()
     data = read_yaml(path)
-    check_keys(data, ("name", "vehicle", "coefficients", "wind", "grid", "targets", "search", "outputs"), path, "")
-    name = data.get("name")
-    if not isinstance(name, str) or not name.strip():
-        raise ScenarioError(path, "name", "a non-empty name", name)
-    base = path.parent
-    search = mapping(data.get("search"), path, "search")
-    check_keys(search, ("tolerance_ms", "bracket_top_ms"), path, "search.")
-    outputs = mapping(data.get("outputs"), path, "outputs")
-    check_keys(outputs, ("directory", "report"), path, "outputs.")
-    report = outputs.get("report", True)
-    if not isinstance(report, bool):
-        raise ScenarioError(path, "outputs.report", "true or false", report)
-    directory = outputs.get("directory", f"out/{name}")
-    if not isinstance(directory, str):
-        raise ScenarioError(path, "outputs.directory", "a directory path", directory)
-    tolerance = number(search.get("tolerance_ms", 0.05), path, "search.tolerance_ms", "m/s", "positive")
-    in_range(tolerance, 1e-4, 2.0, path, "search.tolerance_ms", "m/s")
-    top = number(search.get("bracket_top_ms", 80.0), path, "search.bracket_top_ms", "m/s", "positive")
-    in_range(top, 5.0, 150.0, path, "search.bracket_top_ms", "m/s")
-    return RunSpec(
-        name=name, file=path, vehicle=_path(data, "vehicle", base, path), wind=_path(data, "wind", base, path),
-        grid=_path(data, "grid", base, path), targets=_path(data, "targets", base, path),
-        coefficients=_path(data, "coefficients", base, path) if data.get("coefficients") is not None else None,
-        tolerance_ms=tolerance, bracket_top_ms=top, output_dir=Path(directory), report=report)
+    data["search"] = renamed(data.get("search"), {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path,
+                             "search.")
+    r = validate(RunFile, {k: v for k, v in data.items() if v is not None or k != "search"}, path)
+    files = {k: _path(getattr(r, k), k, path.parent, path) for k in ("vehicle", "wind", "grid", "targets")}
+    return RunSpec(name=r.name, file=path, **files, coefficients=None if r.coefficients is None else _path(
+        r.coefficients, "coefficients", path.parent, path), tolerance_ms=r.search.tolerance_ms,
+        bracket_top_ms=r.search.bracket_top_ms, output_dir=Path(r.outputs.directory or f"out/{r.name}"),
+        report=r.outputs.report)

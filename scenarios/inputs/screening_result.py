@@ -1,15 +1,44 @@
 """The screening result a later stage reads back (``retained.yaml`` written by ``crosswind screen``)."""
 
-from __future__ import annotations
-
 from pathlib import Path
+from typing import Any, Optional
 
 from crosswind.reports.calibration_report import ScreeningSummary
+from crosswind.symbolic.quantities import Quantity
+from pydantic import ConfigDict
 
 from ..errors import ScenarioError
 from .calibration import CalibrationSpec
-from .fields import check_keys, number, whole_number
+from .schema import Strict, listof, num, validate, whole
 from .yamlio import read_yaml
+
+_ROWS = "the ranked screening rows written by 'crosswind screen'"
+
+
+class Row(Strict):
+    model_config = ConfigDict(extra="allow")  # the Morris statistics beside the ranked ones are kept as written
+    name: str
+    rank: Optional[whole(1)] = None
+    mu_star: num(Quantity("1"))
+    mu: num(Quantity("1"))
+    sigma: num(Quantity("1"))
+
+
+class Retained(Strict):
+    calibration: Any = None
+    retained: listof(str, "a list of distinct design variables")
+    fixed: Any = None
+    ranking: Any = None
+    trajectories: whole(0) = 0
+    levels: whole(0) = 4
+    seed: whole(0) = 0
+    model: Any = None
+    simulations: whole(0) = 0
+    no_equilibrium: whole(0) = 0
+    point: Any = ""
+    rows: listof(Row, _ROWS)
+    figure: Optional[str] = None
+    date: Any = None
 
 
 def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
@@ -17,31 +46,17 @@ def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(path, "", "the screening result (run 'crosswind screen' first)", "no such file")
-    data = read_yaml(path)
-    check_keys(data, ("calibration", "retained", "fixed", "ranking", "trajectories", "levels", "seed", "model",
-                      "simulations", "no_equilibrium", "point", "rows", "figure", "date"), path, "")
+    r = validate(Retained, read_yaml(path), path)
     known = [v.name for v in spec.space.variables]
-    names = data.get("retained")
-    if not isinstance(names, list) or not names or any(n not in known for n in names) or len(set(names)) != len(names):
-        raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", names)
-    rows = data.get("rows")
-    if not isinstance(rows, list) or not rows or any(not isinstance(r, dict) or not isinstance(r.get("name"), str)
-                                                     or r.get("name") not in known for r in rows):
-        raise ScenarioError(path, "rows", "the ranked screening rows written by 'crosswind screen'", rows)
-    missing = [n for n in names if n not in {r["name"] for r in rows}]
+    if any(n not in known for n in r.retained) or len(set(r.retained)) != len(r.retained):
+        raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", r.retained)
+    if any(row.name not in known for row in r.rows):
+        raise ScenarioError(path, "rows", _ROWS, [row.name for row in r.rows])
+    missing = [n for n in r.retained if n not in {row.name for row in r.rows}]
     if missing:
         raise ScenarioError(path, "rows", "a row for every retained variable", f"none for {', '.join(missing)}")
-    for i, r in enumerate(rows):
-        for k in ("mu_star", "mu", "sigma"):
-            r[k] = number(r.get(k), path, f"rows[{i}].{k}")
-        if "rank" in r:
-            r["rank"] = whole_number(r["rank"], path, f"rows[{i}].rank", 1)
-    figure = data.get("figure")
-    if figure is not None and (not isinstance(figure, str) or Path(figure).name != figure):
-        raise ScenarioError(path, "figure", "the file name of the figure beside this file", figure)
-    return ScreeningSummary(
-        rows, names, whole_number(data.get("trajectories", 0), path, "trajectories"),
-        whole_number(data.get("levels", 4), path, "levels"), whole_number(data.get("seed", 0), path, "seed"),
-        whole_number(data.get("simulations", 0), path, "simulations"),
-        whole_number(data.get("no_equilibrium", 0), path, "no_equilibrium"), str(data.get("point", "")), str(path),
-        path.parent / figure if isinstance(figure, str) else None)
+    if r.figure is not None and Path(r.figure).name != r.figure:
+        raise ScenarioError(path, "figure", "the file name of the figure beside this file", r.figure)
+    rows = [row.model_dump(exclude_none=True) for row in r.rows]
+    return ScreeningSummary(rows, r.retained, r.trajectories, r.levels, r.seed, r.simulations, r.no_equilibrium,
+                            str(r.point), str(path), path.parent / r.figure if r.figure else None)

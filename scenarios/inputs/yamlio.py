@@ -1,24 +1,27 @@
-"""Reading YAML input files safely: UTF-8 text, no duplicate keys, no alias bombs.
+"""Reading YAML input files safely: UTF-8 text, no duplicate keys, no alias bombs; numbers as YAML 1.2 reads them.
 
 Every problem is a ScenarioError naming the file, so the user sees one line.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import yaml
 
 from ..errors import ScenarioError
 
-#: largest number of nodes a document may expand to (aliases counted at every use)
+#: a document may always expand to this many nodes; beyond, aliases may at most multiply its own nodes by
+#: ALIAS_GROWTH (a big file without aliases loads, a few lines of nested aliases do not)
 MAX_EXPANDED_NODES = 100_000
-#: largest input file accepted [bytes]
-MAX_FILE_BYTES = 5_000_000
+ALIAS_GROWTH = 10
+#: largest input file accepted [bytes]: a line of 20,000 sections written one per line takes about 4 MB
+MAX_FILE_BYTES = 10_000_000
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys in a mapping."""
+    """SafeLoader that refuses duplicate keys in a mapping and reads 5.0e6 as a number (YAML 1.2; 1.1 says text)."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -34,6 +37,25 @@ class _Loader(yaml.SafeLoader):
                                                         key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep)
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
+
+
+def _distinct_nodes(node, seen: set) -> int:
+    """Number of distinct nodes of the composed document (each alias target once)."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if id(n) in seen:
+            continue
+        seen.add(id(n))
+        if isinstance(n, yaml.SequenceNode):
+            stack.extend(n.value)
+        elif isinstance(n, yaml.MappingNode):
+            stack.extend(c for pair in n.value for c in pair)
+    return len(seen)
 
 
 def _expanded_size(node, memo: dict, limit: int) -> int:
@@ -82,9 +104,10 @@ def read_yaml(path: Path) -> dict:
     try:
         loader = _Loader(text)
         node = loader.get_single_node()
-        if node is not None and _expanded_size(node, {}, MAX_EXPANDED_NODES) > MAX_EXPANDED_NODES:
-            raise ScenarioError(path, "", f"a document of at most {MAX_EXPANDED_NODES} values once aliases are "
-                                "expanded", "aliases that expand past that (an alias bomb?)")
+        limit = 0 if node is None else max(MAX_EXPANDED_NODES, ALIAS_GROWTH * _distinct_nodes(node, set()))
+        if node is not None and _expanded_size(node, {}, limit) > limit:
+            raise ScenarioError(path, "", f"a document whose aliases expand it at most {ALIAS_GROWTH}-fold (or to "
+                                f"{MAX_EXPANDED_NODES} values)", "aliases that expand past that (an alias bomb?)")
         data = loader.construct_document(node) if node is not None else None
     except yaml.reader.ReaderError as exc:
         raise ScenarioError(path, "", "YAML text (printable characters)", f"character #x{exc.character:04x} at "

@@ -1,0 +1,30 @@
+"""Every file kind crosswind reads, by name, and its JSON Schema (``crosswind schema KIND``)."""
+
+import json
+from importlib import resources
+
+from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS
+
+from .calibration import CalibrationFile
+from .line_files import Climate, LineFile
+from .loader import Coefficients, Vehicle, wind_file_model
+from .runfile import RunFile
+from .screening_result import Retained
+from .tables import GridFile, TargetsFile
+
+MODELS = {"vehicle": Vehicle, "coefficients": Coefficients, "wind": wind_file_model(WIND_MODELS[DEFAULT_MODEL]),
+          "grid": GridFile, "targets": TargetsFile, "run": RunFile, "calibration": CalibrationFile, "line": LineFile,
+          "climate": Climate, "retained": Retained}
+SCHEMA_KINDS: tuple[str, ...] = tuple(MODELS)
+#: where the package ships the schemas (one ``<kind>.schema.json`` each, equal to schema_text(kind))
+SCHEMAS = resources.files("crosswind.scenarios.inputs") / "schemas"
+
+
+def schema_text(kind: str) -> str:
+    """The JSON Schema of a file kind (one of SCHEMA_KINDS), as the text the package ships."""
+    if kind not in MODELS:
+        raise KeyError(f"unknown file kind {kind!r} (one of {', '.join(SCHEMA_KINDS)})")
+    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": f"crosswind-{kind}.schema.json",
+              **MODELS[kind].model_json_schema(mode="validation")}
+    schema["title"] = f"crosswind {kind} file"
+    return json.dumps(schema, indent=2, ensure_ascii=False) + "\n"

@@ -124,7 +124,8 @@ def restricted_speeds(sections: SectionArrays, surfaces: dict[float, CwcSurface]
     and the number of wind sectors not assessed at that speed.
 
     Speeds are NaN where the line speed already meets the threshold and −inf
-    where even the floor does not.  A sector not assessed counts 0 (the
+    where even the floor does not, or where the floor is above the line speed
+    (no restriction within the floor exists).  A sector not assessed counts 0 (the
     surface has no CWC there); the count says how far a restriction rests on
     that gap.
     """
@@ -137,6 +138,9 @@ def restricted_speeds(sections: SectionArrays, surfaces: dict[float, CwcSurface]
         return out, gaps
     top = np.floor(sections.speed_kmh[rows].max() / RESTRICTION_STEP_KMH) * RESTRICTION_STEP_KMH
     candidates = np.arange(top, floor_kmh - 1e-9, -RESTRICTION_STEP_KMH)
+    if candidates.size == 0:  # the floor is above every failing line speed: nothing to restrict to
+        out[:, rows] = np.where(failing[:, rows], -np.inf, np.nan)
+        return out, gaps
     sub = sections.take(np.repeat(rows, len(candidates)))
     speed = np.tile(candidates, len(rows))
     slower = sub.replace(speed_kmh=speed, anc_ms2=anc_at_speed(sub.anc_ms2, sub.cant_accel_ms2, speed, sub.speed_kmh))

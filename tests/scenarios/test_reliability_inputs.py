@@ -98,8 +98,8 @@ def test_missing_and_folder_and_oversized_files(kind, tmp_path, capsys):
     _refused(_feed(kind, "/dev/null", tmp_path), capsys, "/dev/null", "not a regular file")
     _refused(_feed(kind, tmp_path, tmp_path), capsys, "expected", "a folder")
     big = tmp_path / "big.yaml"
-    big.write_bytes(b"#" * 6_000_000 + b"\n")
-    _refused(_feed(kind, big, tmp_path), capsys, "big.yaml", "at most 5 MB")
+    big.write_bytes(b"#" * 11_000_000 + b"\n")
+    _refused(_feed(kind, big, tmp_path), capsys, "big.yaml", "at most 10 MB")
 
 
 # ---------------------------------------------------------------- values with impossible consequences

@@ -20,8 +20,9 @@ ALIAS_GROWTH = 10
 MAX_FILE_BYTES = 10_000_000
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys in a mapping and reads 5.0e6 as a number (YAML 1.2; 1.1 says text)."""
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """SafeLoader (libyaml's parser where installed: big files parse ten times faster) that refuses duplicate keys
+    in a mapping and reads 5.0e6 as a number (YAML 1.2; 1.1 says text)."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -118,6 +119,8 @@ def read_yaml(path: Path) -> dict:
         problem = getattr(exc, "problem", None) or ""
         if problem.startswith("duplicate key"):
             raise ScenarioError(path, "", "each key once in a mapping", problem) from None
+        if "nesting depth" in problem:  # libyaml's own limit
+            raise ScenarioError(path, "", "YAML nested at most a few hundred levels deep", "deeper nesting") from None
         raise ScenarioError(path, "", "valid YAML", f"a syntax error at {where}" + (f" ({problem})" if problem else "")
                             ) from None
     except RecursionError:

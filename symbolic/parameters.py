@@ -14,7 +14,7 @@ import numpy as np
 
 from . import splines
 from .conventions import COEFFICIENTS, GRAVITY_MS2
-from .quantities import MIN_SPEED_KMH, MIN_SPEED_MS, quantity
+from .quantities import MIN_SPEED_KMH, MIN_SPEED_MS, quantity  # noqa: F401 - the speed range lives there, named here too
 
 PROVENANCE_STATUSES = ("published", "assumed", "illustrative", "reconstructed")
 

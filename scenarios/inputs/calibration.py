@@ -2,7 +2,6 @@
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
 
 from crosswind.optimise.bayesopt import BOSettings
 from crosswind.optimise.evaluation import ResponsePoint
@@ -11,7 +10,6 @@ from crosswind.optimise.stage1 import Stage1Settings
 from crosswind.optimise.stage2 import Stage2Settings
 from crosswind.symbolic.grid import Grid, GridPoint, TargetSet
 from crosswind.symbolic.parameters import Provenance, Vehicle
-
 from crosswind.symbolic.quantities import QUANTITIES, Quantity
 from pydantic import Field, StrictBool
 
@@ -61,8 +59,8 @@ class CalibrationSpec:
 
 class Variable(Strict):
     field: str
-    relative: Optional[num(_POSITIVE)] = None
-    fleet: Optional[listof(num(_POSITIVE), "a list of the other trains' values")] = None
+    relative: num(_POSITIVE) | None = None
+    fleet: listof(num(_POSITIVE), "a list of the other trains' values") | None = None
 
 
 class Screening(Strict):
@@ -73,12 +71,12 @@ class Screening(Strict):
     levels: whole(2, 20) = 4
     seed: _SEED = 1
     fix_smallest: whole(0) = 6
-    force_fix: Optional[listof(str, "a list of design-variable names", 0)] = None
+    force_fix: listof(str, "a list of design-variable names", 0) | None = None
 
 
 class Stage1(Strict):
     budget: whole(2, 100_000) = 150
-    initial_points: Optional[whole(2)] = None
+    initial_points: whole(2) | None = None
     batch: whole(1, 64) = 2
     seed: _SEED = 7
     lambda_: num(_NON_NEGATIVE) = Field(1.0, alias="lambda")
@@ -93,8 +91,8 @@ class Stage2(Strict):
     coefficients: listof(str, "a list of distinct coefficient names") = list(_S2.coefficients)
     knots_deg: listof(num(Quantity("deg")), "a non-empty list of numbers") = list(_S2.knots_deg)
     half_width: num(Quantity("1", "positive", 1e-3, 0.4)) = _S2.half_width
-    knot_step: Optional[num(Quantity("1", "positive", 1e-4, 1.0))] = _S2.knot_step
-    initial_points: Optional[whole(2, 100_000)] = None
+    knot_step: num(Quantity("1", "positive", 0.0001, 1.0)) | None = _S2.knot_step
+    initial_points: whole(2, 100000) | None = None
     iterations: whole(1, 1000) = _S2.iterations
     kappa: num(_NON_NEGATIVE) = _S2.kappa
     margin: num(Quantity("1", "non-negative", 0.0, 0.05)) = _S2.margin
@@ -105,7 +103,7 @@ class Stage2(Strict):
 
 
 class CalibrationFile(Strict):
-    name: Optional[text("a non-empty name")] = None
+    name: text("a non-empty name") | None = None
     provenance: ProvenanceBlock
     run: text("the path of a run file (relative to this file)")
     variables: dict[str, Variable]

@@ -2,7 +2,6 @@
 
 import math
 from pathlib import Path
-from typing import Optional
 
 from crosswind.optimise.risk.inputs import CURVE_SIGN, SECTOR_FROM_DEG, Line, Section, Threshold, WindClimate
 from crosswind.symbolic.wind import WindModel
@@ -30,7 +29,7 @@ class Sector(Strict):
 class Climate(Strict):
     name: text("a non-empty name")
     provenance: Provenance
-    gust_factor: Optional[num("climate.gust_factor")] = None
+    gust_factor: num("climate.gust_factor") | None = None
     sectors: listof(Sector, "a list of 12 sectors (from_deg 0, 30, ..., 330)")
 
 
@@ -40,7 +39,7 @@ class SectionEntry(Strict):
     speed_kmh: num("speed_kmh")
     anc_ms2: num("anc_ms2")
     curve: choice(*CURVE_SIGN, what="left, right or straight")
-    cant_mm: Optional[num("cant_mm")] = None
+    cant_mm: num("cant_mm") | None = None
     bearing_deg: num("section.bearing_deg")
     exposure: num("section.exposure")
     barrier: num("section.barrier") = 1.0
@@ -49,8 +48,8 @@ class SectionEntry(Strict):
 
 
 class ThresholdEntry(Strict):
-    per_passage: Optional[num("threshold.per_passage")] = None
-    per_year: Optional[num("threshold.per_year")] = None
+    per_passage: num("threshold.per_passage") | None = None
+    per_year: num("threshold.per_year") | None = None
 
 
 class LineFile(Strict):
@@ -59,7 +58,7 @@ class LineFile(Strict):
     climates: dict[str, file_or(Climate, "a climate file path or an inline climate")]
     sections: listof(SectionEntry, "a non-empty list of sections")
     restriction_floor_kmh: num("speed_kmh") = DEFAULT_FLOOR_KMH
-    threshold: Optional[ThresholdEntry] = None
+    threshold: ThresholdEntry | None = None
 
 
 def climate_from_mapping(data, file, wind: WindModel, prefix: str = "") -> WindClimate:

@@ -12,7 +12,7 @@ import math
 from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any
 
 from crosswind.symbolic import parameters as prm
 from crosswind.symbolic.conventions import COEFFICIENTS
@@ -22,8 +22,21 @@ from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 from pydantic import BeforeValidator, create_model
 
 from ..errors import ScenarioError
-from .schema import (STRICT, Provenance, Strict, build, choice, file_or, listof, model_of, num, renamed, text, validate,
-                     whole)
+from .schema import (
+    STRICT,
+    Provenance,
+    Strict,
+    build,
+    choice,
+    file_or,
+    listof,
+    model_of,
+    num,
+    renamed,
+    text,
+    validate,
+    whole,
+)
 from .yamlio import read_yaml
 
 DATA = Path(str(resources.files("crosswind.scenarios") / "data"))
@@ -47,18 +60,18 @@ Vehicle = create_model(
 
 
 class Filter(Strict):
-    cutoff_hz: Optional[num("env.filter_hz")] = 2.0
+    cutoff_hz: num("env.filter_hz") | None = 2.0
     order: whole(1, 8) = 2
 
 
 #: 'none' (or null): no filter
-_filter = Annotated[Optional[Filter], BeforeValidator(lambda v: None if v == "none" else v)]
+_filter = Annotated[Filter | None, BeforeValidator(lambda v: None if v == "none" else v)]
 
 
 @cache
 def wind_file_model(cls: type[WindModel]):
     """The wind file of one wind model: its constants (optional, the model's defaults) and the settings."""
-    constants = {f.name: (Optional[num(QUANTITIES[f"wind.{f.name}"])], None) for f in dataclasses.fields(cls)
+    constants = {f.name: (num(QUANTITIES[f"wind.{f.name}"]) | None, None) for f in dataclasses.fields(cls)
                  if f.name not in ("name", "provenance")}
     env = {k: (num(f"env.{k}"), v) for k, v in (("air_density_kg_m3", 1.225), ("default_cant_m", 0.15),
                                                  ("unloading_limit", 0.9))}

@@ -2,7 +2,6 @@
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
 
 from pydantic import StrictBool
 
@@ -35,7 +34,7 @@ class Search(Strict):
 
 
 class Outputs(Strict):
-    directory: Optional[text("a directory path")] = None
+    directory: text("a directory path") | None = None
     report: StrictBool = True
 
 
@@ -48,7 +47,7 @@ class RunFile(Strict):
     wind: _file
     grid: _file
     targets: _file
-    coefficients: Optional[_file] = None
+    coefficients: _file | None = None
     search: Search = Search()
     outputs: Outputs = Outputs()
 

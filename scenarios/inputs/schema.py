@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import sys
 import typing
-from typing import Annotated, Any, Union
+from typing import Annotated, Any
 
 import pydantic
 from crosswind.symbolic.parameters import Provenance as Record
@@ -111,7 +111,7 @@ def file_or(model, what: str):
     def tag(value):
         return "(file)" if isinstance(value, str) else "(inline)" if isinstance(value, (dict, BaseModel)) else None
 
-    return Annotated[Union[Annotated[str, Tag("(file)")], Annotated[model, Tag("(inline)")]], Discriminator(
+    return Annotated[Annotated[str, Tag("(file)")] | Annotated[model, Tag("(inline)")], Discriminator(
         tag, custom_error_type="crosswind", custom_error_message="expected {expected}",
         custom_error_context={"expected": what})]
 

@@ -1,7 +1,7 @@
 """The screening result a later stage reads back (``retained.yaml`` written by ``crosswind screen``)."""
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 from crosswind.reports.calibration_report import ScreeningSummary
 from crosswind.symbolic.quantities import Quantity
@@ -18,7 +18,7 @@ _ROWS = "the ranked screening rows written by 'crosswind screen'"
 class Row(Strict):
     model_config = ConfigDict(extra="allow")  # the Morris statistics beside the ranked ones are kept as written
     name: str
-    rank: Optional[whole(1)] = None
+    rank: whole(1) | None = None
     mu_star: num(Quantity("1"))
     mu: num(Quantity("1"))
     sigma: num(Quantity("1"))
@@ -37,7 +37,7 @@ class Retained(Strict):
     no_equilibrium: whole(0) = 0
     point: Any = ""
     rows: listof(Row, _ROWS)
-    figure: Optional[str] = None
+    figure: str | None = None
     date: Any = None
 
 

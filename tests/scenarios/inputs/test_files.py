@@ -10,8 +10,17 @@ import yaml
 from crosswind.optimise.risk import CwcSurface, Section, Threshold, WindClimate, restricted_speeds
 from crosswind.optimise.risk.inputs import SectionArrays
 from crosswind.optimise.risk.surface import surface_axes
-from crosswind.scenarios.inputs import DATA, DEFAULT_LINE, ScenarioError, load_line, load_run, load_targets, load_wind
-from crosswind.scenarios.inputs import load_grid, read_yaml
+from crosswind.scenarios.inputs import (
+    DATA,
+    DEFAULT_LINE,
+    ScenarioError,
+    load_grid,
+    load_line,
+    load_run,
+    load_targets,
+    load_wind,
+    read_yaml,
+)
 from crosswind.symbolic.parameters import Provenance
 
 WIND, ENV, _ = load_wind()

@@ -113,16 +113,15 @@ class CalibrationFile(Strict):
     stage2: Stage2 = Stage2()
 
 
-def _bounds(name: str, spec: Variable, nominal: float) -> tuple[float, float, str]:
+def _bounds(name: str, spec: Variable, nominal: float, path: Path) -> tuple[float, float, str]:
     where = f"variables.{name}"
     if (spec.relative is None) == (spec.fleet is None):
-        raise ScenarioError("", where, "exactly one of 'relative' or 'fleet'", sorted(spec.model_fields_set))
+        raise ScenarioError(path, where, "exactly one of 'relative' or 'fleet'", sorted(spec.model_fields_set))
     if spec.relative is not None:
         if spec.relative >= 1:
-            raise ScenarioError("", f"{where}.relative", "a fraction below 1", spec.relative)
+            raise ScenarioError(path, f"{where}.relative", "a fraction below 1", spec.relative)
         return nominal * (1 - spec.relative), nominal * (1 + spec.relative), f"±{spec.relative * 100:g} %"
-    values = [nominal, *spec.fleet]
-    return min(values), max(values), "fleet min-max"
+    return min(nominal, *spec.fleet), max(nominal, *spec.fleet), "fleet min-max"
 
 
 def _variable(name: str, spec: Variable, vehicle: Vehicle, path: Path) -> DesignVariable:
@@ -132,14 +131,11 @@ def _variable(name: str, spec: Variable, vehicle: Vehicle, path: Path) -> Design
     except (KeyError, AttributeError, TypeError, ValueError):
         raise ScenarioError(path, f"{where}.field", "a numeric field of the vehicle (e.g. car_body.mass_kg)",
                             spec.field) from None
-    try:
-        lo, hi, rule = _bounds(name, spec, nominal)
-    except ScenarioError as exc:
-        raise ScenarioError(path, exc.field, exc.expected, exc.found) from None
+    lo, hi, rule = _bounds(name, spec, nominal, path)
     if hi <= lo:
         raise ScenarioError(path, where, "bounds with some width (the fleet values all equal the nominal)", [lo, hi])
     q = QUANTITIES["aero_scale.factor" if spec.field.startswith("aero_scale.") else spec.field]
-    if q.problem(lo) or q.problem(hi):
+    if q.problem(lo) or q.problem(hi):  # a fleet value in grams is a typo
         raise ScenarioError(path, where, f"bounds within {q.low:g}-{q.high:g} {q.unit} ({q.why or 'plausible'})",
                             f"{lo:g} to {hi:g}")
     return DesignVariable(name, spec.field, nominal, lo, hi, rule)

@@ -62,9 +62,10 @@ def _path(value: str, key: str, base: Path, file) -> Path:
 def load_run(path=DEFAULT_RUN) -> RunSpec:
     path = Path(path).resolve()
     data = read_yaml(path)
-    data["search"] = renamed(data.get("search"), {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path,
-                             "search.")
-    r = validate(RunFile, {k: v for k, v in data.items() if v is not None or k != "search"}, path)
+    for block in ("search", "outputs"):  # an empty block (null) means the defaults
+        data[block] = {} if data.get(block) is None else data[block]
+    data["search"] = renamed(data["search"], {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path, "search.")
+    r = validate(RunFile, data, path)
     files = {k: _path(getattr(r, k), k, path.parent, path) for k in ("vehicle", "wind", "grid", "targets")}
     return RunSpec(name=r.name, file=path, **files, coefficients=None if r.coefficients is None else _path(
         r.coefficients, "coefficients", path.parent, path), tolerance_ms=r.search.tolerance_ms,

@@ -24,7 +24,16 @@ def schema_text(kind: str) -> str:
     """The JSON Schema of a file kind (one of SCHEMA_KINDS), as the text the package ships."""
     if kind not in MODELS:
         raise KeyError(f"unknown file kind {kind!r} (one of {', '.join(SCHEMA_KINDS)})")
-    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": f"crosswind-{kind}.schema.json",
-              **MODELS[kind].model_json_schema(mode="validation")}
+    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema",
+              **_closed(MODELS[kind].model_json_schema(mode="validation"))}
     schema["title"] = f"crosswind {kind} file"
     return json.dumps(schema, indent=2, ensure_ascii=False) + "\n"
+
+
+def _closed(node):
+    """Mappings keyed by numbers (speed tables) take no other keys, as crosswind refuses them."""
+    if isinstance(node, dict):
+        if "patternProperties" in node:
+            node.setdefault("additionalProperties", False)
+        return {k: _closed(v) for k, v in node.items()}
+    return [_closed(v) for v in node] if isinstance(node, list) else node

@@ -39,7 +39,7 @@ def _kind(q: Quantity) -> str:
 
 
 def number_schema(q: Quantity) -> dict:
-    out: dict[str, Any] = {"type": "number", "description": f"[{q.unit}]"}
+    out: dict[str, Any] = {"type": "number", **({"description": f"[{q.unit}]"} if q.unit != "1" else {})}
     if q.sign != "any":
         out["exclusiveMinimum" if q.sign == "positive" else "minimum"] = 0
     if q.low is not None and q.low > (0 if q.sign != "any" else -float("inf")):

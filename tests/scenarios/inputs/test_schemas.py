@@ -87,7 +87,7 @@ BAD = [
     ("wind", _set("model", "tornado")), ("wind", _set("default_cant_m", 1.6)), ("wind", _set("wind_points", "3")),
     ("wind", _set("filter", {"cutoff_hz": 2.0, "order": "two"})),
     ("grid", _set("conditions", 0, "marks", "300", "X")),
-    ("grid", _set("conditions", 1, "wind_angle_deg", 200)), ("grid", _set("conditions", [])),
+    ("grid", _set("conditions", 0, "marks", "fast", "V")), ("grid", _set("conditions", 1, "wind_angle_deg", 200)), ("grid", _set("conditions", [])),
     ("grid", _set("conditions", 0, "colour", "red")), ("grid", _set("conditions", 0, "anc_ms2", 5.0)),
     ("targets", _set("curves", 0, "rcwc_ms", "300", -31.7)),
     ("calibration", _set("stage1", "acquisition", "pi")), ("calibration", _set("stage2", "half_width", 0.9)),

@@ -188,8 +188,7 @@ def validate(model: type[BaseModel], data, file, prefix: str = "") -> BaseModel:
     except pydantic.ValidationError as exc:
         err = exc.errors(include_url=False)[0]
     loc = [k for k in err["loc"] if not (isinstance(k, str) and k.startswith(("(", "[key]")))]
-    path = prefix + "".join(f"[{k}]" if isinstance(k, int) and i and isinstance(loc[i - 1], str) and
-                            _is_list(model, loc[:i]) else f".{k}" for i, k in enumerate(loc)).lstrip(".")
+    path = prefix + _path(data, loc)
     kind, ctx, found = err["type"], err.get("ctx") or {}, err.get("input")
     if kind == "crosswind":
         expected, found = ctx["expected"], ctx.get("found", found)
@@ -205,8 +204,13 @@ def validate(model: type[BaseModel], data, file, prefix: str = "") -> BaseModel:
     raise ScenarioError(file, path, expected, found) from None
 
 
-def _is_list(model, loc) -> bool:
-    """Whether the field at ``loc`` (ending at a list or mapping) is a list: its int keys are indices."""
-    parent = _model_at(model, loc[:-1])
-    info = _fields(parent).get(loc[-1]) if parent is not None and isinstance(loc[-1], str) else None
-    return info is not None and "list" in str(info.annotation)
+def _path(data, loc) -> str:
+    """``sections[3].exposure``: list entries by index, mapping entries (a speed of a table too) by key."""
+    out = ""
+    for key in loc:
+        out += f"[{key}]" if isinstance(data, list) else f".{key}"
+        try:
+            data = data[key]
+        except (LookupError, TypeError):
+            data = None
+    return out.lstrip(".")

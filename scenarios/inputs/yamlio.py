@@ -27,6 +27,8 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     def construct_mapping(self, node, deep=False):
         seen = set()
         for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":  # '<<: *block' merges; its keys may be overridden here
+                continue
             key = self.construct_object(key_node, deep=True)
             try:
                 duplicate = key in seen

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 import yaml
@@ -100,12 +98,31 @@ def test_earlier_spellings_still_load_with_one_deprecation_line_each(tmp_path, c
     assert "search.tol_ms" in lines[1] and "search.top_ms" in lines[2] and "filter_hz" in lines[3]
 
 
+def _head() -> str:
+    """The example line's text up to its sections, its climate file named absolutely."""
+    head = DEFAULT_LINE.read_text().split("\nsections:")[0] + "\n"
+    return head.replace("../climates/example-westerly.yaml", str(DATA / "climates" / "example-westerly.yaml"))
+
+
 def test_a_line_of_twenty_thousand_sections_loads(tmp_path):
-    """A big file without aliases is not an alias bomb (issue 17): 20,000 sections, one per line."""
-    base = read_yaml(DEFAULT_LINE)["sections"][2]
-    sections = [dict(copy.deepcopy(base), from_km=i * 0.05, to_km=(i + 1) * 0.05) for i in range(20_000)]
-    path = _line(tmp_path, sections=sections)
-    text = path.read_text()
-    path.write_text(text)
+    """A big file without aliases is not an alias bomb (issue 17): 20,000 sections, one per line (about 3 MB)."""
+    rows = [f"  - {{from_km: {i * 0.05:.2f}, to_km: {(i + 1) * 0.05:.2f}, speed_kmh: 300, anc_ms2: 0.6, curve: left, "
+            f"cant_mm: 150, bearing_deg: 45, exposure: 1.25, barrier: 0.8, climate: westerly, trains_per_year: 22000}}"
+            for i in range(20_000)]
+    path = tmp_path / "long.yaml"
+    path.write_text(_head() + "sections:\n" + "\n".join(rows) + "\n")
+    assert path.stat().st_size > 3_000_000
     line = load_line(path, WIND, ENV.default_cant_m)
     assert len(line.sections) == 20_000 and line.sections[-1].to_km == pytest.approx(1000.0)
+
+
+def test_aliases_that_only_share_a_block_are_not_a_bomb(tmp_path):
+    """Sections written as a shared block plus their chainage (YAML merge keys) load however many there are."""
+    head = _head()
+    rows = [f"  - {{<<: *plain, from_km: {i}, to_km: {i + 1}}}" for i in range(1, 30_000)]
+    text = head + ("sections:\n  - &plain {from_km: 0, to_km: 1, speed_kmh: 300, anc_ms2: 0.0, curve: straight, "
+                   "bearing_deg: 45, exposure: 1.0, climate: westerly, trains_per_year: 22000}\n") + "\n".join(rows)
+    path = tmp_path / "merged.yaml"
+    path.write_text(text + "\n")
+    line = load_line(path, WIND, ENV.default_cant_m)
+    assert len(line.sections) == 30_000 and line.sections[-1].exposure == 1.0

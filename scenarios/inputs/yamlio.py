@@ -5,6 +5,7 @@ Every problem is a ScenarioError naming the file, so the user sees one line.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -46,40 +47,18 @@ _Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?([0-
                               list("-+0123456789."))
 
 
-def _distinct_nodes(node, seen: set) -> int:
-    """Number of distinct nodes of the composed document (each alias target once)."""
-    stack = [node]
-    while stack:
-        n = stack.pop()
-        if id(n) in seen:
-            continue
-        seen.add(id(n))
-        if isinstance(n, yaml.SequenceNode):
-            stack.extend(n.value)
-        elif isinstance(n, yaml.MappingNode):
-            stack.extend(c for pair in n.value for c in pair)
-    return len(seen)
+def _expanded_size(node, memo: dict) -> float:
+    """Nodes ``node`` expands to, aliases counted at every use; ``memo`` ends with one entry per distinct node.
 
-
-def _expanded_size(node, memo: dict, limit: int) -> int:
-    """Number of nodes ``node`` expands to, aliases counted at every use (memoised: bombs stay cheap)."""
-    found = memo.get(id(node))
-    if found is not None:
-        return found
-    memo[id(node)] = limit + 1  # a cycle counts as too big
-    size = 1
-    if isinstance(node, yaml.SequenceNode):
-        children = node.value
-    elif isinstance(node, yaml.MappingNode):
-        children = [n for pair in node.value for n in pair]
-    else:
-        children = []
-    for child in children:
-        size += _expanded_size(child, memo, limit)
-        if size > limit:
-            break
-    memo[id(node)] = size
-    return size
+    Memoised, so a bomb is sized without being expanded (its size is just a big number).
+    """
+    if id(node) in memo:
+        return memo[id(node)]
+    memo[id(node)] = math.inf  # a node inside itself expands without end
+    children = node.value if isinstance(node, yaml.SequenceNode) else [
+        c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode) else []
+    memo[id(node)] = 1 + sum(_expanded_size(c, memo) for c in children)
+    return memo[id(node)]
 
 
 def _text(path: Path) -> str:
@@ -107,8 +86,8 @@ def read_yaml(path: Path) -> dict:
     try:
         loader = _Loader(text)
         node = loader.get_single_node()
-        limit = 0 if node is None else max(MAX_EXPANDED_NODES, ALIAS_GROWTH * _distinct_nodes(node, set()))
-        if node is not None and _expanded_size(node, {}, limit) > limit:
+        memo: dict = {}
+        if node is not None and _expanded_size(node, memo) > max(MAX_EXPANDED_NODES, ALIAS_GROWTH * len(memo)):
             raise ScenarioError(path, "", f"a document whose aliases expand it at most {ALIAS_GROWTH}-fold (or to "
                                 f"{MAX_EXPANDED_NODES} values)", "aliases that expand past that (an alias bomb?)")
         data = loader.construct_document(node) if node is not None else None

@@ -195,11 +195,8 @@ def _stage2(s2: Stage2, space: DesignSpace, limit: float, path: Path) -> Stage2S
     knots = s2.knots_deg
     if len(knots) < 2 or any(b <= a for a, b in zip(knots, knots[1:])) or knots[0] < 0 or knots[-1] > 90:
         raise ScenarioError(path, "stage2.knots_deg", "at least two increasing yaw angles within 0-90 deg", knots)
-    return Stage2Settings(
-        knots_deg=tuple(knots), coefficients=tuple(s2.coefficients), half_width=s2.half_width,
-        knot_step=s2.knot_step, initial_points=s2.initial_points, iterations=s2.iterations, kappa=s2.kappa,
-        margin=s2.margin, tighten=s2.tighten, improvement_tol=s2.improvement_tol, patience=s2.patience,
-        seed=s2.seed, limit=limit, max_change=_max_change(space, s2.coefficients, path))
+    return Stage2Settings(**s2.model_dump() | {"knots_deg": tuple(knots), "coefficients": tuple(s2.coefficients)},
+                          limit=limit, max_change=_max_change(space, s2.coefficients, path))
 
 
 def load_calibration(path=DEFAULT_CALIBRATION) -> CalibrationSpec:

@@ -1,28 +1,35 @@
-"""Reading YAML input files safely: UTF-8 text, no duplicate keys, no alias bombs.
+"""Reading YAML input files safely: UTF-8 text, no duplicate keys, no alias bombs; numbers as YAML 1.2 reads them.
 
 Every problem is a ScenarioError naming the file, so the user sees one line.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
 
 import yaml
 
 from ..errors import ScenarioError
 
-#: largest number of nodes a document may expand to (aliases counted at every use)
+#: a document may always expand to this many nodes; beyond, aliases may at most multiply its own nodes by
+#: ALIAS_GROWTH (a big file without aliases loads, a few lines of nested aliases do not)
 MAX_EXPANDED_NODES = 100_000
-#: largest input file accepted [bytes]
-MAX_FILE_BYTES = 5_000_000
+ALIAS_GROWTH = 10
+#: largest input file accepted [bytes]: a line of 20,000 sections written one per line takes about 4 MB
+MAX_FILE_BYTES = 10_000_000
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys in a mapping."""
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """SafeLoader (libyaml's parser where installed: big files parse ten times faster) that refuses duplicate keys
+    in a mapping and reads 5.0e6 as a number (YAML 1.2; 1.1 says text)."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
         for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":  # '<<: *block' merges; its keys may be overridden here
+                continue
             key = self.construct_object(key_node, deep=True)
             try:
                 duplicate = key in seen
@@ -36,25 +43,22 @@ class _Loader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
-def _expanded_size(node, memo: dict, limit: int) -> int:
-    """Number of nodes ``node`` expands to, aliases counted at every use (memoised: bombs stay cheap)."""
-    found = memo.get(id(node))
-    if found is not None:
-        return found
-    memo[id(node)] = limit + 1  # a cycle counts as too big
-    size = 1
-    if isinstance(node, yaml.SequenceNode):
-        children = node.value
-    elif isinstance(node, yaml.MappingNode):
-        children = [n for pair in node.value for n in pair]
-    else:
-        children = []
-    for child in children:
-        size += _expanded_size(child, memo, limit)
-        if size > limit:
-            break
-    memo[id(node)] = size
-    return size
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
+
+
+def _expanded_size(node, memo: dict) -> float:
+    """Nodes ``node`` expands to, aliases counted at every use; ``memo`` ends with one entry per distinct node.
+
+    Memoised, so a bomb is sized without being expanded (its size is just a big number).
+    """
+    if id(node) in memo:
+        return memo[id(node)]
+    memo[id(node)] = math.inf  # a node inside itself expands without end
+    children = node.value if isinstance(node, yaml.SequenceNode) else [
+        c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode) else []
+    memo[id(node)] = 1 + sum(_expanded_size(c, memo) for c in children)
+    return memo[id(node)]
 
 
 def _text(path: Path) -> str:
@@ -82,9 +86,10 @@ def read_yaml(path: Path) -> dict:
     try:
         loader = _Loader(text)
         node = loader.get_single_node()
-        if node is not None and _expanded_size(node, {}, MAX_EXPANDED_NODES) > MAX_EXPANDED_NODES:
-            raise ScenarioError(path, "", f"a document of at most {MAX_EXPANDED_NODES} values once aliases are "
-                                "expanded", "aliases that expand past that (an alias bomb?)")
+        memo: dict = {}
+        if node is not None and _expanded_size(node, memo) > max(MAX_EXPANDED_NODES, ALIAS_GROWTH * len(memo)):
+            raise ScenarioError(path, "", f"a document whose aliases expand it at most {ALIAS_GROWTH}-fold (or to "
+                                f"{MAX_EXPANDED_NODES} values)", "aliases that expand past that (an alias bomb?)")
         data = loader.construct_document(node) if node is not None else None
     except yaml.reader.ReaderError as exc:
         raise ScenarioError(path, "", "YAML text (printable characters)", f"character #x{exc.character:04x} at "
@@ -95,6 +100,8 @@ def read_yaml(path: Path) -> dict:
         problem = getattr(exc, "problem", None) or ""
         if problem.startswith("duplicate key"):
             raise ScenarioError(path, "", "each key once in a mapping", problem) from None
+        if "nesting depth" in problem:  # libyaml's own limit
+            raise ScenarioError(path, "", "YAML nested at most a few hundred levels deep", "deeper nesting") from None
         raise ScenarioError(path, "", "valid YAML", f"a syntax error at {where}" + (f" ({problem})" if problem else "")
                             ) from None
     except RecursionError:

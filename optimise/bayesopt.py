@@ -49,11 +49,12 @@ from scipy.stats import qmc
 
 from .acquisition import acquisition, maximise_acquisition
 from .log import EvaluationLog
+from .results import BOEntry, GPHyper, floats, optional_floats
 from .surrogate import Surrogate, fit_hyperparameters, fit_surrogate, unique_rows
 from .threads import single_thread_blas
 
-__all__ = ["BOResult", "BOSettings", "Surrogate", "acquisition", "fit_surrogate", "propose_batch", "run",
-           "unique_rows"]
+__all__ = ["BOEntry", "BOResult", "BOSettings", "GPHyper", "Surrogate", "acquisition", "fit_surrogate",
+           "propose_batch", "run", "unique_rows"]
 
 
 @dataclass(frozen=True)
@@ -99,46 +100,46 @@ class BOSettings:
         return out
 
 
-@dataclass
+@dataclass(frozen=True)
 class BOResult:
-    entries: list[dict]
+    entries: list[BOEntry]  # in index order
     dropped_duplicates: int = 0
     wall_s: float = 0.0
     main_s: float = 0.0  # CPU time of the main process (fits, acquisition search, bookkeeping)
 
     @property
-    def ok(self) -> list[dict]:
-        return [e for e in self.entries if e["status"] == "ok" and e["J"] is not None]
+    def ok(self) -> list[BOEntry]:
+        return [e for e in self.entries if e.ok]
 
     @property
     def failed(self) -> int:
-        return sum(e["status"] != "ok" for e in self.entries)
+        return sum(e.status != "ok" for e in self.entries)
 
     @property
-    def best(self) -> dict | None:
+    def best(self) -> BOEntry | None:
         ok = self.ok
-        return min(ok, key=lambda e: e["J"]) if ok else None
+        return min(ok, key=lambda e: e.J) if ok else None
 
     def best_so_far(self) -> list[float]:
         best, out = math.inf, []
         for e in self.entries:
-            if e["status"] == "ok" and e["J"] is not None:
-                best = min(best, e["J"])
+            if e.ok:
+                best = min(best, e.J)
             out.append(best)
         return out
 
 
 # ---------------------------------------------------------------- one proposal
-def _training_data(history: list[dict], dim: int) -> tuple[np.ndarray, np.ndarray]:
-    ok = [e for e in history if e["status"] == "ok" and e["J"] is not None]
-    return np.array([e["x_unit"] for e in ok]).reshape(-1, dim), np.array([e["J"] for e in ok])
+def _training_data(history: list[BOEntry], dim: int) -> tuple[np.ndarray, np.ndarray]:
+    ok = [e for e in history if e.ok]
+    return np.array([e.x_unit for e in ok]).reshape(-1, dim), np.array([e.J for e in ok])
 
 
 def _fit_seed(settings: BOSettings, b: int) -> list[int]:
     return [settings.seed, b, 1]  # GPy's restarts of the refit requested at batch b (0: the first fit)
 
 
-def trust_length(history: list[dict], settings: BOSettings, dim: int) -> float:
+def trust_length(history: list[BOEntry], settings: BOSettings, dim: int) -> float:
     """The trust region's side after the batches in ``history``, replayed in batch order (a resume gets the
     same): a batch succeeds when it improves the best J by more than 0.1 %."""
     init, low, high = settings.tr_length
@@ -146,8 +147,8 @@ def trust_length(history: list[dict], settings: BOSettings, dim: int) -> float:
     patience = math.ceil(max(4.0, dim) / max(settings.batch, 1))
     by_batch: dict[int, list[float]] = {}
     for e in history:
-        if e["status"] == "ok" and e["J"] is not None:
-            by_batch.setdefault(e["batch"], []).append(e["J"])
+        if e.ok:
+            by_batch.setdefault(e.batch, []).append(e.J)
     for b in sorted(by_batch):
         j = min(by_batch[b])
         if b > 0:
@@ -170,30 +171,30 @@ def _box(surrogate: Surrogate, length: float) -> tuple[np.ndarray, np.ndarray]:
     return np.clip(centre - 0.5 * length * weights, 0.0, 1.0), np.clip(centre + 0.5 * length * weights, 0.0, 1.0)
 
 
-def propose_batch(history: list[dict], size: int, dim: int, settings: BOSettings, rng: np.random.Generator,
-                  feasible: Callable, violation: Callable, pending: list | None = None, gp: dict | None = None,
+def propose_batch(history: list[BOEntry], size: int, dim: int, settings: BOSettings, rng: np.random.Generator,
+                  feasible: Callable, violation: Callable, pending: list | None = None, gp: GPHyper | None = None,
                   feasible_many: Callable | None = None, violation_many: Callable | None = None,
-                  ) -> tuple[list[np.ndarray], int, dict | None]:
+                  ) -> tuple[list[np.ndarray], int, GPHyper | None]:
     """Next ``size`` points from the evaluations in ``history``; (points, duplicates dropped, GP record).
 
     ``pending`` points (proposed, not yet evaluated) enter with an assumed
     value (``settings.liar``), like the batch's own earlier points; with
     ``settings.trust_region`` the search stays in the trust region around the
     best point (:func:`trust_length`).  ``gp`` is the record of the
-    hyperparameters to use ({"params", "n"}): the GP keeps them and conditions
+    hyperparameters to use: the GP keeps them and conditions
     on the data.  Without one (the first proposal) they are fitted here.
     """
-    failed = np.array([e["x_unit"] for e in history if e["status"] != "ok"]).reshape(-1, dim)
+    failed = np.array([e.x_unit for e in history if e.status != "ok"]).reshape(-1, dim)
     x, j = _training_data(history, dim)
     pending = [np.asarray(p, dtype=float) for p in (pending or [])]
-    known = np.vstack([np.array([e["x_unit"] for e in history]).reshape(-1, dim), *pending]) \
-        if pending else np.array([e["x_unit"] for e in history]).reshape(-1, dim)
+    known = np.vstack([np.array([e.x_unit for e in history]).reshape(-1, dim), *pending]) \
+        if pending else np.array([e.x_unit for e in history]).reshape(-1, dim)
     if len(x) < 2:  # nothing to model yet: more space filling
         pts = [p for p in qmc.LatinHypercube(d=dim, rng=rng).random(50 * size) if feasible(p)]
         return pts[:size], 0, gp
     if gp is None:
-        gp = {"params": fit_hyperparameters(x, j, settings, _fit_seed(settings, 0)), "n": len(x)}
-    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=gp["params"], optimise=False)
+        gp = GPHyper(floats(fit_hyperparameters(x, j, settings, _fit_seed(settings, 0))), len(x))
+    surrogate, dropped = fit_surrogate(x, j, settings, rng, failed, start=gp.params, optimise=False)
     best = surrogate.best
     box = _box(surrogate, trust_length(history, settings, dim)) if settings.trust_region else None
     out: list[np.ndarray] = []
@@ -225,21 +226,21 @@ class _Refits:
         self.settings, self.dim, self.executor = settings, dim, executor
         self.asked: dict[int, tuple[object, int]] = {}  # batch -> (future or params, n)
 
-    def ask(self, b: int, history: list[dict], gp: dict | None) -> None:
+    def ask(self, b: int, history: list[BOEntry], gp: GPHyper | None) -> None:
         x, j = _training_data(history, self.dim)
         s = self.settings
-        if gp is None or len(x) < max(2, s.refit_growth * gp["n"]):
+        if gp is None or len(x) < max(2, s.refit_growth * gp.n):
             return
-        args = (x, j, s, _fit_seed(s, b), gp["params"] if s.warm_start else None)
+        args = (x, j, s, _fit_seed(s, b), gp.params if s.warm_start else None)
         work = self.executor.submit(fit_hyperparameters, *args) if self.executor else fit_hyperparameters(*args)
         self.asked[b] = (work, len(x))
 
-    def for_batch(self, b: int, previous: dict | None) -> dict | None:
+    def for_batch(self, b: int, previous: GPHyper | None) -> GPHyper | None:
         """The hyperparameters batch b uses, given batch b − 1's record ``previous``."""
         if b - 1 not in self.asked:
             return previous
         work, n = self.asked.pop(b - 1)
-        return {"params": work.result() if hasattr(work, "result") else work, "n": n}
+        return GPHyper(floats(work.result() if hasattr(work, "result") else work), n)
 
     def drop(self, b: int) -> None:
         work, _ = self.asked.pop(b, (None, 0))
@@ -295,18 +296,18 @@ def run(objective: Callable, dim: int, settings: BOSettings, log: EvaluationLog,
 def _run(objective, dim, settings, log, feasible, violation, resume, progress, first_point, feasible_many,
          violation_many, executor):
     t0, cpu0 = time.perf_counter(), time.process_time()
-    entries = log.read() if resume else []
+    entries = [BOEntry.from_json(e) for e in log.read()] if resume else []
     log.reset(entries)  # also drops a half-written line
     state = _LoopState(entries, log, progress, settings.budget)
     points_of: dict[int, list] = {}
-    gp_of: dict[int, dict | None] = {}
+    gp_of: dict[int, GPHyper | None] = {}
     refits = _Refits(settings, dim, executor)
     dropped = 0
 
-    def history(b: int) -> list[dict]:
+    def history(b: int) -> list[BOEntry]:
         # in index order: the order in which evaluations finished must not change the GP's numerics
         lag = 1 if settings.overlap and b >= 2 else 0
-        return sorted((e for e in state.entries if e["batch"] <= b - 1 - lag), key=lambda e: e["index"])
+        return sorted((e for e in state.entries if e.batch <= b - 1 - lag), key=lambda e: e.index)
 
     skipped = None
     schedule = settings.batches(dim)
@@ -314,8 +315,8 @@ def _run(objective, dim, settings, log, feasible, violation, resume, progress, f
         indices = list(range(start, start + size))
         if all(i in state.done for i in indices):
             # in index order, as proposed (the order the pending points are conditioned in)
-            mine = sorted((e for e in state.entries if e["index"] in set(indices)), key=lambda e: e["index"])
-            points_of[b], gp_of[b] = [e["x_unit"] for e in mine], (mine[0].get("gp") if mine else None)
+            mine = sorted((e for e in state.entries if e.index in set(indices)), key=lambda e: e.index)
+            points_of[b], gp_of[b] = [list(e.x_unit) for e in mine], (mine[0].gp if mine else None)
             refits.drop(b - 1)  # a refit asked for a batch that is already done is not needed
             skipped = b
             continue
@@ -346,22 +347,21 @@ def _run(objective, dim, settings, log, feasible, violation, resume, progress, f
         state.submit(objective, b, source, indices, points, gp)
         state.finish_older_than(b)
     state.finish_all()
-    return BOResult(sorted(state.entries, key=lambda e: e["index"]), dropped, time.perf_counter() - t0,
+    return BOResult(sorted(state.entries, key=lambda e: e.index), dropped, time.perf_counter() - t0,
                     time.process_time() - cpu0)
 
 
 class _LoopState:
     """The entries so far and the batches in flight; logs each evaluation as it is collected."""
 
-    def __init__(self, entries: list[dict], log: EvaluationLog, progress, budget: int):
+    def __init__(self, entries: list[BOEntry], log: EvaluationLog, progress, budget: int):
         self.entries, self.log, self.progress, self.budget = entries, log, progress, budget
-        self.done = {e["index"] for e in entries}
-        self.flight: list[tuple[int, list, dict, object]] = []  # (batch, todo, fields, handle)
+        self.done = {e.index for e in entries}
+        self.flight: list[tuple[int, list, tuple, object]] = []  # (batch, todo, (source, gp), handle)
 
-    def submit(self, objective, b: int, source: str, indices, points, gp) -> None:
+    def submit(self, objective, b: int, source: str, indices, points, gp: GPHyper | None) -> None:
         todo = [(i, p) for i, p in zip(indices, points) if i not in self.done]
-        fields = {"batch": b, "source": source, **({"gp": gp} if gp is not None else {})}
-        self.flight.append((b, todo, fields, _submit(objective, [p for _, p in todo])))
+        self.flight.append((b, todo, (source, gp), _submit(objective, [p for _, p in todo])))
 
     def collect(self, wait: bool, batches=None) -> None:
         for b, todo, fields, handle in self.flight:
@@ -369,10 +369,7 @@ class _LoopState:
                 continue
             for k, j, extra in handle.ready(wait):
                 i, p = todo[k]
-                entry = {"index": i, "batch": fields["batch"], "source": fields["source"],
-                         "x_unit": [float(v) for v in p], "J": None if not np.isfinite(j) else float(j),
-                         "status": "ok" if np.isfinite(j) else "failed", **extra,
-                         **({"gp": fields["gp"]} if "gp" in fields else {})}
+                entry = _entry(i, b, fields, p, j, extra)
                 self.log.append(entry)
                 self.entries.append(entry)
                 self.done.add(i)
@@ -388,3 +385,17 @@ class _LoopState:
 
     def finish_all(self) -> None:
         self.collect(wait=True)
+
+
+def _entry(index: int, batch: int, fields: tuple, point, j: float, extra: dict) -> BOEntry:
+    """The record of one finished evaluation; ``extra`` are the objective's own fields (stage 1: y, statuses,
+    x, frequency_hz, wall_s; others are kept as they come)."""
+    source, gp = fields
+    known = {k: extra[k] for k in ("y", "statuses", "x", "frequency_hz", "wall_s") if k in extra}
+    rest = {k: v for k, v in extra.items() if k not in known}
+    if "y" in known:
+        known["y"] = optional_floats(known["y"])
+    if "statuses" in known:
+        known["statuses"] = tuple(known["statuses"])
+    return BOEntry(index, batch, source, floats(point), None if not np.isfinite(j) else float(j),
+                   "ok" if np.isfinite(j) else "failed", **known, extra=rest, gp=gp)

@@ -42,7 +42,9 @@ from scipy.optimize import minimize
 
 from .evaluation import Evaluator
 from .log import EvaluationLog
+from .results import Iteration, ResponseRecord, floats
 from .space import DesignSpace
+from .stage2 import curve_constraints, knot_space, knotted_vehicle
 from .threads import single_thread_blas
 
 JACOBIANS = ("exact", "fd")
@@ -139,7 +141,7 @@ class Responses:
     executor: Executor
     log: EvaluationLog
     settings: GradientSettings
-    entries: list[dict] = field(default_factory=list)
+    entries: list[ResponseRecord] = field(default_factory=list)
     simulations: int = 0  # response simulations run by this process
     sensitivity_simulations: int = 0  # simulations with an adjoint sweep (counted apart)
     _values: dict = field(default_factory=dict)
@@ -149,17 +151,16 @@ class Responses:
         for e in self.entries:
             self._store(e)
 
-    def _store(self, e: dict) -> None:
-        key = tuple(e["x_unit"])
-        self._values[key] = (np.array(e["y"], dtype=float), e["statuses"])
-        if e.get("jacobian") is not None:
-            self._jacobians[key] = np.array(e["jacobian"], dtype=float)
+    def _store(self, e: ResponseRecord) -> None:
+        key = tuple(e.x_unit)
+        self._values[key] = (np.array(e.y, dtype=float), list(e.statuses))
+        if e.jacobian is not None:
+            self._jacobians[key] = np.array(e.jacobian, dtype=float)
 
     def _record(self, u: np.ndarray, kind: str, y, statuses, jac, wall_s: float, sims: int) -> None:
-        e = {"index": len(self.entries), "kind": kind, "x_unit": [float(x) for x in u],
-             "y": [float(v) for v in y], "statuses": list(statuses), "J": objective(y, self.settings.limit),
-             "jacobian": None if jac is None else [[float(x) for x in row] for row in jac],
-             "wall_s": round(wall_s, 4), "simulations": sims}
+        e = ResponseRecord(len(self.entries), kind, floats(u), floats(y), tuple(statuses),
+                           objective(y, self.settings.limit), None if jac is None else tuple(floats(r) for r in jac),
+                           round(wall_s, 4), sims)
         self.log.append(e)
         self.entries.append(e)
         self._store(e)
@@ -256,8 +257,6 @@ def knotted_space(space: DesignSpace, knots_deg, coefficients, max_change: float
     1): equal knot factors are a scale, and the cumulative-change and topology
     constraints stay linear in the factors only then.
     """
-    from .stage2 import curve_constraints, knot_space, knotted_vehicle
-
     start = knotted_vehicle(space.baseline, tuple(knots_deg), tuple(coefficients))
     knots = knot_space(start, max_change, max_change)
     scales = {f"aero_scale.{c}" for c in coefficients}
@@ -274,13 +273,6 @@ def knotted_space(space: DesignSpace, knots_deg, coefficients, max_change: float
 
 
 # ---------------------------------------------------------------- the optimiser
-@dataclass(frozen=True)
-class Iteration:
-    J: float  # Σ (y_k − limit)² at the iterate
-    worst_violation: float  # max(0, limit − min y_k)
-    frequency_hz: float
-
-
 @dataclass(frozen=True)
 class GradientResult:
     unit: np.ndarray  # best feasible evaluated point (simulated), else the last iterate
@@ -380,13 +372,13 @@ def calibrate_gradient(space: DesignSpace, evaluator: Evaluator, executor: Execu
     """The gradient calibration from the baseline (nominal) vehicle; ``resume`` replays the log first."""
     if settings.jacobian not in JACOBIANS:
         raise ValueError(f"jacobian must be one of {', '.join(JACOBIANS)}, got {settings.jacobian!r}")
-    entries = log.read() if resume else []
+    entries = [ResponseRecord.from_json(e) for e in log.read()] if resume else []
     log.reset(entries)  # drops a half-written last line, so appends start on a fresh line
     responses = Responses(evaluator, executor, log, settings, entries)
     result = solve(responses, space.nominal_unit(), settings, space.frequency_hz, space.frequency_band_hz, linear)
     return result, responses
 
 
-__all__ = ["GradientResult", "GradientSettings", "GradientTask", "Iteration", "JACOBIANS", "Responses",
+__all__ = ["GradientResult", "GradientSettings", "GradientTask", "Iteration", "JACOBIANS", "ResponseRecord", "Responses",
            "UnitConstraints", "calibrate_gradient", "design_jacobian", "knotted_space", "objective",
            "run_gradient_task", "solve"]

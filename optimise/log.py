@@ -3,7 +3,9 @@
 The first line records the key of the inputs the entries were computed from
 (``{"crosswind_inputs": key}``), so a log can never pair one run's inputs
 with another run's entries; every later line is one entry with an integer
-``index``, appended and flushed the moment it is known.
+``index``, appended and flushed the moment it is known.  Entries are written
+from the records of ``results`` (anything with ``to_json``) or plain dicts and
+read back as dicts; each optimiser turns them into its record type.
 """
 
 from __future__ import annotations
@@ -51,19 +53,24 @@ class EvaluationLog:
             entries.append(entry)
         return sorted(entries, key=lambda e: e["index"])
 
-    def reset(self, keep: list[dict]) -> None:
+    def reset(self, keep: list) -> None:
         """Rewrite the log as the header and ``keep`` (atomically)."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
         head = json.dumps({HEADER: self.key}) + "\n" if self.key is not None else ""
         with tmp.open("w") as fh:
-            fh.write(head + "".join(json.dumps(e) + "\n" for e in keep))
+            fh.write(head + "".join(json.dumps(_json(e)) + "\n" for e in keep))
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, self.path)
 
-    def append(self, entry: dict) -> None:
+    def append(self, entry) -> None:
         with self.path.open("a") as fh:
-            fh.write(json.dumps(entry) + "\n")
+            fh.write(json.dumps(_json(entry)) + "\n")
             fh.flush()
             os.fsync(fh.fileno())
+
+
+def _json(entry) -> dict:
+    """A record's log line (``to_json``), or a dict as it is."""
+    return entry.to_json() if hasattr(entry, "to_json") else entry

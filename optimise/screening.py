@@ -17,6 +17,7 @@ from SALib.sample import morris as morris_sample
 
 from .evaluation import Evaluator
 from .log import EvaluationLog
+from .results import Trajectory, floats
 from .space import DesignSpace
 
 
@@ -94,8 +95,8 @@ def evaluate(evaluator: Evaluator, x: np.ndarray, log: EvaluationLog, resume: bo
     """Responses at every sampled point; a log line per trajectory as soon as it is complete."""
     d = evaluator.space.dim
     trajectories = x.reshape(-1, d + 1, d)
-    entries = {e["index"]: e for e in (log.read() if resume else []) if _matches(e, trajectories)}
-    log.reset(sorted(entries.values(), key=lambda e: e["index"]))
+    entries = {e["index"]: Trajectory.from_json(e) for e in (log.read() if resume else []) if _matches(e, trajectories)}
+    log.reset(sorted(entries.values(), key=lambda e: e.index))
     todo = [t for t in range(len(trajectories)) if t not in entries]
     points = [p for t in todo for p in trajectories[t]]
     y_of, st_of, left = {}, {}, {t: d + 1 for t in todo}
@@ -107,13 +108,13 @@ def evaluate(evaluator: Evaluator, x: np.ndarray, log: EvaluationLog, resume: bo
         left[t] -= 1
         if left[t] == 0:
             rows = range(todo.index(t) * (d + 1), (todo.index(t) + 1) * (d + 1))
-            entries[t] = {"index": t, "x_unit": trajectories[t].tolist(), "y": [y_of[r] for r in rows],
-                          "statuses": [st_of[r] for r in rows]}
+            entries[t] = Trajectory(t, tuple(floats(p) for p in trajectories[t]), tuple(y_of[r] for r in rows),
+                                    tuple(st_of[r] for r in rows))
             log.append(entries[t])
             if progress:
                 progress(len(entries), len(trajectories))
-    y = np.concatenate([entries[t]["y"] for t in range(len(trajectories))])
-    statuses = [s for t in range(len(trajectories)) for s in entries[t]["statuses"]]
+    y = np.concatenate([entries[t].y for t in range(len(trajectories))])
+    statuses = [s for t in range(len(trajectories)) for s in entries[t].statuses]
     return y, statuses
 
 

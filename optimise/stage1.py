@@ -10,6 +10,7 @@ from .bayesopt import BOResult, BOSettings, run
 from .evaluation import Evaluator
 from .log import EvaluationLog
 from .objective import stage1_objective
+from .results import BOEntry
 from .space import DesignSpace
 
 
@@ -28,7 +29,7 @@ class Stage1Result:
     settings: Stage1Settings
 
     @property
-    def best(self) -> dict:
+    def best(self) -> BOEntry:
         best = self.bo.best
         if best is None:
             raise RuntimeError("stage 1 produced no successful evaluation")
@@ -36,7 +37,7 @@ class Stage1Result:
 
     @property
     def best_unit(self) -> np.ndarray:
-        return np.asarray(self.best["x_unit"])
+        return np.asarray(self.best.x_unit)
 
     @property
     def best_values(self) -> dict[str, float]:

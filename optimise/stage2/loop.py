@@ -21,13 +21,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.stats import qmc
 
 from ..evaluation import Evaluation, Evaluator
 from ..log import EvaluationLog
+from ..results import Stage2Entry, Stage2Iteration, floats, optional_floats
 from ..surrogate import unique_rows
 from ..threads import single_thread_blas
 from . import gp
@@ -65,36 +66,36 @@ def shortfall(y, limit: float) -> float:
     return float(max(0.0, np.max(limit - np.asarray(y, dtype=float))))
 
 
-def best_entry(entries: list[dict]) -> dict | None:
+def best_entry(entries: list[Stage2Entry]) -> Stage2Entry | None:
     """Compliant with the smallest objective, else the smallest violation (the compliant-most)."""
-    ok = [e for e in entries if e["status"] == "ok"]
+    ok = [e for e in entries if e.status == "ok"]
     if not ok:
         return None
-    return min(ok, key=lambda e: (e["violation"] > 0, e["violation"], e["J"]))
+    return min(ok, key=lambda e: (e.violation > 0, e.violation, e.J))
 
 
-def _progress_flags(entries: list[dict], tol: float) -> list[bool]:
+def _progress_flags(entries: list[Stage2Entry], tol: float) -> list[bool]:
     """Per NLP entry: did it improve the best compliant objective before it by more than ``tol`` (or become the
     first compliant point)?"""
     flags, best = [], None
-    for e in sorted(entries, key=lambda e: e["index"]):
-        compliant = e["status"] == "ok" and e["violation"] == 0
-        if e["source"] == "nlp":
-            flags.append(compliant and (best is None or best - e["J"] > tol * best))
+    for e in sorted(entries, key=lambda e: e.index):
+        compliant = e.status == "ok" and e.violation == 0
+        if e.source == "nlp":
+            flags.append(compliant and (best is None or best - e.J > tol * best))
         if compliant:
-            best = e["J"] if best is None else min(best, e["J"])
+            best = e.J if best is None else min(best, e.J)
     return flags
 
 
-def converged(entries: list[dict], tol: float, patience: int = 2) -> bool:
+def converged(entries: list[Stage2Entry], tol: float, patience: int = 2) -> bool:
     """A compliant point exists and the last ``patience`` NLP optima made no progress."""
-    if best_entry(entries) is None or best_entry(entries)["violation"] > 0:
+    if best_entry(entries) is None or best_entry(entries).violation > 0:
         return False
     flags = _progress_flags(entries, tol)
     return len(flags) >= patience and not any(flags[-patience:])
 
 
-def trust_radius(entries: list[dict], tol: float) -> float:
+def trust_radius(entries: list[Stage2Entry], tol: float) -> float:
     """Unit-cube radius of the next NLP around the best point: halved after each iteration without progress
     since the last one with progress (the GPs are best near the data they have), never below 1/16."""
     stalls = 0
@@ -103,18 +104,18 @@ def trust_radius(entries: list[dict], tol: float) -> float:
     return max(0.5 * 0.5**stalls, 1.0 / 16.0)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Stage2Result:
-    entries: list[dict]
+    entries: list[Stage2Entry]
     space: object
     settings: Stage2Settings
     converged: bool
     wall_s: float = 0.0
     main_s: float = 0.0  # CPU time of the main process (design, NLP builds and solves, bookkeeping)
-    history: list[dict] = field(default_factory=list)  # one row per iteration: J, violation, NLP status
+    history: list[Stage2Iteration] = field(default_factory=list)  # one per verify iteration
 
     @property
-    def best(self) -> dict:
+    def best(self) -> Stage2Entry:
         best = best_entry(self.entries)
         if best is None:
             raise RuntimeError("stage 2 produced no successful evaluation")
@@ -122,19 +123,18 @@ class Stage2Result:
 
     @property
     def compliant(self) -> bool:
-        return self.best["violation"] == 0
+        return self.best.violation == 0
 
     def best_vehicle(self):
-        return self.space.vehicle(np.asarray(self.best["x_unit"]))
+        return self.space.vehicle(np.asarray(self.best.x_unit))
 
 
-def _entry(index: int, source: str, unit, ev: Evaluation, limit: float, space, extra: dict | None = None) -> dict:
-    y = [None if not np.isfinite(v) else float(v) for v in ev.y]
+def _entry(index: int, source: str, unit, ev: Evaluation, limit: float, space, **nlp) -> Stage2Entry:
+    y = optional_floats(None if not np.isfinite(v) else v for v in ev.y)
     ok = ev.status == "ok" and all(v is not None for v in y)
-    return {"index": index, "source": source, "x_unit": [float(v) for v in unit],
-            "factors": [float(v) for v in space.to_physical(unit)], "y": y, "statuses": list(ev.statuses),
-            "status": "ok" if ok else "failed", "J": objective(y, limit) if ok else None,
-            "violation": shortfall(y, limit) if ok else None, "wall_s": ev.wall_s, **(extra or {})}
+    return Stage2Entry(index, source, floats(unit), floats(space.to_physical(unit)), y, tuple(ev.statuses),
+                       "ok" if ok else "failed", objective(y, limit) if ok else None,
+                       shortfall(y, limit) if ok else None, ev.wall_s, **nlp)
 
 
 def initial_design(start_unit: np.ndarray, n: int, seed: int) -> list[np.ndarray]:
@@ -153,13 +153,13 @@ def _fit_task(z: np.ndarray, y: np.ndarray, start) -> tuple[tuple[float, ...], g
         return fitted.hyper, gp.ClosedForm.of(fitted.model)
 
 
-def fit_models(entries: list[dict], starts: list, executor: Executor) -> tuple[list, list[tuple]]:
+def fit_models(entries: list[Stage2Entry], starts: list, executor: Executor) -> tuple[list, list[tuple]]:
     """One GP per calibration point on the successful entries (fits in the workers); (posteriors, hyperparameters)."""
-    ok = [e for e in entries if e["status"] == "ok"]
-    x = np.array([e["x_unit"] for e in ok])
+    ok = [e for e in entries if e.status == "ok"]
+    x = np.array([e.x_unit for e in ok])
     keep = unique_rows(x)
     z = 2.0 * x[keep] - 1.0
-    y = np.array([e["y"] for e in ok])[keep]
+    y = np.array([e.y for e in ok])[keep]
     futures = [executor.submit(_fit_task, z, y[:, k], starts[k]) for k in range(y.shape[1])]
     fits = [f.result() for f in futures]
     return [form for _, form in fits], [hyper for hyper, _ in fits]
@@ -173,9 +173,9 @@ def refine(space, evaluator: Evaluator, curves: LinearConstraints, settings: Sta
 
 def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2Result:
     t0, cpu0 = time.perf_counter(), time.process_time()
-    entries = log.read() if resume else []
+    entries = [Stage2Entry.from_json(e) for e in log.read()] if resume else []
     log.reset(entries)  # also drops a half-written line
-    done = {e["index"] for e in entries}
+    done = {e.index for e in entries}
     n0 = settings.n_initial(space.dim)
     total = n0 + settings.iterations
     design = initial_design(space.nominal_unit(), n0, settings.seed)
@@ -186,7 +186,7 @@ def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2
         log.append(entries[-1])
         if progress:
             progress(len(entries), total)
-    entries.sort(key=lambda e: e["index"])
+    entries.sort(key=lambda e: e.index)
     problem_base = dict(curves=curves, lower=space.to_physical(np.zeros(space.dim)),
                         span=space.to_physical(np.ones(space.dim)) - space.to_physical(np.zeros(space.dim)),
                         limit=settings.limit, margin=settings.margin, kappa=settings.kappa)
@@ -200,34 +200,32 @@ def _refine(space, evaluator, curves, settings, log, resume, progress) -> Stage2
             break
         if index in done:
             continue
-        previous = next((e for e in reversed(entries) if e["source"] == "nlp"), None)
-        starts = previous["gp_hyper"] if previous else [None] * len(evaluator.points)
-        tighten = np.asarray(previous["tighten_next"]) if previous else np.zeros(len(evaluator.points))
+        previous = next((e for e in reversed(entries) if e.source == "nlp"), None)
+        starts = list(previous.gp_hyper) if previous else [None] * len(evaluator.points)
+        tighten = np.asarray(previous.tighten_next) if previous else np.zeros(len(evaluator.points))
         forms, hypers = fit_models(entries, starts, evaluator.executor)
         radius = trust_radius(entries, settings.improvement_tol)
         problem = NlpProblem((layout.function,), **problem_base, parameters=layout.pack(forms))
-        solution = solve(problem, np.asarray(best_entry(entries)["x_unit"]), tighten, radius, solvers)
+        solution = solve(problem, np.asarray(best_entry(entries).x_unit), tighten, radius, solvers)
         ev = evaluator.evaluate([solution.unit])[0]
-        entry = _entry(index, "nlp", solution.unit, ev, settings.limit, space, {
-            "iteration": it, "predicted": [float(v) for v in solution.predicted],
-            "spread": [float(v) for v in solution.spread], "nlp_status": solution.status,
-            "nlp_objective": solution.objective, "tighten": [float(v) for v in tighten], "radius": radius,
-            "gp_hyper": hypers})
-        entry["tighten_next"] = _next_tighten(tighten, entry, settings)
+        entry = _entry(index, "nlp", solution.unit, ev, settings.limit, space, iteration=it,
+                       predicted=floats(solution.predicted), spread=floats(solution.spread),
+                       nlp_status=solution.status, nlp_objective=solution.objective, tighten=floats(tighten),
+                       radius=radius, gp_hyper=tuple(floats(h) for h in hypers))
+        entry = replace(entry, tighten_next=_next_tighten(tighten, entry, settings))
         entries.append(entry)
         log.append(entry)
         if progress:
             progress(len(entries), total)
-    history = [{"iteration": e["iteration"], "J": e["J"], "violation": e["violation"], "nlp": e["nlp_status"],
-                "predicted_J": e["nlp_objective"]} for e in entries if e["source"] == "nlp"]
+    history = [Stage2Iteration.of(e) for e in entries if e.source == "nlp"]
     return Stage2Result(entries, space, settings, converged(entries, settings.improvement_tol, settings.patience),
                         time.perf_counter() - t0, time.process_time() - cpu0, history)
 
 
-def _next_tighten(tighten: np.ndarray, entry: dict, settings: Stage2Settings) -> list[float]:
+def _next_tighten(tighten: np.ndarray, entry: Stage2Entry, settings: Stage2Settings) -> tuple[float, ...]:
     """Raise each point's constraint by the amount its simulated response fell short of limit + margin."""
-    if not settings.tighten or entry["status"] != "ok":
-        return [float(v) for v in tighten]
+    if not settings.tighten or entry.status != "ok":
+        return floats(tighten)
     target = settings.limit + settings.margin
-    short = np.maximum(0.0, target - np.asarray(entry["y"], dtype=float))
-    return [float(v) for v in tighten + short]
+    short = np.maximum(0.0, target - np.asarray(entry.y, dtype=float))
+    return floats(tighten + short)

@@ -33,7 +33,7 @@ def test_finds_the_branin_minimum_within_budget(tmp_path, batch):
         result = run(lambda pts: [(branin(p), {}) for p in pts], 2, BOSettings(budget=50, batch=batch, seed=seed),
                      EvaluationLog(tmp_path / f"log-{seed}.jsonl"), lambda x: True)
         assert len(result.entries) == 50
-        gaps.append(result.best["J"] - BRANIN_MIN)
+        gaps.append(result.best.J - BRANIN_MIN)
     assert max(gaps) < 0.05 and float(np.median(gaps)) < 0.005, gaps
 
 
@@ -44,8 +44,8 @@ def test_a_failing_region_does_not_stop_the_run(tmp_path):
     result = run(objective, 2, BOSettings(budget=24, seed=1), EvaluationLog(tmp_path / "log.jsonl"), lambda x: True)
     assert len(result.entries) == 24
     assert result.failed > 0
-    assert all(e["J"] is None for e in result.entries if e["status"] == "failed")
-    assert result.best["x_unit"][0] <= 0.6 and result.best["J"] < 2.0  # the minimum near (0.12, 0.82) is found
+    assert all(e.J is None for e in result.entries if e.status == "failed")
+    assert result.best.x_unit[0] <= 0.6 and result.best.J < 2.0  # the minimum near (0.12, 0.82) is found
     log = [json.loads(line) for line in (tmp_path / "log.jsonl").read_text().splitlines()]
     assert len(log) == 24 and sum(e["status"] == "failed" for e in log) == result.failed
 
@@ -59,8 +59,8 @@ def test_proposals_respect_the_feasible_region(tmp_path):
 
     result = run(lambda pts: [(float((p[0] - 0.7) ** 2 + (p[1] - 0.7) ** 2), {}) for p in pts], 2,
                  BOSettings(budget=16, seed=2), EvaluationLog(tmp_path / "log.jsonl"), feasible, violation)
-    assert all(feasible(np.array(e["x_unit"])) for e in result.entries)
-    assert result.best["J"] < 0.1  # the constrained optimum (0.5, 0.5) has J = 0.08
+    assert all(feasible(np.array(e.x_unit)) for e in result.entries)
+    assert result.best.J < 0.1  # the constrained optimum (0.5, 0.5) has J = 0.08
 
 
 def test_duplicates_are_dropped_before_fitting():
@@ -131,7 +131,7 @@ def test_a_run_resumed_from_any_point_of_its_log_equals_the_uninterrupted_one(tm
                        resume=resume, executor=pool)
 
     whole = go(tmp_path / "whole.jsonl", False)
-    assert any(e.get("gp", {}).get("n", 5) > 5 for e in whole.entries)  # refits did happen and were used
+    assert any(e.gp is not None and e.gp.n > 5 for e in whole.entries)  # refits did happen and were used
     lines = (tmp_path / "whole.jsonl").read_text().splitlines()
     # batches: 0 = evaluations 0-4, then 5-6, 7-8, 9-10, ...
     for cut in (6, 8, 9, 11, 13, 14, 17):

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from crosswind.optimise.evaluation import Evaluator
-from crosswind.optimise.gradient import GradientSettings, calibrate_gradient, solve
+from crosswind.optimise.gradient import GradientSettings, calibrate_gradient, knotted_space, solve
 from crosswind.optimise.log import EvaluationLog
+from crosswind.optimise.stage2 import curve_constraints
 from crosswind.scenarios.execution.executors import SerialExecutor
 
 LIMIT = 0.9
@@ -98,7 +99,7 @@ def test_kill_and_resume_gives_the_same_result(small, tmp_path):
     assert responses.simulations + responses.sensitivity_simulations < (
         full_responses.simulations + full_responses.sensitivity_simulations)
     assert [e["index"] for e in killed.read()] == list(range(len(full_responses.entries)))  # a whole log again
-    assert [e["x_unit"] for e in killed.read()[:replayed]] == [e["x_unit"] for e in full_responses.entries[:replayed]]
+    assert [e["x_unit"] for e in killed.read()[:replayed]] == [list(e.x_unit) for e in full_responses.entries[:replayed]]
 
 
 def test_finite_difference_jacobians_reach_a_feasible_point(small, tmp_path):
@@ -108,9 +109,6 @@ def test_finite_difference_jacobians_reach_a_feasible_point(small, tmp_path):
 
 
 def test_knot_factors_with_their_curve_constraints(calibration):
-    from crosswind.optimise.gradient import knotted_space
-    from crosswind.optimise.stage2 import curve_constraints
-
     s2 = calibration.stage2
     space, linear = knotted_space(calibration.space, s2.knots_deg, s2.coefficients, s2.max_change)
     assert not any(n in space.active for n in s2.coefficients)  # their scales give way to the knot factors

@@ -81,9 +81,9 @@ def test_bo_samples_and_proposals_stay_in_the_band(calibration, tmp_path):
     result = run(soft_heavy, space.dim, BOSettings(budget=16, initial_points=8, seed=4),
                  EvaluationLog(tmp_path / "log.jsonl"), space.feasible, space.violation)
     assert len(result.entries) == 16
-    assert all(space.feasible(np.array(e["x_unit"])) for e in result.entries)
+    assert all(space.feasible(np.array(e.x_unit)) for e in result.entries)
     lo = calibration.space.frequency_band_hz[0]
-    best_hz = space.frequency_hz(np.array(result.best["x_unit"]))
+    best_hz = space.frequency_hz(np.array(result.best.x_unit))
     assert lo <= best_hz < 1.0  # pushed from 1.18 Hz towards the band's edge, never past it
 
 

@@ -40,19 +40,19 @@ def _refine(setup, log, resume=False, progress=None):
 def test_small_stage2_ends_with_simulated_constraints_satisfied(setup, tmp_path):
     result = _refine(setup, EvaluationLog(tmp_path / "log.jsonl", "k"))
     first = result.entries[0]  # the start: factors 1
-    assert first["violation"] > 0.0, "the test start must violate a constraint, or it proves nothing"
+    assert first.violation > 0.0, "the test start must violate a constraint, or it proves nothing"
     best = result.best
-    assert best["source"] == "nlp"
-    assert best["violation"] == 0.0 and min(best["y"]) >= 0.9
-    assert best["J"] < first["J"]
+    assert best.source == "nlp"
+    assert best.violation == 0.0 and min(best.y) >= 0.9
+    assert best.J < first.J
     # the written vehicle is the simulated one, within ±40 % of the original and inside the knot box
-    factors = np.asarray(best["factors"])
+    factors = np.asarray(best.factors)
     assert np.all(factors >= 1 - SETTINGS.half_width - 1e-12) and np.all(factors <= 1 + SETTINGS.half_width + 1e-12)
     assert curve_constraints(setup[1]).violation(factors) < 1e-7
     # every NLP point was simulated: the reported y are simulations, not predictions
     for e in result.entries:
-        if e["source"] == "nlp":
-            assert e["y"] != e["predicted"]
+        if e.source == "nlp":
+            assert e.y != e.predicted
 
 
 class _Kill(Exception):
@@ -60,7 +60,7 @@ class _Kill(Exception):
 
 
 def _essential(entries):
-    return [(e["index"], e["source"], e["x_unit"], e["y"], e.get("tighten")) for e in entries]
+    return [(e.index, e.source, e.x_unit, e.y, e.tighten) for e in entries]
 
 
 def test_killed_and_resumed_stage2_equals_an_uninterrupted_one(setup, tmp_path):
@@ -77,4 +77,4 @@ def test_killed_and_resumed_stage2_equals_an_uninterrupted_one(setup, tmp_path):
     assert SETTINGS.initial_points + 2 <= len(kept) < len(whole.entries)
     resumed = _refine(setup, log, resume=True)
     assert _essential(resumed.entries) == _essential(whole.entries)
-    assert resumed.best["index"] == whole.best["index"]
+    assert resumed.best.index == whole.best.index

@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+from crosswind.optimise.results import Stage2Iteration
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -174,14 +175,14 @@ def mu_star_bars(rows: list[dict], retained: list[str], path: Path, title: str =
     return _save(fig, path)
 
 
-def stage2_convergence(history: list[dict], path: Path) -> Path:
+def stage2_convergence(history: list[Stage2Iteration], path: Path) -> Path:
     """Per verify iteration: the simulated objective, the NLP's predicted one, and the worst shortfall."""
     fig = Figure(figsize=(8, 4.5))
     ax = fig.subplots()
-    it = [h["iteration"] for h in history]
-    j = [np.nan if h["J"] is None else h["J"] for h in history]
-    pred = [np.nan if h.get("predicted_J") is None else h["predicted_J"] for h in history]
-    viol = [np.nan if h["violation"] is None else h["violation"] for h in history]
+    it = [h.iteration for h in history]
+    j = [np.nan if h.J is None else h.J for h in history]
+    pred = [np.nan if h.predicted_J is None else h.predicted_J for h in history]
+    viol = [np.nan if h.violation is None else h.violation for h in history]
     ax.semilogy(it, np.maximum(j, 1e-12), "o-", color="tab:blue", label="objective Σ(y_k − 0.9)², simulated")
     ax.semilogy(it, np.maximum(pred, 1e-12), "x:", color="tab:blue", alpha=0.6, label="objective, GP prediction")
     ax.set_xlabel("verify iteration")

@@ -14,7 +14,7 @@ from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
-from crosswind.optimise.evaluation import Evaluator
+from crosswind.optimise.evaluation import Evaluator, ResponsePoint
 from crosswind.optimise.gradient import (
     GradientResult,
     GradientSettings,
@@ -25,8 +25,8 @@ from crosswind.optimise.gradient import (
 )
 from crosswind.optimise.log import EvaluationLog
 from crosswind.optimise.space import DesignSpace
-from crosswind.reports.calibration_report import CalibrationReportData, VariableRow, calibration_report
-from crosswind.reports.gradient_report import GradientSummary, gradient_convergence, gradient_section
+from crosswind.reports.calibration import GradientFacts, calibration_report, gradient_convergence, gradient_report
+from crosswind.reports.calibration.gradient import TABLE_BAND_MS, within_band
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcPoint
 
@@ -35,9 +35,12 @@ from ..inputs import CalibrationSpec, read_screening
 from ..outputs.outdir import atomic_write_text
 from ..outputs.results import check_log, fingerprint
 from ..outputs.writer import calibration_record
-from .stage1 import calibration_cwc_rows, cwc_at_calibration_points, input_data, write_calibrated
+from .stage1 import calibration_cwc_rows, cwc_at_calibration_points, report_context, write_calibrated
+from .validation import ValidationTable, validation_table
 
 VARIABLE_SETS = ("retained", "stage2", "all")
+# the table points whose y_k ≥ limit are hard constraints and whose (y_k − limit)² make the objective (issue 16)
+CONSTRAIN_SETS = ("calibration", "required", "all")
 
 
 @dataclass(frozen=True)
@@ -46,15 +49,22 @@ class GradientRun:
     responses: Responses
     variables: str
     files: dict
-    cwc: list[CwcPoint]
+    cwc: list[CwcPoint]  # root-searched at the calibration points
     report: ReportFiles | None
     wall_s: float
     simulations: int  # response simulations of the optimiser and of the CWC check
     sensitivity_simulations: int
     key: str = ""
     main_s: float = 0.0
+    constrain: str = "calibration"
+    table: ValidationTable | None = None  # the result vehicle at every grid point (with a report or a wider set)
 
-    def summary(self) -> dict:
+    @property
+    def points(self) -> list[ResponsePoint]:
+        """The constrained response points, in the order of ``result.y``."""
+        return list(self.responses.evaluator.points)
+
+    def to_json(self) -> dict:
         r = self.result
         margins = [p.margin_ms for p in self.cwc]
         inside = all(m is not None and -0.25 <= m <= 0.0 for m in margins)
@@ -70,7 +80,30 @@ class GradientRun:
                 "main_process_share": round(self.main_s / max(self.wall_s, 1e-9), 3),
                 "calibration_cwc": calibration_cwc_rows(self.cwc), "within_goal": inside,
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,
-                "report_reason": self.report.reason if self.report else None}
+                "report_reason": self.report.reason if self.report else None,
+                "constrain": self.constrain, "constrained_points": len(self.points),
+                **({"table": table_summary(self.table)} if self.table is not None else {})}
+
+    summary = to_json
+
+
+def table_summary(table: ValidationTable) -> dict:
+    """The result vehicle at every grid point against [RCWC − 0.35, RCWC]."""
+    margins = [p.margin_ms for p in table.points if p.margin_ms is not None]
+    return {"csv": str(table.csv), "points": len(table.points),
+            "within_band": sum(within_band(p) for p in table.points), "band_ms": [-TABLE_BAND_MS, 0.0],
+            "above_rcwc": sum(m > 0 for m in margins),
+            "min_margin_ms": min(margins) if margins else None, "max_margin_ms": max(margins) if margins else None}
+
+
+def constrained_points(spec: CalibrationSpec, constrain: str) -> list[ResponsePoint]:
+    """The table points driven by their target gusts that constrain the optimiser: the calibration points
+    (C), the points the standard requires (mark ending in '*') or every grid point."""
+    if constrain not in CONSTRAIN_SETS:
+        raise UsageError(f"--constrain must be one of {', '.join(CONSTRAIN_SETS)}, got {constrain!r}")
+    if constrain == "calibration":
+        return list(spec.calibration_points)
+    return [ResponsePoint(p, spec.targets.target(p)) for p in spec.grid.select(constrain)]
 
 
 def gradient_space(spec: CalibrationSpec, variables: str, screening_file: Path | None
@@ -92,16 +125,22 @@ def gradient_space(spec: CalibrationSpec, variables: str, screening_file: Path |
 
 def run_gradient(spec: CalibrationSpec, out_dir: Path, executor: Executor, variables: str = "all",
                  screening_file: Path | None = None, jacobian: str = "exact", resume: bool = False,
-                 report: bool = True, settings: GradientSettings | None = None) -> GradientRun:
+                 report: bool = True, settings: GradientSettings | None = None,
+                 constrain: str = "calibration") -> GradientRun:
+    """SLSQP from the nominal vehicle; ``constrain`` chooses the table points of the objective and of the hard
+    constraints y_k ≥ limit (CWC ≤ RCWC): calibration (today's 16), required or all."""
     t0, cpu0 = time.perf_counter(), time.process_time()
     space, linear = gradient_space(spec, variables, screening_file)
+    points = constrained_points(spec, constrain)
     settings = dataclasses.replace(settings or GradientSettings(), jacobian=jacobian,
                                    limit=spec.scenario.env.unloading_limit)
-    evaluator = Evaluator(space, spec.scenario.env, spec.scenario.wind, spec.calibration_points, executor,
-                          spec.scenario.settings)
+    evaluator = Evaluator(space, spec.scenario.env, spec.scenario.wind, points, executor, spec.scenario.settings)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    key = fingerprint(space, evaluator.points, evaluator.settings, settings, linear)
+    # the points are in the key already; the set's name too, except for the default (logs written before the
+    # option existed keep resuming)
+    key = fingerprint(space, evaluator.points, evaluator.settings, settings, linear,
+                      *(() if constrain == "calibration" else (constrain,)))
     log = EvaluationLog(out_dir / "evaluations.jsonl", key)
     check_log(log, resume)
     result, responses = calibrate_gradient(space, evaluator, executor, settings, log, resume, linear)
@@ -109,43 +148,36 @@ def run_gradient(spec: CalibrationSpec, out_dir: Path, executor: Executor, varia
         [it.J for it in result.iterations], [it.worst_violation for it in result.iterations],
         out_dir / "convergence.png", f"Gradient calibration ({jacobian} Jacobians)")}
     vehicle = dataclasses.replace(space.vehicle(result.unit), name=f"{spec.name}-gradient")
+    where = f"objective and constraints at the {constrain} points ({len(points)})"
     files |= write_calibrated(spec, vehicle, out_dir, "gradient", f"SLSQP, {jacobian} Jacobians, "
-                              f"{len(result.iterations) - 1} iterations", calibration_record(
-                                  vehicle, {"gradient": space.named_values(result.unit)}))
+                              f"{len(result.iterations) - 1} iterations, {where}", calibration_record(
+                                  vehicle, {"gradient": space.named_values(result.unit)}),
+                              f"gradient calibration (crosswind calibrate --method gradient --constrain {constrain}):"
+                              f" {where}")
     cwc = cwc_at_calibration_points(spec, vehicle, executor)
+    table = (validation_table(spec, "gradient", vehicle, out_dir / "table", executor)
+             if report or constrain != "calibration" else None)
     run = GradientRun(result, responses, variables, files, cwc, None, time.perf_counter() - t0,
                       responses.simulations + sum(p.simulations for p in cwc), responses.sensitivity_simulations,
-                      key, time.process_time() - cpu0)
-    atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+                      key, time.process_time() - cpu0, constrain, table)
+    atomic_write_text(out_dir / "summary.json", json.dumps(run.to_json(), indent=2))
     if report:
-        run = dataclasses.replace(run, report=build(calibration_report(gradient_report_data(spec, run)), out_dir,
-                                                    "calibration-report"))
-        atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+        data = gradient_report(report_context(spec, points), gradient_facts(spec, run))
+        run = dataclasses.replace(run, report=build(calibration_report(data), out_dir, "calibration-report"))
+        atomic_write_text(out_dir / "summary.json", json.dumps(run.to_json(), indent=2))
     return run
 
 
-def gradient_report_data(spec: CalibrationSpec, run: GradientRun) -> CalibrationReportData:
-    res, space = run.result, run.responses.evaluator.space
+def gradient_facts(spec: CalibrationSpec, run: GradientRun) -> GradientFacts:
+    """What the report shows of a gradient calibration."""
+    res, space, s = run.result, run.responses.evaluator.space, run.responses.settings
     values = space.named_values(res.unit)
-    statuses = run.responses.statuses(res.unit)
-    y_rows = [[f"{rp.point.anc_ms2:g}", f"{rp.point.wind_angle_deg:g}", f"{rp.point.speed_kmh:g}", rp.point.mark,
-               f"{rp.gust_peak_ms:.1f}", f"{y:.4f}", st] for rp, y, st in zip(spec.calibration_points, res.y, statuses)]
-    rows = [VariableRow(d.name, d.lower, d.nominal, d.upper, values[d.name], d.rule, d.name in space.active)
-            for d in spec.space.variables]
-    s = run.responses.settings
-    summary = GradientSummary(res.J, len(res.iterations) - 1, res.evaluations, run.simulations,
-                              run.sensitivity_simulations, s.jacobian, res.message, space.frequency_hz(res.unit),
-                              y_rows, run.cwc, rows, run.files["convergence"],
-                              f"variables {run.variables} ({space.dim}), margin {s.margin:g}, stop when J improves "
-                              f"by less than {s.rel_tol:g} over {s.patience} iterations, at most "
-                              f"{s.max_iterations} iterations")
-    return CalibrationReportData(
-        spec.name, spec.scenario.vehicle.name, spec.targets.name, input_data(spec), [gradient_section(summary)],
-        {"wall time": f"{run.wall_s:.1f} s", "simulations": str(run.simulations),
-         "sensitivity simulations": str(run.sensitivity_simulations), "method": "gradient (SLSQP)"},
-        f"gradient calibration of '{spec.scenario.vehicle.name}' against '{spec.targets.name}'")
-
-
+    return GradientFacts(res.J, list(res.iterations), res.message, res.evaluations, run.simulations,
+                         run.sensitivity_simulations, s.jacobian, space.frequency_hz(res.unit), tuple(run.points),
+                         tuple(float(v) for v in res.y), tuple(run.responses.statuses(res.unit)),
+                         {d.name: values[d.name] for d in spec.space.variables}, tuple(space.active), run.cwc,
+                         run.files["convergence"], run.variables, s.margin, s.rel_tol, s.patience, s.max_iterations,
+                         run.constrain, None if run.table is None else list(run.table.points), run.wall_s)
 
 
 def method_of(args) -> str:
@@ -197,4 +229,5 @@ def calibrate_gradient_command(args, spec: CalibrationSpec) -> int:
     return EXIT_OK if s["feasible"] and s["within_goal"] else EXIT_FAILED
 
 
-__all__ = ["GradientRun", "VARIABLE_SETS", "calibrate_gradient_command", "gradient_space", "method_of", "run_gradient"]
+__all__ = ["CONSTRAIN_SETS", "GradientRun", "VARIABLE_SETS", "calibrate_gradient_command", "constrained_points",
+           "gradient_space", "method_of", "run_gradient"]

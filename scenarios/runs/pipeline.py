@@ -14,24 +14,15 @@ from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
-from crosswind.reports.calibration_report import (
-    CalibrationReportData,
-    calibration_report,
-    final_parameters_table,
-    screening_section,
-    stage1_section,
-    stage2_section,
-    validation_section,
-)
+from crosswind.reports.calibration import CalibrationReportData, PipelineFacts, calibration_report, pipeline_report
 from crosswind.reports.latex import ReportFiles, build
 
 from ..inputs import CalibrationSpec, read_screening
 from ..outputs.outdir import atomic_write_text
 from ..outputs.results import ResumeMismatch
-from .calibration_reporting import final_rows, stage2_summary, validation_summary
 from .screening import run_screening
-from .stage1 import Stage1Run, input_data, run_stage1, stage1_summary
-from .stage2 import Stage2Run, run_stage2, stage1_vehicle
+from .stage1 import Stage1Run, report_context, run_stage1, stage1_facts
+from .stage2 import Stage2Run, run_stage2, stage1_vehicle, variable_values
 from .validation import ValidationTable, condition_extremes, validation_table
 
 
@@ -48,8 +39,8 @@ class PipelineRun:
     def compliant(self) -> bool:
         return self.stage2.result.compliant and self.stage2.max_violation_ms <= 0.0
 
-    def summary(self) -> dict:
-        s2 = self.stage2.summary()
+    def to_json(self) -> dict:
+        s2 = self.stage2.to_json()
         return {"vehicle": s2["vehicle"], "run": s2["run"], "stages": self.stages, "wall_s": round(self.wall_s, 3),
                 "simulations": sum(s["simulations"] for s in self.stages.values()),
                 "calibration_cwc": s2["calibration_cwc"], "max_violation_ms": s2["max_violation_ms"],
@@ -59,6 +50,8 @@ class PipelineRun:
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,
                 "report_reason": self.report.reason if self.report else None,
                 "tex": str(self.report.tex) if self.report else None}
+
+    summary = to_json
 
 
 def _resuming(run, *args, **kwargs):
@@ -105,18 +98,8 @@ def run_all(spec: CalibrationSpec, out: Path, executor: Executor, progress: bool
 
 def _report_data(spec: CalibrationSpec, run: PipelineRun, vehicles: dict, out: Path,
                  screening_file: Path) -> CalibrationReportData:
-    screening = read_screening(screening_file, spec)
-    moved = set(run.stage1.result.space.active)
-    knotted = list(run.stage2.result.settings.coefficients)
-    validation = validation_summary(spec, run.validation, vehicles, out)
-    sections = [screening_section(screening), stage1_section(stage1_summary(spec, run.stage1)),
-                stage2_section(stage2_summary(spec, run.stage2)), validation_section(validation),
-                ("Final parameters", [final_parameters_table(final_rows(spec, run.stage2.vehicle, moved), knotted)])]
-    stage_text = "; ".join(f"{name}: {s['wall_s']:.1f} s, {s['simulations']} simulations, main-process share "
-                           f"{s['main_process_share']:.2f}{' (complete results reused)' if s['skipped'] else ''}"
-                           for name, s in run.stages.items())
-    return CalibrationReportData(
-        spec.name, spec.scenario.vehicle.name, spec.targets.name, input_data(spec), sections,
-        {"wall time": f"{run.wall_s:.1f} s", "stages": stage_text, "final vehicle": str(run.stage2.files["vehicle"]),
-         "run file": str(run.stage2.files["run"])},
-        f"screening, stage 1, stage 2 and validation of '{spec.scenario.vehicle.name}' against '{spec.targets.name}'")
+    facts = PipelineFacts(read_screening(screening_file, spec), stage1_facts(run.stage1), run.stage2.facts(),
+                          {t.label: t.points for t in run.validation}, vehicles,
+                          variable_values(run.stage2.vehicle, spec), run.stages, run.wall_s,
+                          run.stage2.files["vehicle"], run.stage2.files["run"])
+    return pipeline_report(report_context(spec), facts, out)

@@ -15,7 +15,7 @@ from crosswind.optimise import screening as morris
 from crosswind.optimise.evaluation import Evaluator, ResponsePoint
 from crosswind.optimise.log import EvaluationLog
 from crosswind.reports import figures
-from crosswind.reports.calibration_report import screening_table_tex
+from crosswind.reports.calibration import screening_table_tex
 
 from ..errors import ScenarioError
 from ..inputs import CalibrationSpec
@@ -39,12 +39,25 @@ class ScreeningRun:
     def no_equilibrium(self) -> int:
         return self.result.no_equilibrium
 
-    def summary(self) -> dict:
+    def to_json(self) -> dict:
         return {"ranking": self.result.ranking(), "retained": self.retained,
                 "fixed": [n for n in self.result.names if n not in self.retained],
                 "trajectories": self.result.trajectories, "seed": self.result.seed,
                 "simulations": self.simulations, "no_equilibrium": self.no_equilibrium,
                 "wall_s": round(self.wall_s, 3), "files": {k: str(v) for k, v in self.files.items()}}
+
+    summary = to_json
+
+    def rows(self) -> list[dict]:
+        """The rows of morris.csv (numbers unrounded; the CSV writes them to 6 significant digits)."""
+        return screening_rows(self.result, self.retained)
+
+
+CSV_HEADER = ["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"]
+
+
+def screening_rows(result: morris.ScreeningResult, retained: list[str]) -> list[dict]:
+    return [{**r, "retained": r["name"] in retained} for r in result.rows()]
 
 
 def point_text(spec: CalibrationSpec) -> str:
@@ -95,11 +108,10 @@ def write_screening(spec: CalibrationSpec, result: morris.ScreeningResult, retai
                     model: str, simulations: int) -> dict[str, Path]:
     rows = result.rows()
     buffer = io.StringIO(newline="")
-    w = csv.DictWriter(buffer, fieldnames=["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"])
+    w = csv.DictWriter(buffer, fieldnames=CSV_HEADER)
     w.writeheader()
-    for r in rows:
-        w.writerow({**{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()},
-                    "retained": r["name"] in retained})
+    for r in screening_rows(result, retained):
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     csv_path = atomic_write_text(out_dir / "morris.csv", buffer.getvalue())
     bars = figures.mu_star_bars(rows, retained, out_dir / "mu_star.png",
                                 f"Morris screening, r = {result.trajectories}, {spec.screening.point.speed_kmh:g} "

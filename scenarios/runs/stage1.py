@@ -14,15 +14,7 @@ from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.log import EvaluationLog
 from crosswind.optimise.stage1 import Stage1Result, calibrate
 from crosswind.reports import figures
-from crosswind.reports.calibration_report import (
-    CalibrationReportData,
-    ScreeningSummary,
-    Stage1Summary,
-    VariableRow,
-    calibration_report,
-    screening_section,
-    stage1_section,
-)
+from crosswind.reports.calibration import CalibrationContext, Stage1Facts, calibration_report, stage1_report
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.parameters import Provenance, Vehicle
@@ -47,19 +39,21 @@ class Stage1Run:
     skipped: bool = False  # complete results for the same inputs were found: nothing was recomputed
     main_s: float = 0.0  # CPU time of the main process over the stage
 
-    def summary(self) -> dict:
+    def to_json(self) -> dict:
         best = self.result.best
         bo = self.result.bo
         return {"stage": 1, "inputs_key": self.key, "budget": self.result.settings.bo.budget,
                 "skipped": self.skipped, "main_process_share": round(self.main_s / max(self.wall_s, 1e-9), 3),
-                "evaluations": len(bo.entries), "failed": bo.failed, "best_J": best["J"],
-                "best_index": best["index"], "y": best["y"], "x": best["x"],
+                "evaluations": len(bo.entries), "failed": bo.failed, "best_J": best.J,
+                "best_index": best.index, "y": list(best.y), "x": dict(best.x),
                 "vehicle": str(self.files["vehicle"]), "run": str(self.files["run"]),
                 "log": str(self.files["log"]), "wall_s": round(self.wall_s, 3), "simulations": self.simulations,
                 "duplicates_dropped": bo.dropped_duplicates,
                 "calibration_cwc": calibration_cwc_rows(self.cwc),
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,
                 "report_reason": self.report.reason if self.report else None}
+
+    summary = to_json
 
 
 def calibration_cwc_rows(points: list[CwcPoint]) -> list[dict]:
@@ -89,8 +83,9 @@ def calibrated_provenance(spec: CalibrationSpec, stage: str, detail: str) -> tup
 
 
 def write_calibrated(spec: CalibrationSpec, vehicle: Vehicle, out_dir: Path, stage: str, detail: str,
-                     record: dict) -> dict[str, Path]:
-    """The calibrated vehicle (complete YAML, factors recorded) and a run file for `crosswind cwc`."""
+                     record: dict, run_header: str = "") -> dict[str, Path]:
+    """The calibrated vehicle (complete YAML, factors recorded) and a run file for `crosswind cwc`
+    (``run_header``: comment lines put on top of it)."""
     prov, coef = calibrated_provenance(spec, stage, detail)
     vehicle_path = write_vehicle(out_dir / f"{vehicle.name}.yaml", vehicle, prov, coef,
                                  f"Interoperable reference vehicle, {stage}.\nWritten by crosswind calibrate; "
@@ -98,6 +93,9 @@ def write_calibrated(spec: CalibrationSpec, vehicle: Vehicle, out_dir: Path, sta
     run_path = write_run(out_dir / f"cwc-{vehicle.name}.yaml", f"cwc-{vehicle.name}", vehicle_path, spec.run.wind,
                          spec.run.grid, spec.run.targets, str(out_dir / "cwc"), spec.run.tolerance_ms,
                          spec.run.bracket_top_ms)
+    if run_header:
+        text = run_path.read_text(encoding="utf-8")
+        atomic_write_text(run_path, "".join(f"# {line}\n" for line in run_header.splitlines()) + text)
     return {"vehicle": vehicle_path, "run": run_path}
 
 
@@ -144,7 +142,7 @@ def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screeni
                          before["simulations"], key, skipped=True,
                          main_s=before.get("main_process_share", 0.0) * before["wall_s"])
     files = {"log": log.path}
-    files["convergence"] = figures.convergence([e["J"] for e in result.bo.entries], out_dir / "convergence.png",
+    files["convergence"] = figures.convergence([e.J for e in result.bo.entries], out_dir / "convergence.png",
                                                bo.n_initial(space.dim), "Stage 1: Bayesian optimisation")
     vehicle = dataclasses.replace(result.best_vehicle(), name=f"{spec.name}-stage1")
     files |= write_calibrated(spec, vehicle, out_dir, "stage 1", f"seed {bo.seed}, {len(result.bo.entries)} "
@@ -155,41 +153,28 @@ def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screeni
                     main_s=time.process_time() - cpu0)
     atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
     if report:
-        data = stage1_report_data(spec, run, screening)
+        data = stage1_report(report_context(spec), screening, stage1_facts(run))
         run = dataclasses.replace(run, report=build(calibration_report(data), out_dir, "calibration-report"))
         atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
     return run
 
 
-def stage1_summary(spec: CalibrationSpec, run: Stage1Run) -> Stage1Summary:
-    res = run.result
-    best = res.best_values
-    bo = res.settings.bo
-    y_rows = [[f"{rp.point.anc_ms2:g}", f"{rp.point.wind_angle_deg:g}", f"{rp.point.speed_kmh:g}", rp.point.mark,
-               f"{rp.gust_peak_ms:.1f}", "--" if y is None else f"{y:.4f}", st]
-              for rp, y, st in zip(spec.calibration_points, res.best["y"], res.best["statuses"])]
-    variables = [VariableRow(d.name, d.lower, d.nominal, d.upper, best[d.name], d.rule, d.name in res.space.active)
-                 for d in spec.space.variables]
-    settings = (f"budget {bo.budget}, batch {bo.batch}, initial {bo.n_initial(res.space.dim)}, acquisition "
-                f"{bo.acquisition}, GP on log J, λ {res.settings.lam:g}, θ {res.settings.theta:g}")
-    return Stage1Summary(res.best["J"], res.best["index"], len(res.bo.entries), res.bo.failed,
-                         res.bo.dropped_duplicates, res.space.frequency_hz(res.best_unit), y_rows, run.cwc, variables,
-                         run.files["convergence"], settings, bo.seed)
+def stage1_facts(run: Stage1Run) -> Stage1Facts:
+    """What the report shows of a finished stage 1."""
+    res, bo = run.result, run.result.settings.bo
+    return Stage1Facts(res.best, len(res.bo.entries), res.bo.failed, res.bo.dropped_duplicates,
+                       res.space.frequency_hz(res.best_unit), tuple(res.space.active), run.cwc, run.files["convergence"],
+                       bo.budget, bo.batch, bo.n_initial(res.space.dim), bo.acquisition, res.settings.lam,
+                       res.settings.theta, bo.seed, run.wall_s, run.simulations)
 
 
-def input_data(spec: CalibrationSpec) -> list[tuple]:
+def report_context(spec: CalibrationSpec, points=None) -> CalibrationContext:
+    """The calibration's inputs as the reports name them; ``points``: the response points shown (default: the
+    calibration points)."""
     v = spec.scenario.vehicle
-    return [("vehicle", v.name, v.provenance), ("coefficients", v.aerodynamics.name, v.aerodynamics.provenance),
+    data = [("vehicle", v.name, v.provenance), ("coefficients", v.aerodynamics.name, v.aerodynamics.provenance),
             ("wind model", spec.scenario.wind.name, spec.scenario.wind.provenance),
             ("target set", spec.targets.name, spec.targets.provenance), ("calibration", spec.name, spec.provenance)]
-
-
-def stage1_report_data(spec: CalibrationSpec, run: Stage1Run, screening: ScreeningSummary) -> CalibrationReportData:
-    s = stage1_summary(spec, run)
-    return CalibrationReportData(
-        spec.name, spec.scenario.vehicle.name, spec.targets.name, input_data(spec),
-        [screening_section(screening), stage1_section(s)],
-        {"wall time": f"{run.wall_s:.1f} s", "simulations": str(run.simulations), "seed": str(s.seed),
-         "evaluations": f"{s.evaluations} ({s.failed} failed, {s.duplicates_dropped} duplicates dropped before GP "
-                        "fits)", "settings": s.settings},
-        f"stage 1 on '{spec.scenario.vehicle.name}' against '{spec.targets.name}'")
+    return CalibrationContext(spec.name, v.name, spec.targets.name, data,
+                              tuple(spec.calibration_points if points is None else points),
+                              tuple(spec.space.variables))

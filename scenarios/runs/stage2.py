@@ -12,9 +12,10 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.log import EvaluationLog
-from crosswind.optimise.space import apply_values
+from crosswind.optimise.space import apply_values, nominal_value
 from crosswind.optimise.stage2 import Stage2Result, curve_constraints, knot_space, knotted_vehicle, refine
 from crosswind.reports import figures
+from crosswind.reports.calibration import Stage2Facts
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.parameters import Vehicle
 
@@ -46,17 +47,29 @@ class Stage2Run:
         margins = [p.margin_ms for p in self.cwc if p.margin_ms is not None]
         return float(max([0.0] + margins)) if len(margins) == len(self.cwc) else float("inf")
 
-    def summary(self) -> dict:
+    def to_json(self) -> dict:
         best, res = self.result.best, self.result
         return {"stage": 2, "inputs_key": self.key, "evaluations": len(res.entries),
                 "iterations": len(res.history), "converged": res.converged, "compliant": res.compliant,
-                "best_index": best["index"], "best_J": best["J"], "best_violation": best["violation"],
-                "y": best["y"], "factors": _factor_table(self.vehicle), "history": res.history,
+                "best_index": best.index, "best_J": best.J, "best_violation": best.violation,
+                "y": list(best.y), "factors": _factor_table(self.vehicle),
+                "history": [h.to_json() for h in res.history],
                 "vehicle": str(self.files["vehicle"]), "run": str(self.files["run"]), "log": str(self.files["log"]),
                 "wall_s": round(self.wall_s, 3), "simulations": self.simulations,
                 "main_process_share": round(self.main_s / max(self.wall_s, 1e-9), 3), "skipped": self.skipped,
                 "iterations_budget": res.settings.iterations,
                 "calibration_cwc": calibration_cwc_rows(self.cwc), "max_violation_ms": self.max_violation_ms}
+
+    summary = to_json
+
+    def facts(self) -> Stage2Facts:
+        """What the report shows of this stage 2."""
+        res, s = self.result, self.result.settings
+        knots = self.vehicle.aero_knots
+        return Stage2Facts(res.entries[0], res.best, len(res.entries), res.converged, list(res.history),
+                           {c: list(f) for c, f in knots.factors.items()}, self.cwc, self.files["convergence"],
+                           tuple(s.knots_deg), tuple(s.coefficients), s.n_initial(res.space.dim), s.half_width,
+                           s.iterations, s.kappa, s.margin, s.tighten, s.max_change)
 
 
 def _factor_table(vehicle: Vehicle) -> dict:
@@ -110,14 +123,14 @@ def run_stage2(spec: CalibrationSpec, out_dir: Path, executor: Executor, stage1_
     best = result.best
     if complete and len(result.entries) == before.get("evaluations"):  # replayed, nothing new: its files stand
         files = {k: Path(before[k]) for k in ("log", "vehicle", "run")} | {"convergence": out_dir / "convergence.png"}
-        vehicle = dataclasses.replace(space.vehicle(np.asarray(best["x_unit"])), name=f"{spec.name}-stage2")
+        vehicle = dataclasses.replace(space.vehicle(np.asarray(best.x_unit)), name=f"{spec.name}-stage2")
         return Stage2Run(result, start, vehicle, files, points_of(before["calibration_cwc"]), before["wall_s"],
                          before["simulations"], key, before.get("main_process_share", 0.0) * before["wall_s"], True)
-    vehicle = dataclasses.replace(space.vehicle(np.asarray(best["x_unit"])), name=f"{spec.name}-stage2")
+    vehicle = dataclasses.replace(space.vehicle(np.asarray(best.x_unit)), name=f"{spec.name}-stage2")
     files = {"log": log.path, "convergence": figures.stage2_convergence(result.history, out_dir / "convergence.png")}
-    state = "compliant" if result.compliant else f"NOT compliant (worst shortfall {best['violation']:.4f})"
+    state = "compliant" if result.compliant else f"NOT compliant (worst shortfall {best.violation:.4f})"
     files |= write_calibrated(spec, vehicle, out_dir, "stage 2", f"{len(result.entries)} evaluations, {state}",
-                              calibration_record(vehicle, {"stage1": _stage1_values(stage1, spec)}))
+                              calibration_record(vehicle, {"stage1": variable_values(stage1, spec)}))
     cwc = cwc_at_calibration_points(spec, vehicle, executor)
     run = Stage2Run(result, start, vehicle, files, cwc, time.perf_counter() - t0,
                     evaluator.simulations + sum(p.simulations for p in cwc), key, time.process_time() - cpu0)
@@ -125,7 +138,6 @@ def run_stage2(spec: CalibrationSpec, out_dir: Path, executor: Executor, stage1_
     return run
 
 
-def _stage1_values(stage1: Vehicle, spec: CalibrationSpec) -> dict[str, float]:
-    from crosswind.optimise.space import nominal_value
-
-    return {v.name: nominal_value(stage1, v.field) for v in spec.space.variables}
+def variable_values(vehicle: Vehicle, spec: CalibrationSpec) -> dict[str, float]:
+    """Every candidate variable's value on ``vehicle``, by name."""
+    return {v.name: nominal_value(vehicle, v.field) for v in spec.space.variables}

@@ -7,11 +7,12 @@ from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
+from crosswind.reports.calibration import validation as report_validation
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint
 from crosswind.symbolic.parameters import Vehicle
 
 from ..inputs import CalibrationSpec
-from ..outputs.results import ResumeMismatch
+from ..outputs.results import COLUMNS, ResumeMismatch
 from .cwc import compute_table
 
 
@@ -32,6 +33,18 @@ class ValidationTable:
         return [p.margin_ms for p in self.points if p.margin_ms is not None
                 and p.mark.startswith("C") == calibration]
 
+    def rows(self) -> list[dict]:
+        """The rows of cwc.csv, keyed by its header (numbers unrounded, status as text)."""
+        return [{c: (p.cwc_ms if c == "cwc_unrounded_ms" else
+                     str(p.status) if c == "status" else getattr(p, c)) for c in COLUMNS} for p in self.points]
+
+    def to_json(self) -> dict:
+        return {"label": self.label, "vehicle": self.vehicle, "csv": str(self.csv), "computed": self.computed,
+                "simulations": self.simulations, "wall_s": round(self.wall_s, 3),
+                "per_condition": condition_extremes(self)}
+
+    summary = to_json
+
 
 def validation_table(spec: CalibrationSpec, label: str, vehicle: Vehicle, out_dir: Path, executor: Executor,
                      progress: bool = False) -> ValidationTable:
@@ -50,11 +63,4 @@ def validation_table(spec: CalibrationSpec, label: str, vehicle: Vehicle, out_di
 
 def condition_extremes(table: ValidationTable) -> list[dict]:
     """Per condition, the largest and smallest margin CWC − RCWC at the validation points."""
-    out = []
-    conditions = dict.fromkeys((p.anc_ms2, p.wind_angle_deg) for p in table.points)
-    for anc, angle in conditions:
-        m = [p.margin_ms for p in table.points if (p.anc_ms2, p.wind_angle_deg) == (anc, angle)
-             and not p.mark.startswith("C") and p.margin_ms is not None]
-        out.append({"anc_ms2": anc, "wind_angle_deg": angle, "points": len(m),
-                    "min_margin_ms": min(m) if m else None, "max_margin_ms": max(m) if m else None})
-    return out
+    return report_validation.condition_extremes(table.points)

@@ -44,7 +44,7 @@ class PipelineRun:
         return {"vehicle": s2["vehicle"], "run": s2["run"], "stages": self.stages, "wall_s": round(self.wall_s, 3),
                 "simulations": sum(s["simulations"] for s in self.stages.values()),
                 "calibration_cwc": s2["calibration_cwc"], "max_violation_ms": s2["max_violation_ms"],
-                "compliant": self.compliant, "best_J": s2["best_J"], "stage1_best_J": self.stage1.result.best["J"],
+                "compliant": self.compliant, "best_J": s2["best_J"], "stage1_best_J": self.stage1.result.best.J,
                 "validation": {t.label: {"csv": str(t.csv), "per_condition": condition_extremes(t)}
                                for t in self.validation},
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,

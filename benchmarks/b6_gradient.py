@@ -16,6 +16,12 @@ responses of the final vehicle (one formula for all lines), the 16
 calibration margins CWC − RCWC and the validation margins at the other 61
 points (the CWC tables cost is not part of any method's time).
 
+With ``--constrain required|all`` it instead runs the gradient method twice,
+``--constrain calibration`` (the 16 calibration points, the default) beside
+the chosen set (issue 16), and prints each one's wall time (the optimiser
+and its CWC check; the 77-point table of its vehicle is timed apart) and how
+many of the 77 simulated CWCs lie in [RCWC − 0.35, RCWC].
+
 Timings are noisy on a shared machine: compare the ratios of one run.
 Prints a table, then one JSON line (the last line).
 """
@@ -31,6 +37,7 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.gradient import objective
+from crosswind.reports.calibration.gradient import TABLE_BAND_MS
 from crosswind.scenarios import load_vehicle
 from crosswind.scenarios.execution.executors import LocalExecutor
 from crosswind.scenarios.inputs import load_calibration
@@ -69,6 +76,46 @@ def _gradient(spec, out: Path, workers: int, jacobian: str, variables: str) -> d
             "margins": [r["margin_ms"] for r in s["calibration_cwc"]]}
 
 
+def _constrained(spec, out: Path, workers: int, constrain: str, variables: str) -> dict:
+    executor = LocalExecutor(workers)
+    t0 = time.perf_counter()
+    try:
+        run = run_gradient(spec, out, executor, variables, out.parent / "all" / "screening" / "retained.yaml",
+                           report=False, constrain=constrain)
+        wall_s = time.perf_counter() - t0 - (run.table.wall_s if run.table is not None else 0.0)
+        table = run.table or validation_table(spec, constrain, load_vehicle(run.files["vehicle"]), out / "table",
+                                              executor)
+    finally:
+        executor.close()
+    s = run.to_json()
+    margins = [p.margin_ms for p in table.points]
+    inside = [m is not None and -TABLE_BAND_MS <= m <= 0.0 for m in margins]
+    return {"line": f"constrain {constrain}", "wall_s": wall_s, "table_wall_s": table.wall_s,
+            "simulations": s["simulations"], "sensitivity_simulations": s["sensitivity_simulations"],
+            "iterations": s["iterations"], "J": s["J"], "feasible": s["feasible"], "points": s["constrained_points"],
+            "table_points": len(margins), "within_band": sum(inside), "all_within_band": all(inside),
+            "min_margin_ms": min(m for m in margins if m is not None),
+            "max_margin_ms": max(m for m in margins if m is not None)}
+
+
+def _constrain_main(args) -> None:
+    spec = load_calibration()
+    with tempfile.TemporaryDirectory() as tmp:
+        lines = [_constrained(spec, Path(tmp) / f"gradient-{c}", args.workers, c, args.variables)
+                 for c in ("calibration", args.constrain)]
+    print(f"B6 --constrain — gradient calibration constrained at the calibration points against {args.constrain}, "
+          f"{args.workers} workers, variables {args.variables} (shared machine: timings noisy, compare ratios)")
+    print(f"{'line':22s} {'points':>6s} {'wall s':>7s} {'iter':>5s} {'sims':>6s} {'sens.':>6s} {'J':>10s} "
+          f"{'77-point CWC-RCWC':>20s} {'in band':>8s}")
+    for r in lines:
+        print(f"{r['line']:22s} {r['points']:6d} {r['wall_s']:7.1f} {r['iterations']:5d} {r['simulations']:6d} "
+              f"{r['sensitivity_simulations']:6d} {r['J']:10.3e} {r['min_margin_ms']:+9.3f} .. "
+              f"{r['max_margin_ms']:+7.3f} {r['within_band']:4d}/{r['table_points']}")
+    print(f"  wall-time ratio {args.constrain}/calibration: {lines[1]['wall_s'] / lines[0]['wall_s']:.2f}")
+    print(json.dumps({"benchmark": "B6-constrain", "workers": args.workers, "variables": args.variables,
+                      "lines": lines, "wall_ratio": lines[1]["wall_s"] / lines[0]["wall_s"]}))
+
+
 def _judge(spec, lines: list[dict], out: Path, workers: int) -> None:
     """Simulated J of each final vehicle and its validation margins (the same code for every line)."""
     executor = LocalExecutor(workers)
@@ -102,7 +149,13 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--variables", choices=("retained", "all"), default="all",
                     help="the gradient lines' variables (retained: the pipeline's screening; default all 24)")
+    ap.add_argument("--constrain", choices=("required", "all"), default=None,
+                    help="time the gradient method constrained at this set of table points beside the calibration "
+                         "points (instead of the pipeline comparison)")
     args = ap.parse_args()
+    if args.constrain:
+        _constrain_main(args)
+        return
     spec = load_calibration()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)

@@ -90,7 +90,7 @@ class GradientRun:
 def table_summary(table: ValidationTable) -> dict:
     """The result vehicle at every grid point against [RCWC − 0.35, RCWC]."""
     margins = [p.margin_ms for p in table.points if p.margin_ms is not None]
-    return {"csv": str(table.csv), "points": len(table.points),
+    return {"csv": str(table.csv), "points": len(table.points), "wall_s": round(table.wall_s, 3),
             "within_band": sum(within_band(p) for p in table.points), "band_ms": [-TABLE_BAND_MS, 0.0],
             "above_rcwc": sum(m > 0 for m in margins),
             "min_margin_ms": min(margins) if margins else None, "max_margin_ms": max(margins) if margins else None}

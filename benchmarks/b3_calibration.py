@@ -36,7 +36,7 @@ def _seeds(spec, screening: Path, seeds: list[int], workers: int, out: Path) -> 
             run = run_stage1(spec, out / f"seed{seed}", executor, screening, seed=seed, report=False)
         finally:
             executor.close()
-        s = run.summary()
+        s = run.to_json()
         rows.append({"seed": seed, "best_J": s["best_J"], "wall_s": s["wall_s"],
                      "main_process_share": s["main_process_share"]})
         print(f"  stage 1 seed {seed}: best J {s['best_J']:.4g}, {s['wall_s']:.1f} s, main-process share "
@@ -59,7 +59,7 @@ def main() -> None:
             run = run_all(spec, out / "all", executor, report=args.report)
         finally:
             executor.close()
-        s = run.summary()
+        s = run.to_json()
         print(f"B3 — calibrate --stage all, {args.workers} workers: {s['wall_s']:.1f} s, {s['simulations']} simulations")
         for name, st in s["stages"].items():
             print(f"  {name:10s} {st['wall_s']:7.1f} s  {st['simulations']:6d} simulations  main-process share "

@@ -53,7 +53,7 @@ def _pipeline(spec, out: Path, workers: int) -> dict:
         run = run_all(spec, out, executor, report=False)
     finally:
         executor.close()
-    s = run.summary()
+    s = run.to_json()
     method = {k: v for k, v in s["stages"].items() if k != "validation"}
     return {"line": "pipeline", "vehicle": s["vehicle"],
             "wall_s": sum(v["wall_s"] for v in method.values()), "total_wall_s": time.perf_counter() - t0,
@@ -69,7 +69,7 @@ def _gradient(spec, out: Path, workers: int, jacobian: str, variables: str) -> d
                            jacobian, report=False)
     finally:
         executor.close()
-    s = run.summary()
+    s = run.to_json()
     return {"line": "gradient" if jacobian == "exact" else "gradient-fd", "vehicle": s["vehicle"],
             "wall_s": time.perf_counter() - t0, "simulations": s["simulations"],
             "sensitivity_simulations": s["sensitivity_simulations"], "iterations": s["iterations"],

@@ -64,10 +64,18 @@ class GradientRun:
         """The constrained response points, in the order of ``result.y``."""
         return list(self.responses.evaluator.points)
 
+    @property
+    def within_goal(self) -> bool:
+        """Every calibration CWC within [RCWC − 0.25, RCWC]."""
+        return all(p.margin_ms is not None and -0.25 <= p.margin_ms <= 0.0 for p in self.cwc)
+
+    def rows(self) -> list[dict]:
+        """The rows of the result vehicle's 77-point table (table/cwc.csv), when it was computed."""
+        return self.table.rows() if self.table is not None else []
+
     def to_json(self) -> dict:
         r = self.result
-        margins = [p.margin_ms for p in self.cwc]
-        inside = all(m is not None and -0.25 <= m <= 0.0 for m in margins)
+        inside = self.within_goal
         return {"method": "gradient", "jacobian": self.responses.settings.jacobian, "variables": self.variables,
                 "active": list(self.responses.evaluator.space.active), "inputs_key": self.key,
                 "J": r.J, "feasible": r.feasible, "iterations": len(r.iterations) - 1, "message": r.message,

@@ -1,9 +1,12 @@
 """Gradient calibration: SLSQP on the unit cube with simulated responses and exact (or finite-difference) Jacobians.
 
     minimise   Σ_k (y_k(u) − limit)²
-    subject to y_k(u) ≥ limit + margin   (every calibration point: CWC at or below the RCWC)
+    subject to y_k(u) ≥ limit + margin   (every response point: CWC at or below the RCWC)
                f_lo ≤ f_bounce(u) ≤ f_hi (car-body vertical frequency band, calibration.md §1)
                0 ≤ u ≤ 1                 (the calibration file's bounds)
+
+The response points are the evaluator's: the calibration points, or any set
+of table points driven by their target gusts (the application chooses).
 
 Why SLSQP rather than Ipopt: the problem is small and dense (≤ 40
 variables, 16 + 2 constraints) and every function value is a batch of 16

@@ -3,6 +3,10 @@
 An additional method beside the two-stage pipeline (issue 12): SLSQP from the
 nominal vehicle over the chosen variables, simulated responses, exact adjoint
 Jacobians (or finite differences), hard y_k ≥ 0.9 and the frequency band.
+``constrain`` chooses the table points of the objective and of the hard
+constraints (issue 16): the 16 calibration points (default), the points the
+standard requires, or all 77; the result vehicle's 77-point table is computed
+for the report (and whenever the set is wider than the calibration points).
 """
 
 from __future__ import annotations

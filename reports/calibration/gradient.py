@@ -80,8 +80,8 @@ def table_compliance(points: list[CwcPoint], constrain: str) -> Table:
     """Every grid point of the gradient vehicle against [RCWC − 0.35, RCWC]; rows outside are highlighted."""
     inside = sum(within_band(p) for p in points)
     return Table(f"CWC of the gradient-calibrated vehicle at all {len(points)} grid points (constrained: "
-                 f"{constrain}; {inside} of {len(points)} within [RCWC − {TABLE_BAND_MS:g}, RCWC])",
-                 ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC − RCWC", "in band", "status"],
+                 f"{constrain}; {inside} of {len(points)} within [RCWC - {TABLE_BAND_MS:g}, RCWC])",
+                 ["a_nc", "β_w", "speed", "mark", "CWC", "RCWC", "CWC - RCWC", "in band", "status"],
                  [[f"{p.anc_ms2:g}", f"{p.wind_angle_deg:g}", f"{p.speed_kmh:g}", p.mark, fmt(p.cwc_ms),
                    fmt(p.rcwc_ms), "--" if p.margin_ms is None else f"{p.margin_ms:+.2f}",
                    "yes" if within_band(p) else "no", str(p.status)] for p in points],

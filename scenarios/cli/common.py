@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 from crosswind.symbolic.parameters import MIN_SPEED_KMH, OperatingPoint
+from crosswind.symbolic.quantities import OPERATING_LIMITS
 from crosswind.symbolic.simulate import OutOfRange
 
 from ..errors import ScenarioError, UsageError
@@ -24,12 +25,20 @@ INPUT_ERRORS = (ScenarioError,)
 #: exit 1, the results so far kept
 RUN_FAILURES = (ClusterLost,)
 
+
+def _limits(name: str) -> tuple[float, float]:
+    """The limits of an operating quantity, from the one quantity table (the same for a flag and a file)."""
+    q = OPERATING_LIMITS[name]
+    return q.low, q.high
+
+
 #: limits a value has whether it comes from a file or from the command line
-SPEED_RANGE_KMH = (108.0, 600.0)
-ANC_RANGE_MS2 = (0.0, 3.0)
-CANT_RANGE_MM = (0.0, 250.0)
-GUST_RANGE_MS = (0.0, 150.0)
-WIND_ANGLE_RANGE_DEG = (0.0, 180.0)
+SPEED_RANGE_KMH = _limits("speed_kmh")
+ANC_RANGE_MS2 = _limits("anc_ms2")
+CANT_RANGE_MM = _limits("cant_mm")
+GUST_RANGE_MS = _limits("gust_peak_ms")
+WIND_ANGLE_RANGE_DEG = _limits("wind_angle_deg")
+MEAN_WIND_RANGE_MS = _limits("mean_wind_ms")
 
 
 def within(name: str, value: float, bounds: tuple[float, float], unit: str) -> float:

@@ -11,10 +11,8 @@ from ..errors import UsageError
 from ..outputs.outdir import check_output_dir, claimed, command_line
 from ..runs.export import ExportRun
 from . import flags
-from .common import operating_point, print_json, vehicle_file, within
+from .common import MEAN_WIND_RANGE_MS, operating_point, print_json, vehicle_file, within
 from .root import EXIT_OK, PROVENANCE_NOTE, Parser
-
-MEAN_WIND_RANGE_MS = (0.0, 150.0)
 
 
 def register(p: argparse.ArgumentParser) -> None:

@@ -1,6 +1,6 @@
 """Calibration files: the design space over a run's baseline vehicle, and the stage settings."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from crosswind.optimise.bayesopt import BOSettings
@@ -199,13 +199,16 @@ def _stage2(s2: Stage2, space: DesignSpace, limit: float, path: Path) -> Stage2S
                           limit=limit, max_change=_max_change(space, s2.coefficients, path))
 
 
-def load_calibration(path=DEFAULT_CALIBRATION) -> CalibrationSpec:
+def load_calibration(path=DEFAULT_CALIBRATION, vehicle: Path | None = None) -> CalibrationSpec:
+    """The calibration file; ``vehicle`` replaces its run's baseline (with its own coefficient table)."""
     path = Path(path).resolve()
     c = validate(CalibrationFile, read_yaml(path), path)
     run_path = (path.parent / c.run).resolve()
     if not run_path.is_file():
         raise ScenarioError(path, "run", "an existing run file", f"{c.run} (looked for {run_path})")
     run = load_run(run_path)
+    if vehicle is not None:
+        run = replace(run, vehicle=Path(vehicle).resolve(), coefficients=None)
     scenario = load_scenario(run.vehicle, run.wind, run.coefficients)
     space = _space(c, scenario.vehicle, path)
     grid = load_grid(run.grid)

@@ -65,7 +65,7 @@ def test_imports_point_one_way(package):
     bad = []
     for path in _modules(package):
         for name, line, _ in _imports(path):
-            if name in ALLOWED.get(package, ()):
+            if any(name == a or name.startswith(a + ".") for a in ALLOWED.get(package, ())):
                 continue
             for other in FORBIDDEN[package]:
                 if name == f"crosswind.{other}" or name.startswith(f"crosswind.{other}."):

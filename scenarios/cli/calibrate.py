@@ -10,6 +10,7 @@ from pathlib import Path
 from .. import api
 from ..errors import UsageError
 from ..outputs.outdir import claimed, command_line
+from ..runs.validation import condition_extremes
 from . import flags
 from .common import executor_for, print_json, progress_wanted
 from .root import EXIT_FAILED, EXIT_OK, PROVENANCE_NOTE
@@ -95,22 +96,35 @@ def _claims(args, folders) -> ExitStack:
     return held
 
 
+def _share(run) -> float:
+    return run.main_s / max(run.wall_s, 1e-9)
+
+
+def _report_line(report, skipped: bool = False) -> str:
+    if report is not None and report.pdf:
+        return str(report.pdf)
+    if skipped:
+        return "skipped (--no-report)"
+    return f"no PDF ({None if report is None else report.reason})" + (
+        f"; LaTeX source: {report.tex}" if report is not None and report.tex else "")
+
+
 def _stage1(args) -> int:
     with _claims(args, [args.out / "stage1"]), executor_for(args) as executor:
         r = api.calibrate(args.calibration, "stages", "1", args.out, executor, args.vehicle,
                           screening_file=args.screening, budget=args.budget, batch=args.batch, seed=args.seed,
                           resume=args.resume, progress=progress_wanted(args), report=not args.no_report)
-    s = r.to_json() if hasattr(r, "to_json") else r.summary()
-    print(f"crosswind calibrate --stage 1 — {s['evaluations']} evaluations ({s['failed']} failed), best J = "
-          f"{s['best_J']:.4g} (evaluation {s['best_index'] + 1}), {s['simulations']} simulations, "
-          f"{s['wall_s']:.1f} s, main-process share {s['main_process_share']:.2f}")
-    print("  y_k at the best point: " + " ".join("--" if y is None else f"{y:.3f}" for y in s["y"]))
-    print_calibration_cwc(s["calibration_cwc"])
+    best, bo = r.result.best, r.result.bo
+    print(f"crosswind calibrate --stage 1 — {len(bo.entries)} evaluations ({bo.failed} failed), best J = "
+          f"{best.J:.4g} (evaluation {best.index + 1}), {r.simulations} simulations, {r.wall_s:.1f} s, "
+          f"main-process share {_share(r):.2f}")
+    print("  y_k at the best point: " + " ".join("--" if y is None else f"{y:.3f}" for y in best.y))
+    print_calibration_cwc(r.cwc)
     for kind in ("log", "vehicle", "run"):
-        print(f"  {kind}: {s[kind]}")
-    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + ')'}")
+        print(f"  {kind}: {r.files[kind]}")
+    print(f"  report: {_report_line(r.report, args.no_report)}")
     if args.json:
-        print_json(s)
+        print_json(r.to_json())
     return EXIT_OK
 
 
@@ -118,16 +132,20 @@ def _stage2(args) -> int:
     with _claims(args, [args.out / "stage2"]), executor_for(args) as executor:
         r = api.calibrate(args.calibration, "stages", "2", args.out, executor, args.vehicle, resume=args.resume,
                           progress=progress_wanted(args), iterations=args.iterations)
-    s = r.to_json() if hasattr(r, "to_json") else r.summary()
-    print(f"crosswind calibrate --stage 2 — {s['evaluations']} evaluations, {s['iterations']} verify iterations "
-          f"({'converged' if s['converged'] else 'iteration budget used'}), best objective {s['best_J']:.4g}, "
-          f"{s['simulations']} simulations, {s['wall_s']:.1f} s, main-process share {s['main_process_share']:.2f}")
-    _print_compliance(s)
+    res = r.result
+    print(f"crosswind calibrate --stage 2 — {len(res.entries)} evaluations, {len(res.history)} verify iterations "
+          f"({'converged' if res.converged else 'iteration budget used'}), best objective {res.best.J:.4g}, "
+          f"{r.simulations} simulations, {r.wall_s:.1f} s, main-process share {_share(r):.2f}")
+    _print_compliance(r)
     for kind in ("log", "vehicle", "run"):
-        print(f"  {kind}: {s[kind]}")
+        print(f"  {kind}: {r.files[kind]}")
     if args.json:
-        print_json(s)
-    return EXIT_OK if s["compliant"] and s["max_violation_ms"] <= 0 else EXIT_FAILED
+        print_json(r.to_json())
+    return EXIT_OK if _compliant(r) else EXIT_FAILED
+
+
+def _compliant(stage2) -> bool:
+    return stage2.result.compliant and stage2.max_violation_ms <= 0
 
 
 def _pipeline(args) -> int:
@@ -137,25 +155,24 @@ def _pipeline(args) -> int:
         r = api.calibrate(args.calibration, "stages", "all", args.out, executor, args.vehicle,
                           progress=progress_wanted(args), report=not args.no_report, budget=args.budget,
                           batch=args.batch, seed=args.seed, iterations=args.iterations)
-    s = r.to_json() if hasattr(r, "to_json") else r.summary()
-    print(f"crosswind calibrate --stage all — {s['simulations']} simulations, {s['wall_s']:.1f} s")
-    for name, st in s["stages"].items():
+    total = sum(st["simulations"] for st in r.stages.values())
+    print(f"crosswind calibrate --stage all — {total} simulations, {r.wall_s:.1f} s")
+    for name, st in r.stages.items():
         print(f"  {name}: {st['wall_s']:.1f} s, {st['simulations']} simulations, main-process share "
               f"{st['main_process_share']:.2f}{' (complete results reused)' if st['skipped'] else ''}")
-    stage2 = r.stage2.to_json() if hasattr(r.stage2, "to_json") else r.stage2.summary()
-    _print_compliance(stage2)
-    for label, v in s["validation"].items():
-        for c in v["per_condition"]:
+    _print_compliance(r.stage2)
+    for table in r.validation:
+        for c in condition_extremes(table):
             lo, hi = c["min_margin_ms"], c["max_margin_ms"]
             text = "--" if lo is None else f"{lo:+.2f} .. {hi:+.2f}"
-            print(f"  validation {label}: a_nc {c['anc_ms2']:g} β_w {c['wind_angle_deg']:g}°: CWC − RCWC {text} m/s "
-                  f"over {c['points']} points")
-    print(f"  vehicle: {s['vehicle']}")
-    print(f"  run: {s['run']}")
-    print(f"  report: {s['report'] or 'no PDF (' + str(s['report_reason']) + '); LaTeX source: ' + str(s['tex'])}")
+            print(f"  validation {table.label}: a_nc {c['anc_ms2']:g} β_w {c['wind_angle_deg']:g}°: CWC − RCWC "
+                  f"{text} m/s over {c['points']} points")
+    print(f"  vehicle: {r.stage2.files['vehicle']}")
+    print(f"  run: {r.stage2.files['run']}")
+    print(f"  report: {_report_line(r.report, args.no_report)}")
     if args.json:
-        print_json(s)
-    return EXIT_OK if s["compliant"] else EXIT_FAILED
+        print_json(r.to_json())
+    return EXIT_OK if r.compliant else EXIT_FAILED
 
 
 def _gradient(args) -> int:
@@ -165,42 +182,43 @@ def _gradient(args) -> int:
     if variables == "retained" and not screening.is_file():  # before any folder is claimed or worker started
         raise UsageError("--variables retained needs the screening's retained.yaml (run 'crosswind screen' or give "
                          "--screening)")
-    options = {"constrain": args.constrain} if args.constrain is not None else {}
     with _claims(args, [out]), executor_for(args) as executor:
         r = api.calibrate(args.calibration, "gradient", "all", args.out, executor, args.vehicle, variables=variables,
                           screening_file=screening, jacobian=args.jacobian or "exact", resume=args.resume,
-                          report=not args.no_report, **options)
-    s = r.to_json() if hasattr(r, "to_json") else r.summary()
-    print(f"crosswind calibrate --method gradient — {s['iterations']} iterations ({s['message']}), J = {s['J']:.4g}, "
-          f"{s['simulations']} simulations + {s['sensitivity_simulations']} sensitivity simulations, "
-          f"{s['wall_s']:.1f} s, variables {variables} ({len(s['active'])})"
-          + (f", constrained at the {s['constrain']} points" if "constrain" in s else ""))
-    print("  y_k: " + " ".join(f"{y:.4f}" for y in s["y"]))
-    print_calibration_cwc(s["calibration_cwc"])
-    print("  all calibration CWCs within [RCWC - 0.25, RCWC]" if s["within_goal"]
+                          report=not args.no_report, constrain=args.constrain or "calibration")
+    res = r.result
+    print(f"crosswind calibrate --method gradient — {len(res.iterations) - 1} iterations ({res.message}), "
+          f"J = {res.J:.4g}, {r.simulations} simulations + {r.sensitivity_simulations} sensitivity simulations, "
+          f"{r.wall_s:.1f} s, variables {variables} ({len(r.responses.evaluator.space.active)}), constrained at "
+          f"the {r.constrain} points")
+    print("  y_k: " + " ".join(f"{y:.4f}" for y in res.y))
+    print_calibration_cwc(r.cwc)
+    print("  all calibration CWCs within [RCWC - 0.25, RCWC]" if r.within_goal
           else "  NOT all calibration CWCs within [RCWC - 0.25, RCWC]")
+    if r.table is not None:
+        margins = [p.margin_ms for p in r.table.points if p.margin_ms is not None]
+        print(f"  all {len(r.table.points)} table points: CWC − RCWC {min(margins):+.3f} .. {max(margins):+.3f} m/s")
     for kind in ("log", "vehicle", "run"):
-        print(f"  {kind}: {s[kind]}")
-    skipped = "skipped (--no-report)" if args.no_report else f"no PDF ({s['report_reason']})"
-    print(f"  report: {s['report'] or skipped}")
+        print(f"  {kind}: {r.files[kind]}")
+    print(f"  report: {_report_line(r.report, args.no_report)}")
     if args.json:
-        print_json(s)
-    return EXIT_OK if s["feasible"] and s["within_goal"] else EXIT_FAILED
+        print_json(r.to_json())
+    return EXIT_OK if res.feasible and r.within_goal else EXIT_FAILED
 
 
-def _print_compliance(s: dict) -> None:
-    print_calibration_cwc(s["calibration_cwc"])
-    if s["compliant"] and s["max_violation_ms"] <= 0:
+def _print_compliance(stage2) -> None:
+    print_calibration_cwc(stage2.cwc)
+    if _compliant(stage2):
         print("  compliant: every calibration CWC at or below its RCWC (simulated)")
     else:
         print(f"  NOT compliant within the budget: smallest simulated shortfall of y_k below 0.9 reached "
-              f"{s['best_violation']:.4f}; worst calibration CWC above its RCWC by {s['max_violation_ms']:.3f} m/s; "
-              "the compliant-most vehicle was written")
+              f"{stage2.result.best.violation:.4f}; worst calibration CWC above its RCWC by "
+              f"{stage2.max_violation_ms:.3f} m/s; the compliant-most vehicle was written")
 
 
-def print_calibration_cwc(rows: list[dict]) -> None:
-    for p in rows:
-        margin = "--" if p["margin_ms"] is None else f"{p['margin_ms']:+.2f}"
-        cwc = "--" if p["cwc_ms"] is None else format(p["cwc_ms"], ".2f")
-        print(f"  CWC a_nc {p['anc_ms2']:g} β_w {p['wind_angle_deg']:g}° {p['speed_kmh']:g} km/h: {cwc} m/s vs "
-              f"RCWC {p['rcwc_ms']:.2f} ({margin})", file=sys.stdout)
+def print_calibration_cwc(points) -> None:
+    for p in points:
+        margin = "--" if p.margin_ms is None else f"{p.margin_ms:+.2f}"
+        cwc = "--" if p.cwc_ms is None else format(p.cwc_ms, ".2f")
+        print(f"  CWC a_nc {p.anc_ms2:g} β_w {p.wind_angle_deg:g}° {p.speed_kmh:g} km/h: {cwc} m/s vs "
+              f"RCWC {p.rcwc_ms:.2f} ({margin})", file=sys.stdout)

@@ -48,7 +48,7 @@ def run(args) -> int:
                             progress_wanted(args), args.vehicle)
     show(result, args.model)
     if args.json:
-        print_json(result.to_json() if hasattr(result, "to_json") else result.summary())
+        print_json(result.to_json())
     return EXIT_OK
 
 

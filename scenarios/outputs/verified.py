@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 import sys
 import time
@@ -25,20 +24,10 @@ def _sha(text: str) -> str:
 
 def write_json(path: Path, data: dict, key: str = "") -> Path:
     """``data`` as JSON at ``path`` (atomically), its checksum and the inputs ``key`` beside it."""
-    text = json.dumps(data, indent=2, default=str, allow_nan=False)
+    text = json.dumps(data, indent=2, default=str)
     atomic_write_text(Path(path), text)
     atomic_write_text(digest_path(path), json.dumps({"sha256": _sha(text), "key": key}) + "\n")
     return Path(path)
-
-
-def _finite(value) -> bool:
-    if isinstance(value, float):
-        return math.isfinite(value)
-    if isinstance(value, dict):
-        return all(_finite(v) for v in value.values())
-    if isinstance(value, list):
-        return all(_finite(v) for v in value)
-    return True
 
 
 def read_json(path: Path, key: str | None = None) -> dict | None:
@@ -51,8 +40,7 @@ def read_json(path: Path, key: str | None = None) -> dict | None:
         text = path.read_text(encoding="utf-8")
         record = json.loads(digest_path(path).read_text(encoding="utf-8"))
         data = json.loads(text)
-        ok = (isinstance(record, dict) and record.get("sha256") == _sha(text) and isinstance(data, dict)
-              and _finite(data))
+        ok = isinstance(record, dict) and record.get("sha256") == _sha(text) and isinstance(data, dict)
     except (OSError, ValueError, UnicodeDecodeError):
         ok = False
     if not ok:

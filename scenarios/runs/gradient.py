@@ -12,7 +12,6 @@ for the report (and whenever the set is wider than the calibration points).
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -36,8 +35,8 @@ from crosswind.symbolic.cwc_table import CwcPoint
 
 from ..errors import UsageError
 from ..inputs import CalibrationSpec, read_screening
-from ..outputs.outdir import atomic_write_text
 from ..outputs.results import check_log, fingerprint
+from ..outputs.verified import write_json
 from ..outputs.writer import calibration_record
 from .stage1 import calibration_cwc_rows, cwc_at_calibration_points, report_context, write_calibrated
 from .validation import ValidationTable, validation_table
@@ -172,11 +171,11 @@ def run_gradient(spec: CalibrationSpec, out_dir: Path, executor: Executor, varia
     run = GradientRun(result, responses, variables, files, cwc, None, time.perf_counter() - t0,
                       responses.simulations + sum(p.simulations for p in cwc), responses.sensitivity_simulations,
                       key, time.process_time() - cpu0, constrain, table)
-    atomic_write_text(out_dir / "summary.json", json.dumps(run.to_json(), indent=2))
+    write_json(out_dir / "summary.json", run.to_json())
     if report:
         data = gradient_report(report_context(spec, points), gradient_facts(spec, run))
         run = dataclasses.replace(run, report=build(calibration_report(data), out_dir, "calibration-report"))
-        atomic_write_text(out_dir / "summary.json", json.dumps(run.to_json(), indent=2))
+        write_json(out_dir / "summary.json", run.to_json())
     return run
 
 

@@ -8,7 +8,6 @@ results exist is not recomputed).  Results of other inputs are replaced.
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -18,8 +17,8 @@ from crosswind.reports.calibration import CalibrationReportData, PipelineFacts, 
 from crosswind.reports.latex import ReportFiles, build
 
 from ..inputs import CalibrationSpec, read_screening
-from ..outputs.outdir import atomic_write_text
 from ..outputs.results import ResumeMismatch
+from ..outputs.verified import write_json
 from .screening import run_screening
 from .stage1 import Stage1Run, report_context, run_stage1, stage1_facts
 from .stage2 import Stage2Run, run_stage2, stage1_vehicle, variable_values
@@ -92,7 +91,7 @@ def run_all(spec: CalibrationSpec, out: Path, executor: Executor, progress: bool
     if report:
         data = _report_data(spec, run, vehicles, out, scr.files["retained"])
         run = dataclasses.replace(run, report=build(calibration_report(data), out, "calibration-report"))
-    atomic_write_text(out / "summary.json", json.dumps(run.summary(), indent=2, default=str))
+    write_json(out / "summary.json", run.to_json())
     return run
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import json
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -24,6 +23,7 @@ from ..inputs import CalibrationSpec, read_screening
 from ..outputs.outdir import atomic_write_text
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
+from ..outputs.verified import read_json, write_json
 from ..outputs.writer import calibration_record, write_run, write_vehicle
 
 
@@ -100,12 +100,9 @@ def write_calibrated(spec: CalibrationSpec, vehicle: Vehicle, out_dir: Path, sta
 
 
 def read_summary(out_dir: Path) -> dict | None:
-    """A stage's summary.json, or None when it is missing or unreadable (then the stage runs)."""
-    try:
-        data = json.loads((Path(out_dir) / "summary.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
+    """A stage's verified summary.json, or None when it is missing or fails its checksum (then the stage runs;
+    a damaged file is set aside first)."""
+    return read_json(Path(out_dir) / "summary.json")
 
 
 def points_of(rows: list[dict]) -> list[CwcPoint]:
@@ -151,11 +148,11 @@ def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screeni
     run = Stage1Run(result, files, cwc, None, time.perf_counter() - t0,
                     evaluator.simulations + sum(p.simulations for p in cwc), key,
                     main_s=time.process_time() - cpu0)
-    atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+    write_json(out_dir / "summary.json", run.to_json())
     if report:
         data = stage1_report(report_context(spec), screening, stage1_facts(run))
         run = dataclasses.replace(run, report=build(calibration_report(data), out_dir, "calibration-report"))
-        atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+        write_json(out_dir / "summary.json", run.to_json())
     return run
 
 

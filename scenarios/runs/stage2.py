@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -21,9 +20,9 @@ from crosswind.symbolic.parameters import Vehicle
 
 from ..errors import UsageError
 from ..inputs import CalibrationSpec
-from ..outputs.outdir import atomic_write_text
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
+from ..outputs.verified import read_json, write_json
 from ..outputs.writer import calibration_record
 from .stage1 import calibration_cwc_rows, cwc_at_calibration_points, points_of, read_summary, write_calibrated
 
@@ -84,8 +83,11 @@ def stage1_vehicle(spec: CalibrationSpec, stage1_dir: Path) -> tuple[Vehicle, di
     if not path.is_file():
         raise UsageError(f"stage 2 needs stage 1's results: {path} does not exist (run --stage 1 first, "
                          "or --stage all)")
+    summary = read_json(path)
+    if summary is None:
+        raise UsageError(f"stage 2 needs stage 1's results: {path} failed its checksum and was set aside; run "
+                         "--stage 1 again (it continues from its evaluation log) or --stage all")
     try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
         named = {k: float(v) for k, v in summary["x"].items()}
     except (ValueError, KeyError, TypeError, AttributeError):
         raise UsageError(f"{path}: not a stage-1 summary written by crosswind (no 'x' of named values)") from None
@@ -93,6 +95,10 @@ def stage1_vehicle(spec: CalibrationSpec, stage1_dir: Path) -> tuple[Vehicle, di
     if unknown:
         raise UsageError(f"{path}: stage 1 ran on other design variables ({', '.join(unknown)}); run stage 1 again "
                          "with this calibration file")
+    outside = [v.name for v in spec.space.variables if not v.lower <= named.get(v.name, v.nominal) <= v.upper]
+    if outside:
+        raise UsageError(f"{path}: stage-1 values outside the calibration file's bounds ({', '.join(outside)}); "
+                         "run stage 1 again with this calibration file")
     fields = {v.field: named.get(v.name, v.nominal) for v in spec.space.variables}
     vehicle = dataclasses.replace(apply_values(spec.scenario.vehicle, fields), name=f"{spec.name}-stage1")
     return vehicle, summary
@@ -134,7 +140,7 @@ def run_stage2(spec: CalibrationSpec, out_dir: Path, executor: Executor, stage1_
     cwc = cwc_at_calibration_points(spec, vehicle, executor)
     run = Stage2Run(result, start, vehicle, files, cwc, time.perf_counter() - t0,
                     evaluator.simulations + sum(p.simulations for p in cwc), key, time.process_time() - cpu0)
-    atomic_write_text(out_dir / "summary.json", json.dumps(run.summary(), indent=2))
+    write_json(out_dir / "summary.json", run.to_json())
     return run
 
 

@@ -74,3 +74,25 @@ def test_a_damaged_risk_surface_is_recomputed_not_trusted_and_not_a_dead_end(tmp
     records_path(surface).write_text("not json\n")  # damaged records: the same, never "run without --resume"
     assert main(risk) == 0
     assert "set aside" in capsys.readouterr().err
+
+
+def test_a_stage_summary_edited_or_damaged_is_set_aside_never_an_internal_error(tmp_path, capsys):
+    from crosswind.scenarios.outputs.verified import digest_path, read_json, write_json
+
+    path = write_json(tmp_path / "summary.json", {"x": {"M_c": 54840.0}, "best_J": 1e-4})
+    assert read_json(path) == {"x": {"M_c": 54840.0}, "best_J": 1e-4} and digest_path(path).is_file()
+    path.write_text(path.read_text().replace("54840.0", "1e300"))  # a hand edit
+    assert read_json(path) is None
+    assert "set aside" in capsys.readouterr().err and not path.exists()
+    path.write_text('{"x": {"M_c": NaN}}')  # a file with no checksum beside it (an earlier version, or a copy)
+    assert read_json(path) is None and not path.exists()
+
+
+def test_stage_2_refuses_a_stage_1_summary_it_cannot_trust_in_one_line(tmp_path, capsys):
+    out = tmp_path / "cal"
+    (out / "stage1").mkdir(parents=True)
+    (out / "stage1" / ".crosswind.lock").write_text("")
+    (out / "stage1" / "summary.json").write_text('{"x": {"M_c": NaN, "h_c": 1e300}}')
+    assert main(["calibrate", "--stage", "2", "--out", str(out), "--workers", "1", "--iterations", "1"]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert any("set aside" in line for line in err) and "checksum" in err[-1] and "--stage 1" in err[-1]

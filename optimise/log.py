@@ -6,12 +6,20 @@ with another run's entries; every later line is one entry with an integer
 ``index``, appended and flushed the moment it is known.  Entries are written
 from the records of ``results`` (anything with ``to_json``) or plain dicts and
 read back as dicts; each optimiser turns them into its record type.
+
+Nothing is read back unverified: beside the log, ``.NAME.records`` holds a SHA-256 of every line, written
+just before the line.  A log whose complete lines fail their checksums (an edit, a damaged disk, a log of
+an earlier version without records) is set aside (renamed, said in one line); the entries verified before
+the first failure are kept and the rest is computed again.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import sys
+import time
 from pathlib import Path
 
 HEADER = "crosswind_inputs"
@@ -37,11 +45,24 @@ class EvaluationLog:
             return None
         return head.get(HEADER) if isinstance(head, dict) and isinstance(head.get(HEADER), str) else None
 
+    @property
+    def records(self) -> Path:
+        return self.path.with_name(f".{self.path.name}.records")
+
+    def _digests(self) -> list[str]:
+        try:
+            return [line.strip() for line in self.records.read_text(encoding="utf-8").splitlines()]
+        except (OSError, UnicodeDecodeError):
+            return []
+
     def read(self) -> list[dict]:
-        entries = []
-        for n, line in enumerate(self._lines()):
+        entries, lines, digests = [], self._lines(), self._digests()
+        for n, line in enumerate(lines):
             if not line.endswith("\n"):
                 break  # a half-written last line: the run was killed while writing it
+            if n >= len(digests) or digests[n] != line_digest(line):
+                self._set_aside(n)
+                break
             try:
                 entry = json.loads(line)
             except json.JSONDecodeError:
@@ -53,24 +74,42 @@ class EvaluationLog:
             entries.append(entry)
         return sorted(entries, key=lambda e: e["index"])
 
+    def _set_aside(self, line: int) -> None:
+        aside = self.path.with_name(f"{self.path.name}.damaged-{time.strftime('%Y%m%d-%H%M%S')}")
+        os.replace(self.path, aside)
+        if self.records.exists():
+            os.replace(self.records, self.records.with_name(f".{aside.name}.records"))
+        print(f"crosswind: {self.path} line {line + 1} fails its checksum: set aside as {aside.name}; the entries "
+              "before it are kept, the rest is computed again", file=sys.stderr)
+
     def reset(self, keep: list) -> None:
         """Rewrite the log as the header and ``keep`` (atomically)."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        head = json.dumps({HEADER: self.key}) + "\n" if self.key is not None else ""
-        with tmp.open("w") as fh:
-            fh.write(head + "".join(json.dumps(_json(e)) + "\n" for e in keep))
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, self.path)
+        lines = ([json.dumps({HEADER: self.key}) + "\n"] if self.key is not None else []) + [
+            json.dumps(_json(e)) + "\n" for e in keep]
+        for target, text in ((self.records, "".join(line_digest(line) + "\n" for line in lines)), (self.path, "".join(lines))):
+            tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+            with tmp.open("w") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, target)
 
     def append(self, entry) -> None:
-        with self.path.open("a") as fh:
-            fh.write(json.dumps(_json(entry)) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
+        line = json.dumps(_json(entry)) + "\n"
+        for target, text in ((self.records, line_digest(line) + "\n"), (self.path, line)):  # the record first
+            with target.open("a") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
 
 
 def _json(entry) -> dict:
     """A record's log line (``to_json``), or a dict as it is."""
     return entry.to_json() if hasattr(entry, "to_json") else entry
+
+
+def line_digest(line: str) -> str:
+    """The record of one log line (its SHA-256, without the line end)."""
+    return hashlib.sha256(line.rstrip("\n").encode("utf-8")).hexdigest()

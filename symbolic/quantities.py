@@ -131,7 +131,12 @@ QUANTITIES: dict[str, Quantity] = _table(
     # wind-model constants: sign rules here, upper bounds in each model's problems()
     wind=dict(peak_factor=_q("1", "positive"), turbulence_intensity=_q("1", "positive"),
               decay_constant=_q("1", "positive"), frequency_hz=_q("Hz", "positive"),
-              start_fraction=_q("1", "positive"), tail_s=_q("s", "non-negative")),
+              start_fraction=_q("1", "positive"), tail_s=_q("s", "non-negative"),
+              # the turbulent model's (stochastic-wind.md §1)
+              decay_constant_along=_q("1", "positive"), length_scale_m=_q("m", "positive"),
+              period_s=_q("s", "positive"), time_step_s=_q("s", "positive"), cutoff_hz=_q("Hz", "positive"),
+              point_spacing_m=_q("m", "positive"), run_in_s=_q("s", "non-negative"),
+              record_s=_q("s", "positive"), admittance_length_m=_q("m", "non-negative")),
     targets=dict(rcwc_ms=_q("m/s", "positive", 0.0, 100.0, noun="target gust")),
     search=dict(tolerance_ms=_q("m/s", "positive", 1e-4, 2.0), bracket_top_ms=_q("m/s", "positive", 5.0, 150.0)),
     section=dict(from_km=_q("km"), to_km=_q("km"), exposure=_q("1", "non-negative", 0.0, 5.0),

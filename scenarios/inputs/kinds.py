@@ -24,10 +24,23 @@ def schema_text(kind: str) -> str:
     """The JSON Schema of a file kind (one of SCHEMA_KINDS), as the text the package ships."""
     if kind not in MODELS:
         raise KeyError(f"unknown file kind {kind!r} (one of {', '.join(SCHEMA_KINDS)})")
-    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema",
-              **_closed(MODELS[kind].model_json_schema(mode="validation"))}
+    body = _wind_schema() if kind == "wind" else MODELS[kind].model_json_schema(mode="validation")
+    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", **_closed(body)}
     schema["title"] = f"crosswind {kind} file"
     return json.dumps(schema, indent=2, ensure_ascii=False) + "\n"
+
+
+def _wind_schema() -> dict:
+    """One schema per registered wind model, told apart by ``model`` (absent: the default model)."""
+    defs, parts = {}, []
+    for key, cls in WIND_MODELS.items():
+        part = wind_file_model(cls).model_json_schema(mode="validation")
+        defs |= part.pop("$defs", {})
+        part["properties"]["model"] = {"const": key, "description": f"the wind model ({key})"}
+        if key != DEFAULT_MODEL:
+            part["required"] = sorted({*part.get("required", ()), "model"})
+        parts.append(part)
+    return {"$defs": defs, "oneOf": parts}
 
 
 def _closed(node):

@@ -14,7 +14,7 @@ import time
 import numpy as np
 import pytest
 from crosswind.optimise.bayesopt import BOSettings, fit_surrogate, run, unique_rows
-from crosswind.optimise.log import EvaluationLog
+from crosswind.optimise.log import EvaluationLog, line_digest
 
 
 def branin(u):
@@ -139,6 +139,7 @@ def test_a_run_resumed_from_any_point_of_its_log_equals_the_uninterrupted_one(tm
         if cut in (9, 13):  # a complete batch whose two evaluations finished in the other order
             kept[-2], kept[-1] = kept[-1], kept[-2]
         (tmp_path / f"cut{cut}.jsonl").write_text("\n".join(kept) + "\n")
+        EvaluationLog(tmp_path / f"cut{cut}.jsonl").records.write_text("".join(line_digest(k) + "\n" for k in kept))
         go(tmp_path / f"cut{cut}.jsonl", True)
         assert _essential(tmp_path / f"cut{cut}.jsonl") == _essential(tmp_path / "whole.jsonl"), cut
 

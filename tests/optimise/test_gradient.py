@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from crosswind.optimise.evaluation import Evaluator
 from crosswind.optimise.gradient import GradientSettings, calibrate_gradient, knotted_space, solve
-from crosswind.optimise.log import EvaluationLog
+from crosswind.optimise.log import EvaluationLog, line_digest
 from crosswind.optimise.stage2 import curve_constraints
 from crosswind.scenarios.execution.executors import SerialExecutor
 
@@ -90,6 +90,7 @@ def test_kill_and_resume_gives_the_same_result(small, tmp_path):
     killed = EvaluationLog(tmp_path / "killed.jsonl", "k")
     # a kill after four entries, in the middle of writing the fifth
     killed.path.write_text("".join(lines[:5]) + lines[5][: len(lines[5]) // 2])
+    killed.records.write_text("".join(line_digest(line) + "\n" for line in lines[:6]))  # each record precedes its line
     resumed, responses = _run(small, killed, resume=True)
     np.testing.assert_array_equal(resumed.unit, full.unit)
     np.testing.assert_array_equal(resumed.y, full.y)

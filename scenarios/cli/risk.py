@@ -59,7 +59,7 @@ def register(p: argparse.ArgumentParser) -> None:
                    "N/year (expected exceedances per year, each direction); default: the line file's, if any")
     flags.execution(p)
     flags.output(p, DEFAULT_OUT, "output folder")
-    p.add_argument("--resume", nargs=0, action=_IgnoredResume, help=argparse.SUPPRESS)
+    p.add_argument("--resume", dest="ignored_resume", nargs=0, action=_IgnoredResume, help=argparse.SUPPRESS)
     p.set_defaults(func=run)
 
 

@@ -1,0 +1,332 @@
+"""`crosswind reference-check`: does a reference vehicle bound the line risk of compliant vehicles?
+
+The application layer's part of issue 16: draw compliant variants in the
+calibration file's bounds (``optimise.variants``), write each as a complete
+vehicle with its run file, build the CWC surface of the reference and of
+every variant on the line (``runs.risk``'s surfaces, content-keyed CSVs
+reused by later runs), assess the line with each, and compare per
+section-direction: the reference bounds a variant there when the variant's
+probability per passage is not above the reference's.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import datetime
+import io
+import json
+import math
+import sys
+import time
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from crosswind.optimise.evaluation import Evaluator
+from crosswind.optimise.risk import Line
+from crosswind.optimise.risk.assess import DIRECTIONS
+from crosswind.optimise.risk.inputs import SectionArrays
+from crosswind.optimise.variants import VariantSet, VariantSettings, compliant_variants, required_response_points
+from crosswind.reports import reference_check as report_mod
+from crosswind.reports.latex import ReportFiles, build
+from crosswind.symbolic.parameters import Provenance
+
+from ..inputs import DEFAULT_CALIBRATION, DEFAULT_LINE, CalibrationSpec, load_calibration, load_line, load_scenario
+from ..outputs.outdir import atomic_write_text
+from ..outputs.progress import progress_bar
+from ..outputs.writer import calibration_record, write_run, write_vehicle
+from .risk import VehicleRisk, vehicle_risk
+
+DEFAULT_VARIANTS = 20
+DEFAULT_SEED = 2026
+CSV_COLUMNS = ("from_km", "to_km", "direction", "speed_kmh", "anc_ms2", "reference_p_per_passage",
+               "max_variant_p_per_passage", "worst_variant", "ratio", "bounded", "unassessed_sectors")
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Per direction (axis 0) and section (axis 1): the reference against the largest variant."""
+
+    reference_p: np.ndarray
+    max_variant_p: np.ndarray
+    worst_variant: np.ndarray  # index into the variants (-1: no variant has any probability there)
+    ratio: np.ndarray  # max variant / reference; inf: reference 0 and a variant not; NaN: both 0
+    assessed: np.ndarray  # no wind sector of the reference or any variant touches a node without a CWC
+    bounded: np.ndarray  # assessed and max variant ≤ reference (reference 0: every variant 0 too)
+    unassessed_sectors: np.ndarray  # the largest count over the reference and the variants
+
+    @property
+    def bounded_fraction(self) -> float | None:
+        """Bounded section-directions over the assessed ones (None when none is assessed)."""
+        n = int(self.assessed.sum())
+        return None if n == 0 else float(self.bounded.sum()) / n
+
+    def worst(self) -> tuple[int, int] | None:
+        """(direction, section) of the largest ratio among the assessed ones (None: no variant has risk)."""
+        r = np.where(self.assessed & ~np.isnan(self.ratio), self.ratio, -1.0)
+        if not (r >= 0).any() or float(r.max()) <= 0.0:
+            return None
+        d, i = np.unravel_index(int(np.argmax(r)), r.shape)
+        return int(d), int(i)
+
+
+def compare(reference: VehicleRisk, variants: list[VehicleRisk]) -> Comparison:
+    """The comparison of the reference's line risk with every variant's (no tolerance on 'bounded')."""
+    ref = reference.risk.p_per_passage
+    ps = np.array([v.risk.p_per_passage for v in variants])
+    top = ps.max(axis=0)
+    worst = np.where(top > 0, ps.argmax(axis=0), -1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(ref > 0, top / np.where(ref > 0, ref, 1.0), np.where(top > 0, np.inf, np.nan))
+    gaps = np.max([reference.risk.unassessed_sectors] + [v.risk.unassessed_sectors for v in variants], axis=0)
+    assessed = gaps == 0
+    return Comparison(ref, top, worst, ratio, assessed, assessed & (top <= ref), gaps)
+
+
+@dataclass(frozen=True)
+class WeakerNodes:
+    """Surface nodes (a_nc, speed, angle) of one cant where variants have a lower CWC than the reference."""
+
+    cant_m: float
+    speeds_kmh: np.ndarray
+    angles_deg: np.ndarray
+    ancs_ms2: np.ndarray
+    count: np.ndarray  # (A, S, B) variants weaker there
+    worst_shortfall_ms: np.ndarray  # (A, S, B) largest reference − variant CWC (0 where none is weaker)
+    by_variant: tuple[tuple[tuple[float, float, float, float], ...], ...]  # per variant: (a_nc, v, β_w, shortfall)
+
+
+def weaker_nodes(reference: VehicleRisk, variants: list[VehicleRisk]) -> list[WeakerNodes]:
+    """Per cant: where each variant's CWC lies below the reference's (both assessed; same nodes by construction)."""
+    out = []
+    for cant, ref in reference.surfaces.items():
+        diffs = np.array([ref.cwc_ms - v.surfaces[cant].cwc_ms for v in variants])  # > 0: the variant is weaker
+        weaker = np.nan_to_num(diffs, nan=0.0) > 0
+        per = tuple(tuple((float(ref.ancs_ms2[a]), float(ref.speeds_kmh[s]), float(ref.angles_deg[b]),
+                           float(diffs[k, a, s, b])) for a, s, b in np.argwhere(weaker[k])) for k in range(len(variants)))
+        out.append(WeakerNodes(cant, ref.speeds_kmh, ref.angles_deg, ref.ancs_ms2, weaker.sum(axis=0),
+                               np.where(weaker, diffs, 0.0).max(axis=0), per))
+    return out
+
+
+@dataclass(frozen=True)
+class ReferenceCheckRun:
+    line: Line
+    sections: SectionArrays
+    reference: VehicleRisk
+    variant_risks: tuple[VehicleRisk, ...]
+    variant_set: VariantSet
+    variant_files: tuple[tuple[Path, Path], ...]  # (vehicle, run file) per compliant variant
+    comparison: Comparison
+    weaker: tuple[WeakerNodes, ...]
+    csv: Path
+    variants_dir: Path
+    figures: dict
+    report: ReportFiles | None
+    wall_s: float
+    margin_ms: float = 0.02
+
+    @property
+    def names(self) -> list[str]:
+        return [v.name for v in self.variant_risks]
+
+    def worst_section(self) -> dict | None:
+        w = self.comparison.worst()
+        if w is None:
+            return None
+        d, i = w
+        c, s = self.comparison, self.sections
+        return {"from_km": float(s.from_km[i]), "to_km": float(s.to_km[i]), "direction": DIRECTIONS[d],
+                "variant": self.names[int(c.worst_variant[d, i])], "reference_p": float(c.reference_p[d, i]),
+                "variant_p": float(c.max_variant_p[d, i])}
+
+    def to_json(self) -> dict:
+        c, w = self.comparison, self.comparison.worst()
+        ratio = None if w is None else float(c.ratio[w])
+        return {"line": self.line.name, "reference": self.reference.name, "variants": self.variant_set.requested,
+                "compliant_variants": len(self.variant_set.compliant), "draws": len(self.variant_set.draws),
+                "replaced": [{"draw": d.index, "status": d.status, "reason": d.reason}
+                             for d in self.variant_set.replaced],
+                "section_directions": int(c.reference_p.size), "bounded_fraction": c.bounded_fraction,
+                "bounded": int(c.bounded.sum()), "not_bounded": int((c.assessed & ~c.bounded).sum()),
+                "worst_ratio": "inf" if ratio == math.inf else ratio, "worst_section": self.worst_section(),
+                "unassessed": int((~c.assessed).sum()),
+                "weaker_nodes": {n: sum(len(wn.by_variant[k]) for wn in self.weaker) for k, n in enumerate(self.names)},
+                "csv": str(self.csv), "variants_dir": str(self.variants_dir),
+                "report": str(self.report.pdf) if self.report and self.report.pdf else None,
+                "report_reason": None if self.report is None else self.report.reason,
+                "figures": {k: str(v) for k, v in self.figures.items()}, "wall_s": round(self.wall_s, 3)}
+
+
+# ---------------------------------------------------------------- variants as files
+def variant_provenance(spec: CalibrationSpec, settings: VariantSettings, draw, n_points: int
+                       ) -> tuple[Provenance, Provenance]:
+    base = spec.scenario.vehicle
+    prov = Provenance(
+        f"crosswind reference-check variant ({datetime.date.today().isoformat()}): draw {draw.index} of the seeded "
+        f"{settings.sampler} sequence (seed {settings.seed}) in the bounds of {spec.file.name}, moved by "
+        f"{draw.distance:.4f} (unit cube) to CWC >= RCWC + {settings.margin_ms:g} m/s at the {n_points} required "
+        f"points of '{spec.targets.name}' ({spec.targets.provenance.status}); inherits the baseline "
+        f"'{base.name}' data.", "illustrative")
+    coef = Provenance(f"'{base.aerodynamics.name}' with the variant's scale factors applied; "
+                      f"{base.aerodynamics.provenance.source}", base.aerodynamics.provenance.status)
+    return prov, coef
+
+
+def write_variants(spec: CalibrationSpec, variants: VariantSet, settings: VariantSettings, directory: Path,
+                   n_points: int) -> list[tuple[object, Path, Path]]:
+    """(vehicle, vehicle file, run file) of every compliant variant: variant-NN.yaml and cwc-variant-NN.yaml."""
+    space = spec.space.with_active([v.name for v in spec.space.variables])
+    out = []
+    for k, draw in enumerate(variants.compliant, start=1):
+        name = f"variant-{k:02d}"
+        vehicle = dataclasses.replace(space.vehicle(np.array(draw.unit)), name=name)
+        prov, coef = variant_provenance(spec, settings, draw, n_points)
+        record = calibration_record(vehicle, {"variant": {"draw": draw.index, "distance": draw.distance,
+                                                          "values": space.named_values(np.array(draw.unit))}})
+        path = write_vehicle(directory / f"{name}.yaml", vehicle, prov, coef,
+                             f"Compliant variant {k} (reference check).\nWritten by crosswind reference-check; "
+                             "accepted by simulate and cwc as it is.", record)
+        run = write_run(directory / f"cwc-{name}.yaml", f"cwc-{name}", path, spec.run.wind, spec.run.grid,
+                        spec.run.targets, str(directory / f"cwc-{name}"), spec.run.tolerance_ms,
+                        spec.run.bracket_top_ms)
+        out.append((vehicle, path, run))
+    return out
+
+
+def draw_variants(spec: CalibrationSpec, n: int, executor: Executor, settings: VariantSettings, directory: Path,
+                  resume: bool, progress: bool) -> VariantSet:
+    """The compliant variants of the calibration file's whole space (all candidates active)."""
+    space = spec.space.with_active([v.name for v in spec.space.variables])
+    points = required_response_points(spec.grid.select("required"), spec.targets, settings.margin_ms)
+    env = spec.scenario.env
+    evaluator = Evaluator(space, env, spec.scenario.wind, points, executor, spec.scenario.settings)
+    with progress_bar(n, progress, "compliant variants", "variant") as bar:
+        def moved(draw):
+            bar.update(int(draw.compliant))
+            if progress and not draw.compliant:
+                bar.write(f"draw {draw.index} replaced ({draw.status}): {draw.reason}", file=sys.stderr)
+
+        return compliant_variants(evaluator, executor, n, settings, directory, resume, moved)
+
+
+# ---------------------------------------------------------------- outputs
+def _g(x) -> str:
+    if isinstance(x, float):
+        return "" if math.isnan(x) else "inf" if x == math.inf else format(x, ".9g")
+    return str(x)
+
+
+def rows_of(line: Line, c: Comparison, names: list[str]) -> list[dict]:
+    rows = []
+    for i, sec in enumerate(line.sections):
+        for d, direction in enumerate(DIRECTIONS):
+            k = int(c.worst_variant[d, i])
+            rows.append({"from_km": sec.from_km, "to_km": sec.to_km, "direction": direction,
+                         "speed_kmh": sec.speed_kmh, "anc_ms2": sec.anc_ms2,
+                         "reference_p_per_passage": float(c.reference_p[d, i]),
+                         "max_variant_p_per_passage": float(c.max_variant_p[d, i]),
+                         "worst_variant": names[k] if k >= 0 else "", "ratio": float(c.ratio[d, i]),
+                         "bounded": "not assessed" if not c.assessed[d, i] else "yes" if c.bounded[d, i] else "no",
+                         "unassessed_sectors": int(c.unassessed_sectors[d, i])})
+    return rows
+
+
+def write_csv(path: Path, rows: list[dict]) -> Path:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for r in rows:
+        w.writerow([_g(r[c]) for c in CSV_COLUMNS])
+    return atomic_write_text(Path(path), buf.getvalue())
+
+
+def figures_of(run_parts: dict, out: Path) -> dict:
+    line, s, c, weaker, n = (run_parts[k] for k in ("line", "sections", "comparison", "weaker", "variants"))
+    figs = {"ratio_along_line": report_mod.ratio_along_line(
+        s.from_km, s.to_km, c.ratio, ~c.assessed, out / "reference-check-ratio.png",
+        f"{line.name} ({line.provenance.status}): largest of {n} variants over the reference")}
+    for k, w in enumerate(weaker):
+        suffix = "" if len(weaker) == 1 else f"-{k + 1}"
+        figs["weaker_surface" + suffix.replace("-", "_")] = report_mod.weaker_map(
+            w.speeds_kmh, w.angles_deg, w.ancs_ms2, w.count, w.worst_shortfall_ms, n,
+            out / f"reference-check-weaker{suffix}.png", f"cant {w.cant_m * 1000:g} mm in curves")
+    figs.setdefault("weaker_surface", figs.get("weaker_surface_1"))
+    return figs
+
+
+def _where_weaker(run: ReferenceCheckRun) -> list[dict]:
+    out = []
+    for k, name in enumerate(run.names):
+        nodes = [(w.cant_m, *node) for w in run.weaker for node in w.by_variant[k]]
+        worst = max(nodes, key=lambda x: x[4], default=None)
+        out.append({"name": name, "nodes": len(nodes), "worst_shortfall_ms": worst[4] if worst else 0.0,
+                    "where": "" if worst is None else f"a_nc {worst[1]:g}, {worst[2]:g} km/h, {worst[3]:g} deg"})
+    return out
+
+
+def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], out: Path) -> ReportFiles:
+    names = {d.index: f"variant-{k:02d}" for k, d in enumerate(run.variant_set.compliant, start=1)}
+    line, ref = run.line, run.reference.scenario.vehicle
+    prov = [("line", line.name, line.provenance)] + [("wind climate", c.name, c.provenance)
+                                                     for c in line.climates.values()]
+    prov += [("reference vehicle", ref.name, ref.provenance), ("coefficients", ref.aerodynamics.name,
+                                                               ref.aerodynamics.provenance),
+             ("target set", spec.targets.name, spec.targets.provenance),
+             ("calibration file (bounds)", spec.name, spec.provenance),
+             ("wind model", run.reference.scenario.wind.name, run.reference.scenario.wind.provenance)]
+    files = [("line file", line.file), ("reference vehicle file", run.reference.scenario.vehicle_file),
+             ("calibration file", str(spec.file)), ("variants", str(run.variants_dir)), ("csv", str(run.csv))]
+    summary = run.to_json()
+    data = report_mod.ReferenceCheckReportData(
+        line.name, ref.name, prov, files, rows,
+        [{"index": d.index, "status": d.status, "reason": d.reason, "distance": d.distance,
+          "name": names.get(d.index)} for d in run.variant_set.draws],
+        run.variant_set.requested, summary["bounded_fraction"],
+        None if summary["worst_ratio"] is None else float(summary["worst_ratio"]), summary["worst_section"],
+        summary["unassessed"], _where_weaker(run), run.figures, run.margin_ms,
+        len(spec.grid.select("required")), run.wall_s)
+    return build(report_mod.reference_check_report(data), out, "reference-check-report")
+
+
+# ---------------------------------------------------------------- the run
+def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle_file: Path, variants: int,
+                        executor: Executor, calibration_file: Path | None = None, seed: int = DEFAULT_SEED,
+                        progress: bool = False, report: bool = True, resume: bool = False,
+                        settings: VariantSettings | None = None) -> ReferenceCheckRun:
+    """The whole check; ``settings`` overrides the variant settings (seed and limit are set here)."""
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    variants_dir = out_dir / "variants"
+    spec = load_calibration(calibration_file or DEFAULT_CALIBRATION)
+    s = dataclasses.replace(settings or VariantSettings(), seed=seed, limit=spec.scenario.env.unloading_limit)
+    vset = draw_variants(spec, variants, executor, s, variants_dir, resume, progress)
+    written = write_variants(spec, vset, s, variants_dir, len(spec.grid.select("required")))
+    reference = load_scenario(reference_vehicle_file, spec.run.wind)
+    line = load_line(line_file or DEFAULT_LINE, reference.wind, reference.env.default_cant_m)
+    sections = line.arrays(reference.vehicle.wheelset.contact_half_distance_m)
+    surfaces_dir = out_dir / "surfaces"
+    ref_risk = vehicle_risk(reference, line, sections, surfaces_dir, executor, None, progress)
+    # each variant as `crosswind cwc` sees it: loaded back from its written file
+    risks = tuple(vehicle_risk(load_scenario(path, spec.run.wind), line, sections, surfaces_dir, executor, None,
+                               progress) for _, path, _ in written)
+    if not risks:
+        raise ValueError(f"no compliant variant in {len(vset.draws)} draws (cap {vset.cap}): nothing to compare")
+    comparison, weaker = compare(ref_risk, list(risks)), tuple(weaker_nodes(ref_risk, list(risks)))
+    rows = rows_of(line, comparison, [r.name for r in risks])
+    csv_path = write_csv(out_dir / "reference-check.csv", rows)
+    figs = figures_of({"line": line, "sections": sections, "comparison": comparison, "weaker": weaker,
+                       "variants": len(risks)}, out_dir)
+    run = ReferenceCheckRun(line, sections, ref_risk, risks, vset, tuple((p, r) for _, p, r in written), comparison,
+                            weaker, csv_path, variants_dir, figs, None, time.perf_counter() - t0, s.margin_ms)
+    if report:
+        run = dataclasses.replace(run, report=report_of(run, spec, rows, out_dir))
+        run = dataclasses.replace(run, wall_s=time.perf_counter() - t0)
+    atomic_write_text(out_dir / "summary.json", json.dumps(run.to_json(), indent=2))
+    return run
+
+
+__all__ = ["CSV_COLUMNS", "Comparison", "DEFAULT_SEED", "DEFAULT_VARIANTS", "ReferenceCheckRun", "WeakerNodes",
+           "compare", "run_reference_check", "weaker_nodes", "write_variants"]

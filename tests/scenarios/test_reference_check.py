@@ -1,0 +1,150 @@
+"""The reference check on a short line of three straight sections (a 34-node surface per vehicle) with two compliant
+variants: files, the per-section-direction comparison, the variants' written run files checked by `crosswind cwc`
+semantics, a resumed run that recomputes nothing, and the 'bounded' rules on synthetic probabilities."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from crosswind.reports.reference_check import ratio_text
+from crosswind.scenarios.execution.executors import LocalExecutor
+from crosswind.scenarios.inputs import DATA, DEFAULT_VEHICLE, load_run, load_vehicle
+from crosswind.scenarios.runs.cwc import run_cwc
+from crosswind.scenarios.runs.reference_check import CSV_COLUMNS, compare, run_reference_check
+
+SECTIONS = [(0.0, 2.0, 300, 20, 1.0), (2.0, 3.0, 300, 100, 1.4), (3.0, 5.0, 280, 160, 1.1)]
+
+
+def short_line(path: Path) -> Path:
+    climate = (DATA / "climates" / "example-westerly.yaml").resolve()
+    rows = "\n".join(f"  - {{from_km: {a}, to_km: {b}, speed_kmh: {v}, anc_ms2: 0.0, curve: straight, bearing_deg: "
+                     f"{h}, exposure: {e}, climate: westerly, trains_per_year: 20000}}" for a, b, v, h, e in SECTIONS)
+    path.write_text("name: test-short-line\nprovenance: {source: written for a test, status: illustrative}\n"
+                    f"restriction_floor_kmh: 280\nclimates:\n  westerly: {climate}\nsections:\n{rows}\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def executor():
+    ex = LocalExecutor(2)
+    yield ex
+    ex.close()
+
+
+@pytest.fixture(scope="module")
+def checked(tmp_path_factory, executor):
+    tmp = tmp_path_factory.mktemp("reference-check")
+    line = short_line(tmp / "line.yaml")
+    run = run_reference_check(line, tmp / "out", DEFAULT_VEHICLE, 2, executor)
+    return run, line, tmp
+
+
+def read_rows(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_files_and_summary(checked):
+    run, _, tmp = checked
+    s = run.to_json()
+    json.dumps(s)  # serialisable as it is
+    for key in ("variants", "compliant_variants", "bounded_fraction", "worst_ratio", "worst_section", "unassessed",
+                "csv", "variants_dir", "report"):
+        assert key in s
+    assert s["variants"] == 2 and s["compliant_variants"] == 2
+    rows = read_rows(Path(s["csv"]))
+    assert tuple(rows[0]) == CSV_COLUMNS and len(rows) == 2 * len(SECTIONS)
+    vdir = Path(s["variants_dir"])
+    for k in (1, 2):
+        vehicle = load_vehicle(vdir / f"variant-{k:02d}.yaml")  # a complete vehicle file
+        assert vehicle.name == f"variant-{k:02d}"
+        assert load_run(vdir / f"cwc-variant-{k:02d}.yaml").vehicle == (vdir / f"variant-{k:02d}.yaml").resolve()
+    assert (tmp / "out" / "reference-check-ratio.png").is_file()
+    assert (tmp / "out" / "reference-check-weaker.png").is_file()
+    assert s["report"] is None or Path(s["report"]).is_file()
+
+
+def test_rows_follow_the_rules(checked):
+    run, _, _ = checked
+    rows = read_rows(run.csv)
+    variant_p = np.array([v.risk.p_per_passage for v in run.variant_risks])  # (variant, direction, section)
+    counts = {"yes": 0, "no": 0, "not assessed": 0}
+    for r in rows:
+        i = [a for a, *_ in SECTIONS].index(float(r["from_km"]))
+        d = ("up", "down").index(r["direction"])
+        ref, top = float(r["reference_p_per_passage"]), float(r["max_variant_p_per_passage"])
+        assert ref == pytest.approx(run.reference.risk.p_per_passage[d, i], rel=1e-8)
+        assert top == pytest.approx(variant_p[:, d, i].max(), rel=1e-8)
+        if top > 0:
+            assert r["worst_variant"] == f"variant-{int(np.argmax(variant_p[:, d, i])) + 1:02d}"
+        if ref > 0:
+            assert float(r["ratio"]) == pytest.approx(top / ref, rel=1e-8)
+        if int(r["unassessed_sectors"]) > 0:
+            assert r["bounded"] == "not assessed"
+        else:
+            assert r["bounded"] == ("yes" if top <= ref else "no")
+        counts[r["bounded"]] += 1
+    s = run.to_json()
+    assert s["unassessed"] == counts["not assessed"]
+    assessed = counts["yes"] + counts["no"]
+    assert s["bounded_fraction"] == (None if assessed == 0 else pytest.approx(counts["yes"] / assessed))
+
+
+def test_written_variants_are_compliant_by_crosswind_cwc(checked, executor):
+    """`crosswind cwc RUN --points required` on two written run files: every required CWC at or above its RCWC."""
+    run, _, tmp = checked
+    for k in (1, 2):
+        spec = load_run(run.variants_dir / f"cwc-variant-{k:02d}.yaml")
+        result = run_cwc(spec, tmp / f"cwc-{k}", "required", executor, report=False)
+        assert len(result.points) == 17
+        for p in result.points:
+            assert p.status == "ok" and p.cwc_ms is not None, p
+            assert p.cwc_ms >= p.rcwc_ms, p  # the draw aimed at RCWC + 0.02: the margin covers the root search
+
+
+def test_a_variant_as_reference_and_a_resumed_run(checked, executor):
+    """With variant 1 as the reference the other variant decides: the ratio is at least 1 wherever the reference has
+    any risk (variant 1 is among the variants); resumed in the same folder nothing is simulated again."""
+    run, line, tmp = checked
+    ref_file = run.variants_dir / "variant-01.yaml"
+    again = run_reference_check(line, tmp / "out", ref_file, 2, executor, resume=True, report=False)
+    assert [d.unit for d in again.variant_set.draws] == [d.unit for d in run.variant_set.draws]
+    assert again.reference.computed == 0 and all(v.computed == 0 for v in again.variant_risks)
+    c = again.comparison
+    has_risk = c.reference_p > 0
+    assert np.all(c.ratio[has_risk] >= 1.0)
+    other = again.variant_risks[1].risk.p_per_passage
+    np.testing.assert_array_equal(c.bounded, c.assessed & (other <= c.reference_p))
+    weaker_other = sum(len(w.by_variant[1]) for w in again.weaker)
+    weaker_self = sum(len(w.by_variant[0]) for w in again.weaker)
+    assert weaker_self == 0  # a vehicle is never weaker than itself
+    ref_cwc = next(iter(again.reference.surfaces.values())).cwc_ms
+    other_cwc = next(iter(again.variant_risks[1].surfaces.values())).cwc_ms
+    assert weaker_other == int(np.sum(np.nan_to_num(ref_cwc - other_cwc, nan=0.0) > 0))
+
+
+def _risk(p, gaps=None):
+    p = np.asarray(p, float)
+    return SimpleNamespace(risk=SimpleNamespace(p_per_passage=p, unassessed_sectors=np.zeros(p.shape, int)
+                                                if gaps is None else np.asarray(gaps)))
+
+
+def test_bounded_rules_on_synthetic_probabilities():
+    ref = _risk([[1e-7, 0.0, 0.0, 2e-7]], [[0, 0, 0, 3]])
+    variants = [_risk([[5e-8, 0.0, 1e-9, 9e-7]]), _risk([[1.0000001e-7, 0.0, 0.0, 0.0]])]
+    c = compare(ref, variants)
+    # slightly above the reference is not bounded (no tolerance), zero against zero is, zero against a risk is not,
+    # and a section-direction not assessed is counted apart whatever its numbers
+    np.testing.assert_array_equal(c.bounded, [[False, True, False, False]])
+    np.testing.assert_array_equal(c.assessed, [[True, True, True, False]])
+    assert c.ratio[0, 0] == pytest.approx(1.0000001) and np.isnan(c.ratio[0, 1]) and c.ratio[0, 2] == np.inf
+    np.testing.assert_array_equal(c.worst_variant, [[1, -1, 0, 0]])
+    assert c.bounded_fraction == pytest.approx(1 / 3)
+    assert c.worst() == (0, 2)  # the infinite ratio, not the unassessed row's 4.5
+    assert ratio_text(1.0000001) != "1" and float(ratio_text(1.0000001)) > 1.0
+    assert ratio_text(0.99999996) != "1" and float(ratio_text(0.99999996)) < 1.0

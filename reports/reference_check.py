@@ -93,6 +93,9 @@ def weaker_map(speeds_kmh, angles_deg, ancs_ms2, weaker_count, worst_difference_
         ax.set_title(f"a_nc = {ancs_ms2[k]:g} m/s²" + (" (straight track)" if ancs_ms2[k] == 0 else ""), fontsize=9)
         ax.set_xlabel("wind angle β_w [deg]")
         ax.set_ylabel("speed [km/h]")
+        if not z.any():
+            ax.text(0.5, 0.5, "no variant weaker here", transform=ax.transAxes, ha="center", va="center",
+                    fontsize=9, color="0.4")
     if mesh is not None:
         fig.colorbar(mesh, ax=list(axes), label=f"variants weaker than the reference (of {variants})")
     fig.suptitle(title + " — numbers: largest CWC shortfall [m/s]", fontsize=10)
@@ -124,7 +127,7 @@ def summary_blocks(d: ReferenceCheckReportData) -> list:
     compliant = [v for v in d.variants if v["status"] == "compliant"]
     assessed = len(d.rows) - d.unassessed
     bounded = sum(r["bounded"] == "yes" for r in d.rows)
-    frac = "--" if d.bounded_fraction is None else f"{d.bounded_fraction:.6g}"
+    frac = "--" if d.bounded_fraction is None else ratio_text(d.bounded_fraction)  # never '1' for 0.9999996
     out = [f"{len(compliant)} compliant variants of {d.requested} requested ({len(d.variants)} draws tried, "
            f"{len(d.variants) - len(compliant)} replaced), each with CWC ≥ RCWC + {d.margin_ms:g} m/s at the "
            f"{d.required_points} required points of the table.",
@@ -180,7 +183,11 @@ def limits() -> list[str]:
         "surface. A variant weaker than the reference between the table's points is exactly what this check "
         "looks for: it is compliant and still riskier there.",
         "The risk model is line-risk.md's: one wind state per passage, Weibull climates, the surface interpolated "
-        "linearly; the same assumptions hold for the reference and every variant."]
+        "linearly; the same assumptions hold for the reference and every variant.",
+        "A section-direction is bounded when no variant's probability per passage exceeds the reference's, with no "
+        "tolerance; where the reference's probability is 0 only if every variant's is 0 too. A section-direction "
+        "with a wind sector touching a surface node without a CWC (beyond the coefficient table) is not assessed "
+        "and counted apart, never as bounded; the bounded fraction is over the assessed ones."]
 
 
 def reference_check_report(d: ReferenceCheckReportData) -> Report:

@@ -275,6 +275,9 @@ def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], o
     prov += [("reference vehicle", ref.name, ref.provenance), ("coefficients", ref.aerodynamics.name,
                                                                ref.aerodynamics.provenance),
              ("target set", spec.targets.name, spec.targets.provenance),
+             ("variants", f"{len(run.variant_risks)} compliant variants", Provenance(
+                 f"drawn in the bounds of {spec.file.name} and moved to compliance with '{spec.targets.name}'",
+                 "illustrative")),
              ("calibration file (bounds)", spec.name, spec.provenance),
              ("wind model", run.reference.scenario.wind.name, run.reference.scenario.wind.provenance)]
     files = [("line file", line.file), ("reference vehicle file", run.reference.scenario.vehicle_file),

@@ -1,0 +1,78 @@
+"""B8 — the reference check with its defaults: the example line, 20 compliant variants (issue 16; target ≤ 30 min).
+
+One run of ``run_reference_check`` in a fresh folder with a fresh pool of
+``--workers`` processes (start-up included), then `crosswind cwc RUN --points
+required` semantics (``run_cwc``) on every written variant run file: a
+variant counts as compliant when every required CWC is at or above its RCWC.
+The reference is ``--reference`` (default: the embedded baseline vehicle; the
+command's own default, the gradient method's whole-table vehicle, is another
+issue's work).  The CWC check's time is printed apart from the check's.
+
+Timings are noisy on a shared machine.  Prints a table, then one JSON line (the last line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from crosswind.scenarios.execution.executors import LocalExecutor
+from crosswind.scenarios.inputs import DEFAULT_VEHICLE, load_run
+from crosswind.scenarios.runs.cwc import run_cwc
+from crosswind.scenarios.runs.reference_check import DEFAULT_VARIANTS, run_reference_check
+
+
+def check_compliance(run, executor, out: Path) -> list[dict]:
+    """Per written variant: the smallest CWC − RCWC over the required points, and whether all are ≥ 0."""
+    rows = []
+    for _, run_file in run.variant_files:
+        result = run_cwc(load_run(run_file), out / run_file.stem, "required", executor, report=False)
+        margins = [p.cwc_ms - p.rcwc_ms if p.cwc_ms is not None else float("-inf") for p in result.points]
+        rows.append({"variant": run_file.stem.removeprefix("cwc-"), "points": len(margins),
+                     "min_margin_ms": min(margins), "compliant": all(m >= 0 for m in margins)})
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--variants", type=int, default=DEFAULT_VARIANTS)
+    ap.add_argument("--reference", type=Path, default=DEFAULT_VEHICLE)
+    ap.add_argument("--line", type=Path, default=None)
+    ap.add_argument("--out", type=Path, default=None, help="keep the outputs here (default: a temporary folder)")
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = args.out or Path(tmp)
+        executor = LocalExecutor(args.workers)
+        try:
+            t0 = time.perf_counter()
+            run = run_reference_check(args.line, out / "check", args.reference, args.variants, executor)
+            wall = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            rows = check_compliance(run, executor, out / "cwc")
+            check_s = time.perf_counter() - t1
+        finally:
+            executor.close()
+    s = run.to_json()
+    print(f"B8 — reference check, {args.variants} variants, {args.workers} workers, line {run.line.name}, "
+          f"reference {run.reference.name}")
+    print(f"  wall time {wall:.1f} s ({wall / 60:.1f} min; target 30 min), {s['draws']} draws for "
+          f"{s['compliant_variants']} compliant variants, CWC check of the written files {check_s:.1f} s")
+    for r in rows:
+        print(f"  {r['variant']}: {r['points']} required points, min CWC - RCWC {r['min_margin_ms']:+.3f} m/s, "
+              f"{'compliant' if r['compliant'] else 'NOT compliant'}")
+    compliant = sum(r["compliant"] for r in rows)
+    print(f"  {compliant} of {args.variants} compliant by crosswind cwc; bounded fraction {s['bounded_fraction']}, "
+          f"worst ratio {s['worst_ratio']} ({s['unassessed']} section-directions not assessed)")
+    print(json.dumps({"benchmark": "B8", "workers": args.workers, "variants": args.variants, "wall_s": round(wall, 2),
+                      "check_s": round(check_s, 2), "draws": s["draws"], "compliant_by_cwc": compliant,
+                      "all_compliant": compliant == args.variants, "within_target": wall <= 1800.0,
+                      "bounded_fraction": s["bounded_fraction"], "worst_ratio": s["worst_ratio"],
+                      "min_margin_ms": min((r["min_margin_ms"] for r in rows), default=None)}))
+
+
+if __name__ == "__main__":
+    main()

@@ -95,7 +95,8 @@ class WeakerNodes:
     ancs_ms2: np.ndarray
     count: np.ndarray  # (A, S, B) variants weaker there
     worst_shortfall_ms: np.ndarray  # (A, S, B) largest reference − variant CWC (0 where none is weaker)
-    by_variant: tuple[tuple[tuple[float, float, float, float], ...], ...]  # per variant: (a_nc, v, β_w, shortfall)
+    # per variant: (a_nc, speed, β_w, shortfall, reference CWC, variant CWC) of every node where it is weaker
+    by_variant: tuple[tuple[tuple[float, ...], ...], ...]
 
 
 def weaker_nodes(reference: VehicleRisk, variants: list[VehicleRisk]) -> list[WeakerNodes]:
@@ -105,7 +106,8 @@ def weaker_nodes(reference: VehicleRisk, variants: list[VehicleRisk]) -> list[We
         diffs = np.array([ref.cwc_ms - v.surfaces[cant].cwc_ms for v in variants])  # > 0: the variant is weaker
         weaker = np.nan_to_num(diffs, nan=0.0) > 0
         per = tuple(tuple((float(ref.ancs_ms2[a]), float(ref.speeds_kmh[s]), float(ref.angles_deg[b]),
-                           float(diffs[k, a, s, b])) for a, s, b in np.argwhere(weaker[k])) for k in range(len(variants)))
+                           float(diffs[k, a, s, b]), float(ref.cwc_ms[a, s, b]), float(ref.cwc_ms[a, s, b] - diffs[
+                               k, a, s, b])) for a, s, b in np.argwhere(weaker[k])) for k in range(len(variants)))
         out.append(WeakerNodes(cant, ref.speeds_kmh, ref.angles_deg, ref.ancs_ms2, weaker.sum(axis=0),
                                np.where(weaker, diffs, 0.0).max(axis=0), per))
     return out
@@ -127,6 +129,7 @@ class ReferenceCheckRun:
     report: ReportFiles | None
     wall_s: float
     margin_ms: float = 0.02
+    weaker_csv: Path | None = None
 
     @property
     def names(self) -> list[str]:
@@ -142,6 +145,18 @@ class ReferenceCheckRun:
                 "variant": self.names[int(c.worst_variant[d, i])], "reference_p": float(c.reference_p[d, i]),
                 "variant_p": float(c.max_variant_p[d, i])}
 
+    def weaker_summary(self) -> list[dict]:
+        """Per variant: surface nodes where its CWC is below the reference's, the largest shortfall and where."""
+        out = []
+        for k, name in enumerate(self.names):
+            nodes = [(w.cant_m, *node) for w in self.weaker for node in w.by_variant[k]]
+            worst = max(nodes, key=lambda x: x[4], default=None)
+            out.append({"variant": name, "nodes": len(nodes), "worst_shortfall_ms": worst[4] if worst else 0.0,
+                        "where": None if worst is None else {"cant_mm": round(worst[0] * 1000, 3),
+                                                              "anc_ms2": worst[1], "speed_kmh": worst[2],
+                                                              "wind_angle_deg": worst[3]}})
+        return out
+
     def to_json(self) -> dict:
         c, w = self.comparison, self.comparison.worst()
         ratio = None if w is None else float(c.ratio[w])
@@ -153,8 +168,8 @@ class ReferenceCheckRun:
                 "bounded": int(c.bounded.sum()), "not_bounded": int((c.assessed & ~c.bounded).sum()),
                 "worst_ratio": "inf" if ratio == math.inf else ratio, "worst_section": self.worst_section(),
                 "unassessed": int((~c.assessed).sum()),
-                "weaker_nodes": {n: sum(len(wn.by_variant[k]) for wn in self.weaker) for k, n in enumerate(self.names)},
-                "csv": str(self.csv), "variants_dir": str(self.variants_dir),
+                "weaker": self.weaker_summary(), "csv": str(self.csv),
+                "weaker_csv": None if self.weaker_csv is None else str(self.weaker_csv), "variants_dir": str(self.variants_dir),
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,
                 "report_reason": None if self.report is None else self.report.reason,
                 "figures": {k: str(v) for k, v in self.figures.items()}, "wall_s": round(self.wall_s, 3)}
@@ -257,14 +272,27 @@ def figures_of(run_parts: dict, out: Path) -> dict:
     return figs
 
 
-def _where_weaker(run: ReferenceCheckRun) -> list[dict]:
-    out = []
-    for k, name in enumerate(run.names):
-        nodes = [(w.cant_m, *node) for w in run.weaker for node in w.by_variant[k]]
-        worst = max(nodes, key=lambda x: x[4], default=None)
-        out.append({"name": name, "nodes": len(nodes), "worst_shortfall_ms": worst[4] if worst else 0.0,
-                    "where": "" if worst is None else f"a_nc {worst[1]:g}, {worst[2]:g} km/h, {worst[3]:g} deg"})
-    return out
+def _weaker_rows(run: ReferenceCheckRun) -> list[dict]:
+    return [w | {"name": w["variant"], "where": "" if w["where"] is None else
+                 f"a_nc {w['where']['anc_ms2']:g}, {w['where']['speed_kmh']:g} km/h, {w['where']['wind_angle_deg']:g} deg"}
+            for w in run.weaker_summary()]
+
+
+WEAKER_COLUMNS = ("variant", "cant_mm", "anc_ms2", "speed_kmh", "wind_angle_deg", "reference_cwc_ms",
+                  "variant_cwc_ms", "shortfall_ms")
+
+
+def write_weaker_csv(path: Path, weaker: tuple[WeakerNodes, ...], names: list[str]) -> Path:
+    """Every surface node where a compliant variant is weaker than the reference, one row per variant and node."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(WEAKER_COLUMNS)
+    for k, name in enumerate(names):
+        for wn in weaker:
+            for anc, speed, angle, shortfall, ref_cwc, var_cwc in wn.by_variant[k]:
+                w.writerow([name, _g(round(wn.cant_m * 1000, 3)), _g(anc), _g(speed), _g(angle), _g(ref_cwc),
+                            _g(var_cwc), _g(shortfall)])
+    return atomic_write_text(Path(path), buf.getvalue())
 
 
 def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], out: Path) -> ReportFiles:
@@ -289,7 +317,7 @@ def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], o
           "name": names.get(d.index)} for d in run.variant_set.draws],
         run.variant_set.requested, summary["bounded_fraction"],
         None if summary["worst_ratio"] is None else float(summary["worst_ratio"]), summary["worst_section"],
-        summary["unassessed"], _where_weaker(run), run.figures, run.margin_ms,
+        summary["unassessed"], _weaker_rows(run), run.figures, run.margin_ms,
         len(spec.grid.select("required")), run.wall_s)
     return build(report_mod.reference_check_report(data), out, "reference-check-report")
 
@@ -320,10 +348,11 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
     comparison, weaker = compare(ref_risk, list(risks)), tuple(weaker_nodes(ref_risk, list(risks)))
     rows = rows_of(line, comparison, [r.name for r in risks])
     csv_path = write_csv(out_dir / "reference-check.csv", rows)
+    weaker_csv = write_weaker_csv(out_dir / "reference-check-weaker.csv", weaker, [r.name for r in risks])
     figs = figures_of({"line": line, "sections": sections, "comparison": comparison, "weaker": weaker,
                        "variants": len(risks)}, out_dir)
     run = ReferenceCheckRun(line, sections, ref_risk, risks, vset, tuple((p, r) for _, p, r in written), comparison,
-                            weaker, csv_path, variants_dir, figs, None, time.perf_counter() - t0, s.margin_ms)
+                            weaker, csv_path, variants_dir, figs, None, time.perf_counter() - t0, s.margin_ms, weaker_csv)
     if report:
         run = dataclasses.replace(run, report=report_of(run, spec, rows, out_dir))
         run = dataclasses.replace(run, wall_s=time.perf_counter() - t0)
@@ -332,4 +361,5 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
 
 
 __all__ = ["CSV_COLUMNS", "Comparison", "DEFAULT_SEED", "DEFAULT_VARIANTS", "ReferenceCheckRun", "WeakerNodes",
-           "compare", "run_reference_check", "weaker_nodes", "write_variants"]
+           "WEAKER_COLUMNS", "compare", "run_reference_check", "weaker_nodes", "write_variants",
+           "write_weaker_csv"]

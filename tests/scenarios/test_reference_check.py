@@ -126,6 +126,13 @@ def test_a_variant_as_reference_and_a_resumed_run(checked, executor):
     ref_cwc = next(iter(again.reference.surfaces.values())).cwc_ms
     other_cwc = next(iter(again.variant_risks[1].surfaces.values())).cwc_ms
     assert weaker_other == int(np.sum(np.nan_to_num(ref_cwc - other_cwc, nan=0.0) > 0))
+    rows = read_rows(again.weaker_csv)
+    assert len(rows) == weaker_other and all(r["variant"] == "variant-02" for r in rows)
+    for r in rows:
+        assert float(r["shortfall_ms"]) == pytest.approx(float(r["reference_cwc_ms"]) - float(r["variant_cwc_ms"]))
+        assert float(r["shortfall_ms"]) > 0
+    summary = {w["variant"]: w for w in again.to_json()["weaker"]}
+    assert summary["variant-01"]["nodes"] == 0 and summary["variant-02"]["nodes"] == weaker_other
 
 
 def _risk(p, gaps=None):

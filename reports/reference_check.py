@@ -89,7 +89,7 @@ def weaker_map(speeds_kmh, angles_deg, ancs_ms2, weaker_count, worst_difference_
         for j, s in enumerate(speeds_kmh):
             for i, b in enumerate(angles_deg):
                 if z[j, i] > 0:
-                    ax.text(b, s, f"{worst_difference_ms[k][j, i]:.1f}", ha="center", va="center", fontsize=5)
+                    ax.text(b, s, f"{worst_difference_ms[k][j, i]:.2f}", ha="center", va="center", fontsize=5)
         ax.set_title(f"a_nc = {ancs_ms2[k]:g} m/s²" + (" (straight track)" if ancs_ms2[k] == 0 else ""), fontsize=9)
         ax.set_xlabel("wind angle β_w [deg]")
         ax.set_ylabel("speed [km/h]")

@@ -50,6 +50,7 @@ from scipy.stats import qmc
 from .evaluation import Evaluator, ResponsePoint
 from .gradient import GradientSettings, Responses
 from .log import EvaluationLog
+from .results import ResponseRecord
 from .space import DesignSpace
 from .threads import single_thread_blas
 
@@ -326,7 +327,8 @@ def compliant_variants(evaluator: Evaluator, executor: Executor, n: int, setting
         dlog = _draw_log(directory, i, key)
         entries = dlog.read() if resume and dlog.stored_key() == dlog.key else []
         dlog.reset(entries)
-        responses = Responses(evaluator, executor, dlog, s.gradient(), entries)
+        records = [ResponseRecord.from_json(e) for e in entries]
+        responses = Responses(evaluator, executor, dlog, s.gradient(), records)
         draw = move_draw(i, units[i], responses, evaluator.space, s)
         log.append(draw.entry())
         draws.append(draw)

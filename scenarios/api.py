@@ -33,6 +33,7 @@ from .inputs import (
 )
 from .runs import cwc as cwc_run
 from .runs import export as export_run
+from .runs import reference_check as reference_check_run
 from .runs import risk as risk_run
 from .runs import screening as screening_run
 from .runs.cwc import CwcRun
@@ -46,8 +47,8 @@ from .runs.simulate import simulate as simulate_run
 from .runs.stage1 import run_stage1
 from .runs.stage2 import run_stage2
 
-__all__ = ["calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario", "local_workers", "risk", "screen",
-           "simulate"]
+__all__ = ["calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario", "local_workers", "reference_check",
+           "risk", "screen", "simulate"]
 
 CALIBRATION_OUT = Path("out/calibration")
 
@@ -132,6 +133,24 @@ def risk(line: Path | None = None, vehicle: Path | None = None, compare: Path | 
          executor: Executor | None = None, report: bool = True, progress: bool = False) -> RiskRun:
     """Line-level risk of a vehicle (and a second one to compare) on a line file (default: the example line)."""
     return risk_run.run_risk(line, Path(out), vehicle, compare, wind, threshold, executor, progress, report)
+
+
+def reference_check(line: Path | None = None, reference: Path | None = None, variants: int = 20,
+                    out: Path = Path("out/reference-check"), executor: Executor | None = None,
+                    calibration: Path | None = None, seed: int = reference_check_run.DEFAULT_SEED,
+                    resume: bool = False, report: bool = True, progress: bool = False):
+    """Line risk of a reference vehicle against ``variants`` compliant variants on a line (issue 16).
+
+    Without ``reference``: the gradient method's whole-table vehicle (``constrain="all"``), computed (or
+    resumed) in ``out/gradient`` first.
+    """
+    out, executor = Path(out), executor or _serial()
+    if reference is None:
+        whole_table = calibrate(calibration, "gradient", out=out, executor=executor, constrain="all",
+                                resume=True, report=report)
+        reference = whole_table.files["vehicle"]
+    return reference_check_run.run_reference_check(line, out, Path(reference), variants, executor, calibration,
+                                                   seed, progress, report, resume)
 
 
 def export_c(scenario: Scenario | None = None, out: Path = Path("out/c-package"),

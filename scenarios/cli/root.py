@@ -31,6 +31,8 @@ SUBCOMMANDS = (
     ("screen", "screen", "Morris screening of the candidate calibration variables"),
     ("calibrate", "calibrate", "calibrate the interoperable vehicle (stage 1, stage 2, all, or the gradient method)"),
     ("risk", "risk", "line-level crosswind risk: where on a line the vehicle is at risk"),
+    ("reference-check", "reference_check", "is the interoperable vehicle a safe reference? its line risk against a "
+                                           "fleet of compliant variants"),
     ("export", "export", "the vehicle outside Python: a standalone C package or an FMI 3.0 FMU"),
     ("schema", "schema", "print the JSON Schema of an input file kind (for editors and validators)"),
 )

@@ -165,7 +165,7 @@ def load_wind(path=DEFAULT_WIND) -> tuple[WindModel, prm.Environment, int]:
         data["filter"] = {"cutoff_hz": data["filter"]}  # the earlier top-level filter_hz: a cutoff
     cls = wind_model_class(data, path)
     w = validate(wind_file_model(cls), data, path)
-    constants = {k: getattr(w, k) for k in w.model_fields if k in {f.name for f in dataclasses.fields(cls)}
+    constants = {k: getattr(w, k) for k in type(w).model_fields if k in {f.name for f in dataclasses.fields(cls)}
                  and k not in ("name", "provenance") and getattr(w, k) is not None}
     model = cls(name=w.name, provenance=w.provenance.record(), **constants)
     for field, expected, found in model.problems():

@@ -12,6 +12,8 @@ process (a kill frees it).
 from __future__ import annotations
 
 import fcntl
+import functools
+import inspect
 import json
 import os
 import socket
@@ -161,6 +163,26 @@ def _locked(path: Path, command: str):
             pass
         fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
         fh.close()
+
+
+def owns_output(parameter: str = "out_dir"):
+    """Decorator of a run function: the run holds the folder its argument ``parameter`` names while it runs
+    (the same rule as the command line's, so a folder written from Python is crosswind's too; a run nested in a
+    command's claim shares it)."""
+    def decorate(run):
+        signature = inspect.signature(run)
+
+        @functools.wraps(run)
+        def held(*args, **kwargs):
+            folder = signature.bind(*args, **kwargs).arguments.get(parameter)
+            if folder is None:
+                return run(*args, **kwargs)
+            with claimed(Path(folder), command_line()):
+                return run(*args, **kwargs)
+
+        return held
+
+    return decorate
 
 
 def atomic_write_text(path: Path, text: str) -> Path:

@@ -17,6 +17,7 @@ from crosswind.symbolic.grid import Grid, TargetSet
 
 from ..execution.executors import SerialExecutor, executor_name
 from ..inputs import RunSpec, Scenario, load_grid, load_scenario, load_targets
+from ..outputs.outdir import owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import MemoryWriter, ResultsWriter, csv_values, fingerprint, resumable
 
@@ -102,6 +103,7 @@ def run_cwc(run: RunSpec, out_dir: Path | None, which: str = "all", executor: Ex
                      run_files(run))
 
 
+@owns_output()
 def cwc_table(scenario: Scenario, grid: Grid, targets: TargetSet, which: str = "all", out_dir: Path | None = None,
               executor: Executor | None = None, resume: bool = False, progress: bool = False, report: bool = True,
               tolerance_ms: float = 0.05, bracket_top_ms: float = 80.0, name: str = "cwc",

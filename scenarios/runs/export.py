@@ -14,6 +14,7 @@ from crosswind.symbolic.parameters import OperatingPoint
 
 from ..errors import UsageError
 from ..inputs import Scenario
+from ..outputs.outdir import owns_output
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ def export_info(scenario: Scenario, command: str) -> ExportInfo:
     return ExportInfo.of(scenario.vehicle, scenario.wind, command)
 
 
+@owns_output()
 def export_c(scenario: Scenario, out_dir: Path, command: str = "crosswind (Python API)") -> ExportRun:
     """The C package in ``out_dir``: built aside, then each file moved into place (no half-written file)."""
     out_dir = Path(out_dir)

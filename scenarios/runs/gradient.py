@@ -35,6 +35,7 @@ from crosswind.symbolic.cwc_table import CwcPoint
 
 from ..errors import UsageError
 from ..inputs import CalibrationSpec, read_screening
+from ..outputs.outdir import owns_output
 from ..outputs.results import check_log, fingerprint
 from ..outputs.verified import write_json
 from ..outputs.writer import calibration_record
@@ -134,6 +135,7 @@ def gradient_space(spec: CalibrationSpec, variables: str, screening_file: Path |
     raise UsageError(f"--variables must be one of {', '.join(VARIABLE_SETS)}, got {variables!r}")
 
 
+@owns_output()
 def run_gradient(spec: CalibrationSpec, out_dir: Path, executor: Executor, variables: str = "all",
                  screening_file: Path | None = None, jacobian: str = "exact", resume: bool = False,
                  report: bool = True, settings: GradientSettings | None = None,

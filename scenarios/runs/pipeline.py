@@ -17,6 +17,7 @@ from crosswind.reports.calibration import CalibrationReportData, PipelineFacts, 
 from crosswind.reports.latex import ReportFiles, build
 
 from ..inputs import CalibrationSpec, read_screening
+from ..outputs.outdir import owns_output
 from ..outputs.results import ResumeMismatch
 from ..outputs.verified import write_json
 from .screening import run_screening
@@ -66,6 +67,7 @@ def _stage_record(wall_s: float, simulations: int, main_s: float, skipped: bool)
             "main_process_share": round(main_s / max(wall_s, 1e-9), 3), "skipped": skipped}
 
 
+@owns_output("out")
 def run_all(spec: CalibrationSpec, out: Path, executor: Executor, progress: bool = False, report: bool = True,
             budget: int | None = None, batch: int | None = None, seed: int | None = None,
             iterations: int | None = None) -> PipelineRun:

@@ -34,7 +34,7 @@ from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.parameters import Provenance
 
 from ..inputs import DEFAULT_CALIBRATION, DEFAULT_LINE, CalibrationSpec, load_calibration, load_line, load_scenario
-from ..outputs.outdir import atomic_write_text
+from ..outputs.outdir import atomic_write_text, owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.writer import calibration_record, write_run, write_vehicle
 from .risk import VehicleRisk, vehicle_risk
@@ -323,6 +323,7 @@ def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], o
 
 
 # ---------------------------------------------------------------- the run
+@owns_output()
 def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle_file: Path, variants: int,
                         executor: Executor, calibration_file: Path | None = None, seed: int = DEFAULT_SEED,
                         progress: bool = False, report: bool = True, resume: bool = False,

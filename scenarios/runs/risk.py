@@ -26,6 +26,7 @@ from crosswind.symbolic.cwc_table import CwcJob
 
 from ..execution.executors import SerialExecutor, executor_name
 from ..inputs import DEFAULT_LINE, Scenario, load_line, load_scenario
+from ..outputs.outdir import owns_output
 from ..outputs.results import resumable
 from .cwc import compute_table
 from .risk_outputs import rows_of, write_csv
@@ -160,6 +161,7 @@ def vehicle_risk(scenario: Scenario, line: Line, sections: SectionArrays, out_di
     return VehicleRisk(scenario, surfaces, files, nodes, computed, risk, without, *restricted)
 
 
+@owns_output()
 def run_risk(line_file: Path | None = None, out_dir: Path = Path("out/risk"), vehicle_file: Path | None = None,
              compare_file: Path | None = None, wind_file: Path | None = None, threshold: Threshold | None = None,
              executor: Executor | None = None, progress: bool = False, report: bool = True) -> RiskRun:

@@ -19,7 +19,7 @@ from crosswind.reports.calibration import screening_table_tex
 
 from ..errors import ScenarioError
 from ..inputs import CalibrationSpec
-from ..outputs.outdir import atomic_write_text
+from ..outputs.outdir import atomic_write_text, owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
 
@@ -66,6 +66,7 @@ def point_text(spec: CalibrationSpec) -> str:
             f"{spec.screening_rcwc_ms:g} m/s")
 
 
+@owns_output()
 def run_screening(spec: CalibrationSpec, out_dir: Path, executor: Executor, trajectories: int | None = None,
                   seed: int | None = None, model: str = "mbd", progress: bool = False,
                   resume: bool = False) -> ScreeningRun:

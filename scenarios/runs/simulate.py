@@ -15,7 +15,7 @@ from crosswind.symbolic.parameters import OperatingPoint
 from crosswind.symbolic.simulate import GustResult
 
 from ..inputs import Scenario
-from ..outputs.outdir import atomic_write_text
+from ..outputs.outdir import atomic_write_text, owns_output
 
 MODELS = ("mbd", "quasi-static")
 BACKENDS = ("compiled", "vm")
@@ -95,6 +95,7 @@ def write_series(run: SimulationRun, out_dir: Path) -> dict[str, Path]:
     return {"csv": csv_path, "png": run.plot(Path(out_dir) / "time_series.png")}
 
 
+@owns_output()
 def simulate(scenario: Scenario, op: OperatingPoint, gust_peak_ms: float, model: str = "mbd",
              backend: str = "compiled", out_dir: Path | None = None) -> SimulationRun:
     """Assess one gust; with ``out_dir`` the time series is written there (multibody model only)."""

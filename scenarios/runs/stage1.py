@@ -20,7 +20,7 @@ from crosswind.symbolic.parameters import Provenance, Vehicle
 from crosswind.symbolic.status import CwcStatus
 
 from ..inputs import CalibrationSpec, read_screening
-from ..outputs.outdir import atomic_write_text
+from ..outputs.outdir import atomic_write_text, owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
 from ..outputs.verified import read_json, write_json
@@ -110,6 +110,7 @@ def points_of(rows: list[dict]) -> list[CwcPoint]:
                      r["margin_ms"], 0, 0, CwcStatus(r["status"])) for r in rows]
 
 
+@owns_output()
 def run_stage1(spec: CalibrationSpec, out_dir: Path, executor: Executor, screening_file: Path,
                budget: int | None = None, batch: int | None = None, seed: int | None = None, resume: bool = False,
                progress: bool = False, report: bool = True) -> Stage1Run:

@@ -20,6 +20,7 @@ from crosswind.symbolic.parameters import Vehicle
 
 from ..errors import UsageError
 from ..inputs import CalibrationSpec
+from ..outputs.outdir import owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
 from ..outputs.verified import read_json, write_json
@@ -104,6 +105,7 @@ def stage1_vehicle(spec: CalibrationSpec, stage1_dir: Path) -> tuple[Vehicle, di
     return vehicle, summary
 
 
+@owns_output()
 def run_stage2(spec: CalibrationSpec, out_dir: Path, executor: Executor, stage1_dir: Path, resume: bool = False,
                progress: bool = False, iterations: int | None = None) -> Stage2Run:
     t0, cpu0 = time.perf_counter(), time.process_time()

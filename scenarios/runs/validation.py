@@ -12,6 +12,7 @@ from crosswind.symbolic.cwc_table import CwcJob, CwcPoint
 from crosswind.symbolic.parameters import Vehicle
 
 from ..inputs import CalibrationSpec
+from ..outputs.outdir import owns_output
 from ..outputs.results import COLUMNS, ResumeMismatch
 from .cwc import compute_table
 
@@ -46,6 +47,7 @@ class ValidationTable:
     summary = to_json
 
 
+@owns_output()
 def validation_table(spec: CalibrationSpec, label: str, vehicle: Vehicle, out_dir: Path, executor: Executor,
                      progress: bool = False) -> ValidationTable:
     """All grid points of one vehicle into ``out_dir/cwc.csv``; rows already there for the same inputs are kept."""

@@ -48,7 +48,7 @@ def test_stage_all_writes_a_vehicle_a_report_and_a_validation(tiny, tmp_path, ca
     for label in ("nominal", "stage 1", "stage 2"):
         v = s["validation"][label]
         assert len(v["per_condition"]) == 6
-        assert len(Path(v["csv"]).read_text().splitlines()) == 1 + 1 + 77  # key line, header, 77 points
+        assert len(Path(v["csv"]).read_text().splitlines()) == 1 + 77  # plain CSV: header, 77 points
     # the final vehicle: complete, factors on record, and `cwc` reproduces the calibration CWCs from its run file
     vehicle = load_vehicle(s["vehicle"])
     assert set(vehicle.calibration_factors) >= {"aero_scale", "aero_knots", "stage1"}

@@ -155,3 +155,28 @@ def test_bounded_rules_on_synthetic_probabilities():
     assert c.worst() == (0, 2)  # the infinite ratio, not the unassessed row's 4.5
     assert ratio_text(1.0000001) != "1" and float(ratio_text(1.0000001)) > 1.0
     assert ratio_text(0.99999996) != "1" and float(ratio_text(0.99999996)) < 1.0
+
+
+def test_the_command_line_resumes_the_check_and_its_variants_pass_crosswind_cwc(checked, capsys):
+    import shutil
+
+    from crosswind.scenarios.cli import main
+
+    run, line, tmp = checked
+    out = tmp / "cli"
+    shutil.copytree(tmp / "out", out)
+    (out / ".crosswind.lock").write_text("")  # as if the command had written it
+    argv = ["reference-check", str(line), "--reference", str(DEFAULT_VEHICLE), "--variants", "2", "--out", str(out),
+            "--workers", "2", "--no-report", "--resume", "--json"]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out.strip().splitlines()
+    summary = json.loads(printed[-1])
+    assert summary["compliant_variants"] == 2 and summary["bounded_fraction"] == run.to_json()["bounded_fraction"]
+    assert any("reference bounds every variant" in line for line in printed)
+    for k in (1, 2):  # the written run files, checked by the command a user would run
+        run_file = out / "variants" / f"cwc-variant-{k:02d}.yaml"
+        cwc_out = tmp / f"cwc-{k}"
+        assert main(["cwc", str(run_file), "--points", "required", "--out", str(cwc_out), "--workers", "2",
+                     "--no-report"]) == 0
+        margins = [float(r["margin_ms"]) for r in read_rows(cwc_out / "cwc.csv")]
+        assert len(margins) == 17 and min(margins) >= 0.0

@@ -1,0 +1,85 @@
+"""``crosswind reference-check``: the reference vehicle's line risk against that of compliant variants."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from .. import api
+from ..errors import UsageError
+from ..outputs.outdir import claimed, command_line
+from ..runs.reference_check import DEFAULT_SEED, ReferenceCheckRun
+from . import flags
+from .common import executor_for, print_json, progress_wanted
+from .root import EXIT_FAILED, EXIT_OK, PROVENANCE_NOTE
+
+DEFAULT_OUT = Path("out/reference-check")
+
+
+def register(p: argparse.ArgumentParser) -> None:
+    p.description = (
+        "Is the interoperable vehicle a safe reference? Draw vehicles inside the calibration file's bounds (seeded, "
+        "space-filling), move each to the nearest TSI-compliant vehicle (CWC >= RCWC + 0.02 m/s at every required "
+        "point), and compare the line risk of the reference with that of every variant, section by section and in "
+        "both directions: reference-check.csv says where the reference bounds every variant; the report shows the "
+        "fraction bounded, the worst ratio and where on the CWC surface a compliant variant is weaker. Without "
+        "--reference the gradient method's whole-table vehicle (--constrain all) is computed in OUT/gradient first. "
+        "Draws that overturn under the mean wind or cannot be made compliant are reported and replaced. "
+        + PROVENANCE_NOTE)
+    p.add_argument("line", nargs="?", type=Path, help="line YAML (default: embedded example-hs-line, illustrative)")
+    p.add_argument("--reference", type=Path, metavar="VEHICLE",
+                   help="the reference vehicle YAML (default: the --constrain all gradient vehicle, computed)")
+    p.add_argument("--variants", type=flags.at_least(1, 500), default=20, help="compliant variants (default 20)")
+    p.add_argument("--calibration", type=Path, help="calibration YAML whose bounds the variants are drawn in "
+                   "(default: embedded interoperable.yaml)")
+    p.add_argument("--seed", type=flags.at_least(0, 2**32 - 1), default=DEFAULT_SEED,
+                   help=f"seed of the draws (default {DEFAULT_SEED})")
+    flags.execution(p)
+    flags.output(p, DEFAULT_OUT, "output folder", resume="continue from the variants log and the surfaces on disk")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    for path, what in ((args.line, "line file"), (args.reference, "--reference file")):
+        if path is not None and not Path(path).is_file():
+            raise UsageError(f"{what} {path}: no such file")
+    with claimed(args.out, command_line()), executor_for(args) as executor:
+        result = api.reference_check(args.line, args.reference, args.variants, args.out, executor, args.calibration,
+                                     args.seed, args.resume, not args.no_report, progress_wanted(args))
+    show(result)
+    if args.json:
+        print_json(result.to_json())
+    return EXIT_OK if len(result.variant_set.compliant) >= args.variants else EXIT_FAILED
+
+
+def show(r: ReferenceCheckRun) -> None:
+    c, vs = r.comparison, r.variant_set
+    print(f"crosswind reference-check — line '{r.line.name}' ({r.line.provenance.status}), reference "
+          f"'{r.reference.name}': {len(vs.compliant)} of {vs.requested} compliant variants from {len(vs.draws)} "
+          f"draws, {r.wall_s:.1f} s")
+    for d in vs.replaced:
+        print(f"  draw {d.index} replaced: {d.status} ({d.reason})")
+    assessed = int(c.assessed.sum())
+    fraction = c.bounded_fraction
+    text = "--" if fraction is None else ("1 (every one)" if fraction == 1 else f"{fraction:.6g}")
+    print(f"  the reference bounds every variant in {int(c.bounded.sum())} of {assessed} assessed "
+          f"section-directions (fraction {text}); {int((~c.assessed).sum())} not assessed")
+    worst = r.worst_section()
+    if worst is not None:
+        ratio = float(c.ratio[c.worst()])
+        shown = "inf (reference 0)" if ratio == math.inf else f"{ratio:.6g}"
+        print(f"  worst ratio {shown}: km {worst['from_km']:g}-{worst['to_km']:g} {worst['direction']}, "
+              f"{worst['variant']} (p {worst['variant_p']:.3g} against the reference's {worst['reference_p']:.3g})")
+    for w in r.weaker_summary():
+        if w["nodes"]:
+            where = w["where"]
+            print(f"  {w['variant']} weaker than the reference at {w['nodes']} surface nodes, by up to "
+                  f"{w['worst_shortfall_ms']:.2f} m/s (a_nc {where['anc_ms2']:g}, β_w {where['wind_angle_deg']:g}°, "
+                  f"{where['speed_kmh']:g} km/h)")
+    print(f"  results: {r.csv}")
+    print(f"  variants: {r.variants_dir}")
+    if r.report and r.report.pdf:
+        print(f"  report: {r.report.pdf}")
+    elif r.report:
+        print(f"  report: no PDF ({r.report.reason})")

@@ -56,7 +56,7 @@ def test_stage_all_writes_a_vehicle_a_report_and_a_validation(tiny, tmp_path, ca
                  str(tmp_path / "check"), "--json"]) in (0, 1)
     check = _json(capsys)
     found = {(r["anc_ms2"], r["wind_angle_deg"], r["speed_kmh"]): r["cwc_ms"] for r in rows}
-    table = Path(check["results"]).read_text().splitlines()[1:]  # past the key line
+    table = Path(check["results"]).read_text().splitlines()  # plain CSV
     for r in csv.DictReader(table):
         key = (float(r["anc_ms2"]), float(r["wind_angle_deg"]), float(r["speed_kmh"]))
         assert float(r["cwc_unrounded_ms"]) == pytest.approx(found[key], abs=1e-6)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
@@ -21,8 +23,13 @@ def lowpass(signal: np.ndarray, sample_hz: float, cutoff_hz: float | None, order
     """Zero-phase Butterworth low-pass along the last axis (None: unfiltered)."""
     if cutoff_hz is None:
         return np.asarray(signal, dtype=float)
-    sos = butter(order, cutoff_hz, fs=sample_hz, output="sos")
-    return sosfiltfilt(sos, signal, axis=-1)
+    return sosfiltfilt(butter_sections(order, float(cutoff_hz), float(sample_hz)).copy(), signal, axis=-1)
+
+
+@lru_cache(maxsize=16)
+def butter_sections(order: int, cutoff_hz: float, sample_hz: float) -> np.ndarray:
+    """The Butterworth second-order sections (designing them took a tenth of a simulation)."""
+    return butter(order, cutoff_hz, fs=sample_hz, output="sos")  # callers never write to it
 
 
 def governing(dq_q0: np.ndarray, t_s: np.ndarray) -> tuple[float, int, float]:

@@ -29,7 +29,7 @@ def equations(structure: ModelStructure, x, loads, p):
     body_view = P.restricted(bodies.PARAMETERS, bodies.NAME)
     geo = bodies.geometry(body_view)
     ctx = Assembly(bodies.make_bodies(body_view, x, geo), geo, [loads[i] for i in range(len(AERO_LOADS))],
-                   a_y, a_z, structure.load_iterations)
+                   a_y, a_z, structure.load_iterations, structure.legacy)
     views = {e.NAME: P.restricted(e.PARAMETERS, e.NAME) for e in ELEMENTS}
     for site, count in SITES.items():
         for index in range(count):

@@ -11,6 +11,7 @@ beyond the limit), kept distinct from a numerical failure.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -32,6 +33,17 @@ class Equilibrium:
     @property
     def state(self) -> np.ndarray:
         return np.concatenate([self.q, np.zeros(N_DOF)])
+
+
+@lru_cache(maxsize=64)
+def _weights(structure, p_bytes: bytes) -> np.ndarray:
+    # unpacking the parameter vector by name costs a third of a warm Newton solve: once per vector
+    return np.asarray(dof_inertia(structure, np.frombuffer(p_bytes)), dtype=float)
+
+
+def force_weights(model, p: np.ndarray) -> np.ndarray:
+    """The line search's weights (mass or inertia of each coordinate) of parameter vector ``p``."""
+    return _weights(model.structure, np.ascontiguousarray(p, dtype=float).tobytes())
 
 
 def newton_static(statics, q, loads, p, max_iter=40, weights=None):
@@ -70,7 +82,7 @@ def newton_static(statics, q, loads, p, max_iter=40, weights=None):
 
 def _pseudo_transient(model, q, wind_ms, p, seconds=20.0):
     """Integrate at constant wind from q; returns the final positions."""
-    fn = model.functions["chunk"]
+    fn = model.calls["chunk"]
     n = model.structure.chunk_steps
     x = np.concatenate([q, np.zeros(N_DOF)])
     u = np.full((1, n + 1), wind_ms)
@@ -83,11 +95,31 @@ def _pseudo_transient(model, q, wind_ms, p, seconds=20.0):
     return x[:N_DOF]
 
 
+def warm_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n: float,
+                     q_start: np.ndarray) -> Equilibrium | None:
+    """Newton straight from a nearby equilibrium (a neighbouring gust of the same point, the CWC search's
+    next question); None unless it converges to an assessable equilibrium (then the full strategy runs).
+
+    Newton converges quadratically: its last step leaves a residual far below ``TOL_ACC``, so the root
+    agrees with the cold start's to round-off (the tests compare max ΔQ/Q0 of both).
+    """
+    statics, aero = model.calls["statics"], model.calls["aero"]
+    loads = np.asarray(aero(wind_ms, p)[0]).ravel()
+    q, ok, it = newton_static(statics, np.asarray(q_start, dtype=float), loads, p,
+                              weights=force_weights(model, p))
+    if not ok:
+        return None
+    wheel = np.asarray(statics(q, loads, p)[2]).ravel()
+    if not np.all(np.isfinite(wheel)) or np.max(unloading(wheel[:, None], static_wheel_load_n)) >= 1.0:
+        return None  # overturning or a failure is decided by the full strategy, as from a cold start
+    return Equilibrium(q, wheel, SimulationStatus.OK, "newton (warm)", it)
+
+
 def solve_equilibrium(model, p: np.ndarray, wind_ms: float, static_wheel_load_n: float,
                       q_start: np.ndarray | None = None, wind_start_ms: float = 0.0) -> Equilibrium:
-    statics = model.functions["statics"]
-    aero = model.functions["aero"]
-    weights = dof_inertia(model.structure, p)
+    statics = model.calls["statics"]
+    aero = model.calls["aero"]
+    weights = force_weights(model, p)
 
     def newton(q, loads):
         return newton_static(statics, q, loads, p, weights=weights)

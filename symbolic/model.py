@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .codegen import load_or_vm
+from .calls import PlainCall, fast_call
+from .codegen import LEGACY_CFLAGS, load_or_vm
 from .conventions import COEFFICIENTS
 from .equations import build_functions
 from .integrator import chunk
@@ -24,9 +25,10 @@ from .variables import Layout
 FUNCTIONS = ("rhs", "rhs_jac", "statics", "aero", "coefficients", "chunk")
 
 
-def structure_for(vehicle: Vehicle, integration: Integration | None = None) -> ModelStructure:
+def structure_for(vehicle: Vehicle, integration: Integration | None = None, legacy: bool = False) -> ModelStructure:
     return ModelStructure(n_beta=len(vehicle.model_coefficients().beta_deg),
-                          n_bump=len(vehicle.bump_stop.deflection_m), integration=integration or Integration())
+                          n_bump=len(vehicle.bump_stop.deflection_m), integration=integration or Integration(),
+                          legacy=legacy)
 
 
 def parameter_values(vehicle: Vehicle, env: Environment, op: OperatingPoint) -> dict[str, object]:
@@ -63,12 +65,17 @@ class VehicleModel:
     symbolic: dict = field(init=False)
     functions: dict = field(init=False)
     library: Path | None = field(init=False, default=None)
+    #: the functions as Python calls returning NumPy arrays (buffered; plain DM calls for the legacy path)
+    calls: dict = field(init=False)
 
     def __post_init__(self):
         self.symbolic = symbolic_functions(self.structure)
         ordered = [self.symbolic[k] for k in FUNCTIONS]
-        loaded, self.backend, self.library = load_or_vm(ordered, self.backend)
+        flags = LEGACY_CFLAGS if self.structure.legacy else None
+        loaded, self.backend, self.library = load_or_vm(ordered, self.backend, flags)
         self.functions = {k: loaded[self.symbolic[k].name()] for k in FUNCTIONS}
+        wrap = PlainCall if self.structure.legacy else fast_call
+        self.calls = {k: wrap(f) for k, f in self.functions.items()}
 
     @property
     def parameters(self) -> Layout:

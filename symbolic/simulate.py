@@ -12,7 +12,7 @@ import numpy as np
 
 from .assessment import governing, lowpass, unloading
 from .conventions import COEFFICIENTS
-from .equilibrium import Equilibrium, solve_equilibrium
+from .equilibrium import Equilibrium, solve_equilibrium, warm_equilibrium
 from .model import VehicleModel, get_model, structure_for
 from .parameters import MIN_SPEED_KMH, MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
 from .status import NO_EQUILIBRIUM_DQ_Q0, SimulationStatus
@@ -33,6 +33,11 @@ class SimulationSettings:
     integration: Integration = Integration()
     wind_points: int = 1  # points along the car the wind is averaged over
     backend: str = "compiled"  # compiled | vm
+    #: start each equilibrium from the last one of the same operating point (the CWC search asks neighbours)
+    warm_start: bool = True
+    #: True: the path as it was before issue 18 (legacy generated code, DM calls, cold equilibria) -
+    #: kept callable only for benchmark B1's "before" variant
+    legacy: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,10 +83,12 @@ class Simulator:
         self.vehicle, self.env = vehicle, env
         self.wind = wind or default_wind_model()
         self.settings = settings
-        self.model = model or get_model(structure_for(vehicle, settings.integration), settings.backend)
+        self.model = model or get_model(structure_for(vehicle, settings.integration, settings.legacy),
+                                        settings.backend)
         self.q0_n = vehicle.static_wheel_load_n
         self.offsets_m = evaluation_offsets_m(vehicle.car_body.length_m, settings.wind_points)
         self._parameters: dict[OperatingPoint, np.ndarray] = {}
+        self._last_q: OrderedDict[OperatingPoint, np.ndarray] = OrderedDict()  # warm starts, per point
 
     # ------------------------------------------------------------------
     def parameters(self, op: OperatingPoint) -> np.ndarray:
@@ -98,7 +105,8 @@ class Simulator:
         return {c: values[i] for i, c in enumerate(COEFFICIENTS)}
 
     def _check_table(self, gust_peak_ms: float, mean_wind_ms: float, p) -> None:
-        beta_max = max(float(self.model.functions["aero"](w, p)[1]) for w in (gust_peak_ms, mean_wind_ms))
+        aero = self.model.calls["aero"]
+        beta_max = max(float(np.asarray(aero(w, p)[1]).ravel()[0]) for w in (gust_peak_ms, mean_wind_ms))
         table = self.vehicle.model_coefficients()
         top = table.beta_deg[-1]
         if beta_max > top + 1e-9:
@@ -128,7 +136,7 @@ class Simulator:
         history = self.history(op, gust_peak_ms, seed)
         mean = history.equilibrium_wind_ms
         self._check_table(gust_peak_ms, mean, p)
-        eq = solve_equilibrium(self.model, p, mean, self.q0_n)
+        eq = self._start_equilibrium(op, p, mean)
         backend = self.model.backend
         if eq.status != SimulationStatus.OK:
             empty = np.zeros((2, 0))
@@ -156,6 +164,19 @@ class Simulator:
         return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, backend, t, wind, filtered,
                           raw, wheel, states)
 
+    def _start_equilibrium(self, op: OperatingPoint, p: np.ndarray, mean_wind_ms: float) -> Equilibrium:
+        """The equilibrium under the starting wind: warm from the point's last one when that converges."""
+        last = self._last_q.get(op) if self.settings.warm_start and not self.settings.legacy else None
+        eq = None if last is None else warm_equilibrium(self.model, p, mean_wind_ms, self.q0_n, last)
+        if eq is None:
+            eq = solve_equilibrium(self.model, p, mean_wind_ms, self.q0_n)
+        if eq.status == SimulationStatus.OK and self.settings.warm_start:
+            self._last_q[op] = eq.q
+            self._last_q.move_to_end(op)
+            while len(self._last_q) > _MAX_WARM_POINTS:
+                self._last_q.popitem(last=False)
+        return eq
+
     def time_grid_s(self, history: WindHistory, duration_s: float | None = None) -> np.ndarray:
         """Sample times of a run: a sample falls exactly on the history's alignment time (the gust peak).
 
@@ -181,7 +202,7 @@ class Simulator:
         n_steps = len(wind_ms) - 1
         n_calls = int(math.ceil(n_steps / n_chunk))
         padded = np.concatenate([wind_ms, np.full(n_calls * n_chunk + 1 - len(wind_ms), wind_ms[-1])])
-        chunk = self.model.functions["chunk"]
+        chunk = self.model.calls["chunk"]
         x = np.asarray(x0, dtype=float)
         loads = [np.asarray(wheel_loads0_n, dtype=float)[:, None]]
         states = [x[:, None]]
@@ -198,6 +219,7 @@ class Simulator:
         return wheel, (np.hstack(states)[:, : n_steps + 1] if keep_states else None)
 
 
+_MAX_WARM_POINTS = 256  # operating points whose last equilibrium a simulator keeps
 _SIMULATORS: OrderedDict[str, Simulator] = OrderedDict()
 _MAX_CACHED = 64
 

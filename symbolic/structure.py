@@ -14,9 +14,13 @@ from dataclasses import dataclass
 class Integration:
     """The fixed-step scheme: RK4 at ``dt_s``, ``substeps`` per load/output sample, chunks of samples."""
 
-    dt_s: float = 0.005
-    substeps: int = 2
-    chunk_steps: int = 100  # output samples per call of the compiled chunk
+    # RK4 at 10 ms, one step per sample (issue 18): stable over the table's speeds, max ΔQ/Q0 within
+    # about 1e-7 of 5 ms steps and within 1e-4 of BDF at rtol 1e-8 (tests/symbolic/test_verification.py)
+    dt_s: float = 0.01
+    substeps: int = 1
+    # output samples per call of the compiled chunk: a run pads its last chunk, so short chunks waste
+    # less (100 wasted a fifth of a typical run); with buffered calls a call costs a few microseconds
+    chunk_steps: int = 25
     load_iterations: int = 0  # extra fixed-point passes on the wheel loads (vehicle.md §5)
 
     @property
@@ -34,6 +38,9 @@ class ModelStructure:
     n_beta: int = 15  # points of the coefficient table
     n_bump: int = 7  # points of the bump-stop curve
     integration: Integration = Integration()
+    #: True: the generated code as it was before issue 18 (a second pow per wheel in the contact model,
+    #: the library built without hidden visibility) - kept only as benchmark B1's "before" path
+    legacy: bool = False
 
     @property
     def dt_s(self) -> float:

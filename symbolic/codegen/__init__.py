@@ -15,7 +15,7 @@ import casadi as ca
 
 from . import cache
 from .cache import LIBRARY, cache_dir, cached_entry, library_key, private_entry, valid_entry
-from .compiler import CFLAGS, Compiler, CompilerUnavailable, compiler_path, find_compiler
+from .compiler import CFLAGS, LEGACY_CFLAGS, Compiler, CompilerUnavailable, compiler_path, find_compiler
 from .generate import SOURCE_STEM, generate_sources
 
 
@@ -23,13 +23,13 @@ def _load(names: list[str], library: Path) -> dict[str, ca.Function]:
     return {n: ca.external(n, str(library)) for n in names}
 
 
-def compiled_functions(functions: list[ca.Function], directory: Path | None = None
-                       ) -> tuple[dict[str, ca.Function], Path]:
+def compiled_functions(functions: list[ca.Function], directory: Path | None = None,
+                       flags: tuple[str, ...] | None = None) -> tuple[dict[str, ca.Function], Path]:
     """Compile (or fetch from the cache) and load ``functions``; returns them and the library path.
 
     Raises CompilerUnavailable when no compiler works, OSError when the cache folder cannot be used.
     """
-    compiler = find_compiler()
+    compiler = find_compiler() if flags is None else find_compiler().with_flags(flags)
     names = [f.name() for f in functions]
     entry = cached_entry(functions, compiler, Path(directory) if directory else cache_dir())
     return _load(names, entry / LIBRARY), entry / LIBRARY
@@ -39,25 +39,26 @@ def _warn(message: str) -> None:
     warnings.warn(f"crosswind: {message}", RuntimeWarning, stacklevel=3)
 
 
-def load_or_vm(functions: list[ca.Function], backend: str = "compiled"
+def load_or_vm(functions: list[ca.Function], backend: str = "compiled", flags: tuple[str, ...] | None = None
                ) -> tuple[dict[str, ca.Function], str, Path | None]:
     """Compiled functions when asked and possible; CasADi's VM otherwise (with a warning)."""
     if backend == "compiled":
         try:
-            loaded, path = compiled_functions(functions)
+            loaded, path = compiled_functions(functions, flags=flags)
             return loaded, "compiled", path
         except CompilerUnavailable as exc:
             _warn(f"{exc}; using CasADi's virtual machine (slower)")
         except (OSError, RuntimeError) as exc:
             _warn(f"compile cache {cache_dir()} unusable ({exc}); building in a private temporary folder")
             try:
-                entry = private_entry(functions, find_compiler())
+                compiler = find_compiler() if flags is None else find_compiler().with_flags(flags)
+                entry = private_entry(functions, compiler)
                 return _load([f.name() for f in functions], entry / LIBRARY), "compiled", entry / LIBRARY
             except (CompilerUnavailable, OSError, RuntimeError) as exc2:
                 _warn(f"private build failed too ({exc2}); using CasADi's virtual machine (slower)")
     return {f.name(): f for f in functions}, "vm", None
 
 
-__all__ = ["CFLAGS", "Compiler", "CompilerUnavailable", "LIBRARY", "SOURCE_STEM", "cache", "cache_dir",
+__all__ = ["CFLAGS", "LEGACY_CFLAGS", "Compiler", "CompilerUnavailable", "LIBRARY", "SOURCE_STEM", "cache", "cache_dir",
            "cached_entry", "compiled_functions", "compiler_path", "find_compiler", "generate_sources",
            "library_key", "load_or_vm", "private_entry", "valid_entry"]

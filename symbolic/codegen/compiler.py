@@ -13,11 +13,16 @@ import os
 import re
 import shutil
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
-CFLAGS = ("-O3", "-fPIC", "-shared", "-march=native", "-fno-math-errno")
+CFLAGS = ("-O3", "-fPIC", "-shared", "-march=native", "-fno-math-errno",
+          # hidden by default (CasADi marks its entry points for export when GCC_HASCLASSVISIBILITY is
+          # set): the helpers (casadi_sq, casadi_fmax, ...) are inlined instead of called through the PLT
+          "-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY")
+#: the flags before issue 18 (benchmark B1's "before" path)
+LEGACY_CFLAGS = ("-O3", "-fPIC", "-shared", "-march=native", "-fno-math-errno")
 
 
 class CompilerUnavailable(RuntimeError):
@@ -36,12 +41,18 @@ class Compiler:
     path: str
     version: str  # first line of ``--version``
     target: str  # what -march=native resolves to (and the machine triple)
+    flags: tuple[str, ...] = CFLAGS
+    libraries: tuple[str, ...] = ("-lm",)
 
     def identity(self) -> str:
-        return f"{self.path}|{self.version}|{self.target}|{' '.join(CFLAGS)}"
+        return f"{self.path}|{self.version}|{self.target}|{' '.join(self.flags + self.libraries)}"
+
+    def with_flags(self, flags: tuple[str, ...], libraries: tuple[str, ...] = ("-lm",)) -> Compiler:
+        return replace(self, flags=tuple(flags), libraries=tuple(libraries))
 
     def compile_shared(self, sources: list[Path], output: Path) -> None:
-        cmd = [self.path, *CFLAGS, *(str(s) for s in sources if str(s).endswith(".c")), "-o", str(output), "-lm"]
+        cmd = [self.path, *self.flags, *(str(s) for s in sources if str(s).endswith(".c")), "-o", str(output),
+               *self.libraries]
         try:
             run = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
         except (OSError, subprocess.SubprocessError) as exc:

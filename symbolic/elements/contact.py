@@ -39,7 +39,7 @@ FLANGE_WIDTH_M = 1e-4
 CREEP_EPS_N = 1.0
 
 
-def rail_forces(P, y, yd, psi, psid, loads):
+def rail_forces(P, y, yd, psi, psid, loads, legacy: bool = False):
     """Lateral rail force on a wheelset, its yaw moment, for wheel loads (N_a, N_b)."""
     v = P["op.speed_ms"]
     r0 = P["wheelset.rolling_radius_m"]
@@ -57,7 +57,8 @@ def rail_forces(P, y, yd, psi, psid, loads):
         scale = (n / n_ref) ** (2.0 / 3.0)  # Hertz: a·b ∝ N^(2/3)
         f11 = P["contact.kalker.f11_n"] * scale
         f22 = P["contact.kalker.f22_n"] * scale
-        f23 = P["contact.kalker.f23_nm"] * scale ** 1.5
+        # scale ** 1.5 is n / n_ref: a second pow per wheel was a third of the march's time (legacy: B1's before)
+        f23 = P["contact.kalker.f23_nm"] * (scale ** 1.5 if legacy else n / n_ref)
         f33 = P["contact.kalker.f33_nm2"] * scale ** 2
         xi_x = -sign * (lam * y / r0 + b0 * psid / v) + sign * b0 * curv
         xi_y = yd / v - psi
@@ -67,7 +68,11 @@ def rail_forces(P, y, yd, psi, psid, loads):
         mz = f23 * xi_y - f33 * xi_sp
         resultant = ca.sqrt(fx * fx + fy * fy + CREEP_EPS_N**2)
         limit = mu * n
-        sat = limit * ca.tanh(resultant / limit) / resultant
+        if legacy:
+            sat = limit * ca.tanh(resultant / limit) / resultant
+        else:  # tanh(z) for z > 0 through one exp: libm's tanh (via expm1) was half the arithmetic's time
+            decay = ca.exp(-2.0 * resultant / limit)
+            sat = limit * ((1.0 - decay) / (1.0 + decay)) / resultant
         fx, fy, mz = sat * fx, sat * fy, sat * mz
         # normal force: contact angle grows on the wheel the wheelset moves towards
         angle = d0 + sign * eps * y / b0
@@ -96,7 +101,7 @@ def apply(P, ctx, w: int) -> None:
     f_py = ws.force[1] - m_w * ctx.a_y  # primary lateral force on the wheelset
     estimate = wheel_loads(P, p_a, p_b, -f_py - m_w * ctx.a_y, f_py, ctx.a_z)
     for _ in range(ctx.load_iterations + 1):
-        rail_y, rail_mz = rail_forces(P, ws.u[1], ws.ud[1], ws.th[2], ws.thd[2], estimate)
+        rail_y, rail_mz = rail_forces(P, ws.u[1], ws.ud[1], ws.th[2], ws.thd[2], estimate, ctx.legacy)
         loads_q = wheel_loads(P, p_a, p_b, rail_y, f_py, ctx.a_z)
         estimate = loads_q
     ws.force = add(ws.force, [0, rail_y, 0])

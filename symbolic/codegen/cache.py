@@ -36,8 +36,9 @@ def cache_dir() -> Path:
     return Path(root)
 
 
-def library_key(functions: list[ca.Function], compiler: Compiler | None) -> str:
+def library_key(functions: list[ca.Function], compiler: Compiler | None, salt: str = "") -> str:
     h = hashlib.sha256()
+    h.update(salt.encode())  # what else goes into the sources (e.g. the lane writer's text)
     h.update(ca.__version__.encode())
     h.update((compiler.identity() if compiler else "no compiler").encode())
     for f in functions:
@@ -64,9 +65,10 @@ def valid_entry(entry: Path) -> bool:
         return False
 
 
-def build_entry(functions: list[ca.Function], compiler: Compiler, folder: Path, key: str) -> None:
-    """Generate, compile and record one entry in ``folder`` (which must not exist yet)."""
-    sources = generate_sources(functions, folder)
+def build_entry(functions: list[ca.Function], compiler: Compiler, folder: Path, key: str,
+                generate=generate_sources) -> None:
+    """Generate (``generate(functions, folder) -> sources``), compile and record one entry in a new ``folder``."""
+    sources = generate(functions, folder)
     compiler.compile_shared(sources, folder / LIBRARY)
     lib = folder / LIBRARY
     (folder / MANIFEST).write_text(json.dumps({
@@ -98,9 +100,14 @@ def clean_stale_builds(root: Path) -> None:
         shutil.rmtree(d, ignore_errors=True)
 
 
-def cached_entry(functions: list[ca.Function], compiler: Compiler, root: Path) -> Path:
-    """A valid entry for ``functions`` under ``root``: found, or built and renamed into place."""
-    key = library_key(functions, compiler)
+def cached_entry(functions: list[ca.Function], compiler: Compiler, root: Path, generate=generate_sources,
+                 salt: str = "") -> Path:
+    """A valid entry for ``functions`` under ``root``: found, or built and renamed into place.
+
+    ``generate`` writes the sources (CasADi's code generator by default); ``salt`` keys whatever
+    else decides them.
+    """
+    key = library_key(functions, compiler, salt)
     entry = root / f"crosswind_{key}"
     if valid_entry(entry):
         return entry
@@ -109,7 +116,7 @@ def cached_entry(functions: list[ca.Function], compiler: Compiler, root: Path) -
     build = root / f"{_BUILD_PREFIX}{os.getpid()}-{uuid.uuid4().hex[:8]}"
     try:
         try:
-            build_entry(functions, compiler, build, key)
+            build_entry(functions, compiler, build, key, generate)
         except CompilerUnavailable:
             if not build.is_dir():  # the folder went away under the compiler: a cache problem, not a compiler one
                 raise OSError(f"cache folder {root} was removed during the build") from None

@@ -13,13 +13,14 @@ arrays; a CWC search may hand it neighbouring gusts.
 from __future__ import annotations
 
 import ctypes
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from .assessment import WINDWARD_ROWS, lowpass
 from .codegen import CFLAGS, CompilerUnavailable, cache_dir, find_compiler
 from .codegen.cache import LIBRARY, cached_entry
 from .codegen.lanes import LANES, lane_function, math_declarations
@@ -173,6 +174,32 @@ class LaneMarch:
         return BatchMarch(wheel_k, x_end_k, finite)
 
 
+@dataclass(frozen=True, eq=False)
+class BatchAssessment:
+    """The assessed response of K histories (arrays over histories first)."""
+
+    max_dq_q0: np.ndarray  # (K,) NaN where a history blew up
+    bogie: np.ndarray  # (K,) 1 front, 2 rear (0 where it blew up)
+    sample: np.ndarray  # (K,) index of the maximum on the sample grid
+    dq_q0: np.ndarray = field(repr=False)  # (K, 2, n + 1) filtered, rows front, rear bogie
+    march: BatchMarch = field(repr=False)
+
+
+def assess(march: BatchMarch, static_wheel_load_n: float, sample_hz: float, cutoff_hz: float | None,
+           order: int) -> BatchAssessment:
+    """ΔQ/Q0 per bogie, the low-pass filter and the maxima of every history at once (as the single path)."""
+    q = march.wheel_loads_n
+    raw = np.stack([1.0 - (q[:, a] + q[:, b]) / (2.0 * static_wheel_load_n) for a, b in WINDWARD_ROWS], axis=1)
+    raw = np.where(march.finite[:, None, None], raw, 0.0)
+    filtered = lowpass(raw, sample_hz, cutoff_hz, order)
+    flat = filtered.reshape(len(q), -1)
+    best = np.argmax(flat, axis=1)
+    peak = np.where(march.finite, flat[np.arange(len(q)), best], np.nan)
+    n1 = filtered.shape[-1]
+    bogie = np.where(march.finite, best // n1 + 1, 0)
+    return BatchAssessment(peak, bogie, best % n1, filtered, march)
+
+
 @lru_cache(maxsize=4)
 def _lane_march(structure: ModelStructure) -> LaneMarch:
     return LaneMarch(get_model(structure))
@@ -183,4 +210,4 @@ def lane_march(model: VehicleModel) -> LaneMarch:
     return _lane_march(model.structure)
 
 
-__all__ = ["BatchMarch", "LANES", "LaneMarch", "lane_function", "lane_functions", "lane_march", "lane_source"]
+__all__ = ["BatchAssessment", "BatchMarch", "assess", "LANES", "LaneMarch", "lane_function", "lane_functions", "lane_march", "lane_source"]

@@ -12,6 +12,7 @@ import numpy as np
 
 from .assessment import governing, lowpass, unloading
 from .conventions import COEFFICIENTS
+from .ensemble import BatchAssessment, BatchMarch, assess, lane_march
 from .equilibrium import Equilibrium, solve_equilibrium, warm_equilibrium
 from .model import VehicleModel, get_model, structure_for
 from .parameters import MIN_SPEED_KMH, MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
@@ -176,6 +177,21 @@ class Simulator:
             while len(self._last_q) > _MAX_WARM_POINTS:
                 self._last_q.popitem(last=False)
         return eq
+
+    def march_batch(self, op: OperatingPoint, wind_ms: np.ndarray, x0: np.ndarray) -> BatchMarch:
+        """K histories through the batched compiled march (one call; the same scheme as ``integrate``).
+
+        ``wind_ms`` (K, n + 1): each history's wind on the macro-step grid; ``x0`` (K, 46) start
+        states, or one (46,) state for all (e.g. ``self.equilibrium(op, mean).state``).
+        """
+        check_operating_point(op)
+        return lane_march(self.model)(self.parameters(op), x0, wind_ms)
+
+    def assess_batch(self, op: OperatingPoint, wind_ms: np.ndarray, x0: np.ndarray) -> BatchAssessment:
+        """``march_batch`` with the assessment (ΔQ/Q0, filter, maximum) of every history."""
+        march = self.march_batch(op, wind_ms, x0)
+        return assess(march, self.q0_n, 1.0 / self.model.structure.macro_dt_s, self.env.filter_hz,
+                      self.env.filter_order)
 
     def time_grid_s(self, history: WindHistory, duration_s: float | None = None) -> np.ndarray:
         """Sample times of a run: a sample falls exactly on the history's alignment time (the gust peak).

@@ -12,10 +12,20 @@ An in-process executor should not run a task the moment it is submitted
 
 from __future__ import annotations
 
+import multiprocessing as mp
+import os
 import queue
+import sys
+import threading
+import time
+import types
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future
+from multiprocessing import popen_spawn_posix
+
+from .model import get_model
+from .structure import ModelStructure
 
 
 class LazyFuture(Future):
@@ -98,3 +108,73 @@ def results_as_completed(executor: Executor, fn: Callable, items: Iterable) -> I
     while pending:
         for fut in pending.take(wait=True):
             yield fut.result()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """In a worker: exit within a second of the parent process going away (a kill leaves no orphans)."""
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="crosswind-parent-watch", daemon=True).start()
+
+
+def worker_start(parent_pid: int, preload: tuple[ModelStructure, ...] = ()) -> None:
+    """A local worker's initializer: watch the parent, load the model libraries the tasks will ask for.
+
+    It lives here, not beside the executors, so a worker imports the physics only (the application
+    layer's package would add seconds to every worker's start).
+    """
+    _watch_parent(parent_pid)
+    for structure in preload:
+        try:
+            get_model(structure)
+        except Exception:  # noqa: BLE001 - a task that needs this model reports the problem itself
+            pass
+
+
+def worker_ready() -> int:
+    """A no-op task that starts a worker (its process id)."""
+    return os.getpid()
+
+
+_MAIN_LOCK = threading.Lock()
+
+
+class _NoMainPopen(popen_spawn_posix.Popen):
+    """Spawn without asking the child to re-import the parent's ``__main__``.
+
+    A spawned worker re-runs the parent's main module before its first task; for the command line
+    that is the whole application (reports, optimisers, plotting), a second or more per worker.
+    The tasks are importable by module name and need none of it.
+    """
+
+    def _launch(self, process_obj):
+        with _MAIN_LOCK:
+            main = sys.modules["__main__"]
+            sys.modules["__main__"] = types.ModuleType("__main__")  # no file, no spec: nothing to re-import
+            try:
+                super()._launch(process_obj)
+            finally:
+                sys.modules["__main__"] = main
+
+
+class _NoMainProcess(mp.get_context("spawn").Process):
+    @staticmethod
+    def _Popen(process_obj):
+        return _NoMainPopen(process_obj)
+
+
+class NoMainSpawnContext(type(mp.get_context("spawn"))):
+    """The spawn context of the application's local pools.
+
+    Defined in this module, not beside the executors: a worker unpickles its process object, and
+    importing the application layer's package for it cost seconds per worker.
+    """
+
+    Process = _NoMainProcess

@@ -5,16 +5,22 @@ and only calls ``submit``; choosing and creating the pool or cluster happens
 here, in the application layer.  Local workers watch their parent and exit
 by themselves when it dies (SIGKILL included), so a killed run leaves no
 orphans behind.
+
+Worker start is what a user waits for: a spawned worker used to re-import
+the parent's main module (the whole command line: reports, optimisers,
+plotting - a second per worker) before its first task.  Workers here skip
+that (they need only the picklable tasks' own modules), start at once when
+the pool is made, and load the model library in their initializer, so the
+first task finds it ready.
 """
 
 from __future__ import annotations
 
 import os
-import threading
-import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
-from crosswind.symbolic.batch import LazyFuture
+from crosswind.symbolic.batch import LazyFuture, NoMainSpawnContext, worker_ready, worker_start
+from crosswind.symbolic.structure import ModelStructure
 
 
 class SerialExecutor(Executor):
@@ -26,30 +32,20 @@ class SerialExecutor(Executor):
         return LazyFuture(fn, args, kwargs)
 
 
-def _watch_parent(parent_pid: int) -> None:
-    """In a worker: exit within a second of the parent process going away (a kill leaves no orphans)."""
-    if os.getppid() != parent_pid:
-        os._exit(1)
-
-    def watch():
-        while True:
-            time.sleep(0.5)
-            if os.getppid() != parent_pid:
-                os._exit(1)
-
-    threading.Thread(target=watch, name="crosswind-parent-watch", daemon=True).start()
-
-
 class LocalExecutor(ProcessPoolExecutor):
-    """Worker processes on this machine (spawned: CasADi and fork do not mix well)."""
+    """Worker processes on this machine (spawned: CasADi and fork do not mix well).
 
-    def __init__(self, workers: int | None = None):
-        import multiprocessing as mp
+    Tasks must be importable by module name (functions defined in a script's ``__main__`` are not).
+    ``preload``: model structures each worker loads before its first task (default: the default one).
+    """
 
+    def __init__(self, workers: int | None = None, preload: tuple[ModelStructure, ...] = (ModelStructure(),)):
         self.workers = workers or os.cpu_count() or 1
         self.name = f"local ({self.workers} worker processes)"
-        super().__init__(self.workers, mp_context=mp.get_context("spawn"), initializer=_watch_parent,
-                         initargs=(os.getpid(),))
+        super().__init__(self.workers, mp_context=NoMainSpawnContext(), initializer=worker_start,
+                         initargs=(os.getpid(), tuple(preload)))
+        for _ in range(self.workers):  # start every worker now: they import and load while the caller prepares
+            self.submit(worker_ready)
 
     def close(self) -> None:
         self.shutdown(wait=True, cancel_futures=True)

@@ -44,7 +44,7 @@ def _cpu_mhz() -> float | None:
 def before_simulator(current: Simulator) -> Simulator:
     """Today's path before issue 18, on the same vehicle (kept callable for this comparison)."""
     settings = dataclasses.replace(current.settings, integration=Integration(dt_s=0.005, substeps=2, chunk_steps=100),
-                                   legacy=True, warm_start=False)
+                                   legacy=True)
     return Simulator(current.vehicle, current.env, current.wind, settings)
 
 
@@ -82,17 +82,19 @@ def main() -> None:
     compiled = scenario.simulator("compiled")
     vm = scenario.simulator("vm")
     before = before_simulator(compiled)
-    cold = Simulator(compiled.vehicle, compiled.env, compiled.wind,
-                     dataclasses.replace(compiled.settings, warm_start=False), model=compiled.model)
-    for sim in (compiled, vm, before, cold):
+    for sim in (compiled, vm, before):
         sim.simulate(op, TARGET_GUST_MS)  # warm-up (library load)
     res_c = compiled.simulate(op, TARGET_GUST_MS)
     res_b = before.simulate(op, TARGET_GUST_MS)
-    side = alternate_ms({"compiled": lambda: compiled.simulate(op, TARGET_GUST_MS),
-                         "before": lambda: before.simulate(op, TARGET_GUST_MS),
-                         "cold": lambda: cold.simulate(op, TARGET_GUST_MS)}, args.repeats)
-    ms_c, ms_b, ms_cold = side["compiled"], side["before"], side["cold"]
-    profile = profile_summary(lambda: compiled.simulate(op, TARGET_GUST_MS))
+    with compiled.warm_starts():  # as inside a CWC search: the equilibrium starts from the last gust's
+        compiled.simulate(op, TARGET_GUST_MS)
+        side = alternate_ms({"compiled": lambda: compiled.simulate(op, TARGET_GUST_MS),
+                             "before": lambda: before.simulate(op, TARGET_GUST_MS)}, args.repeats)
+    side_cold = alternate_ms({"cold": lambda: compiled.simulate(op, TARGET_GUST_MS),
+                              "before": lambda: before.simulate(op, TARGET_GUST_MS)}, args.repeats)
+    ms_c, ms_b, ms_cold, ms_b2 = side["compiled"], side["before"], side_cold["cold"], side_cold["before"]
+    with compiled.warm_starts():
+        profile = profile_summary(lambda: compiled.simulate(op, TARGET_GUST_MS))
     ms_v, res_v = median_ms(lambda: vm.simulate(op, TARGET_GUST_MS), max(3, args.repeats // 3))
     # what a user would write without this project: solve_ivp on CasADi Functions (VM)
     ms_s, (val_s, rhs_calls_s) = median_ms(lambda: reference_max_unloading(vm, op, TARGET_GUST_MS),
@@ -112,8 +114,10 @@ def main() -> None:
 
     print(f"B1 — one gust simulation at 300 km/h, 90°, a_nc 0, gust {TARGET_GUST_MS} m/s "
           f"({res_c.t_s[-1]:.2f} s simulated, dt {structure.dt_s * 1e3:g} ms RK4)")
-    print(f"  compiled  {ms_c:8.2f} ms   max ΔQ/Q0 {res_c.max_dq_q0:.9f}   (equilibrium warm from the last gust)")
-    print(f"  cold eq.  {ms_cold:8.2f} ms   (the same, every equilibrium from the zero state)")
+    print(f"  compiled  {ms_c:8.2f} ms   max ΔQ/Q0 {res_c.max_dq_q0:.9f}   (inside warm_starts(), as in a CWC "
+          "search: the equilibrium from the last gust's)")
+    print(f"  cold eq.  {ms_cold:8.2f} ms   (one simulation on its own: the equilibrium from the zero state)"
+          f"   before/cold {ms_b2 / ms_cold:6.2f} (before {ms_b2:.2f} ms in that pairing)")
     print(f"  before    {ms_b:8.2f} ms   max ΔQ/Q0 {res_b.max_dq_q0:.9f}   before/compiled {ms_b / ms_c:6.2f}"
           f"   (RK4 5 ms, chunks of 100, DM calls)")
     print(f"  vm        {ms_v:8.2f} ms   max ΔQ/Q0 {res_v.max_dq_q0:.6f}   vm/compiled    {ms_v / ms_c:6.1f}")
@@ -133,7 +137,7 @@ def main() -> None:
                       round(ms_cold, 3), "vm": round(ms_v, 3), "scipy": round(ms_s, 3),
                       "scipy_on_compiled_rhs": round(ms_sc, 3)},
         "ratios": {"before/compiled": round(ms_b / ms_c, 2), "before/compiled_cold_equilibrium":
-                   round(ms_b / ms_cold, 2), "vm/compiled": round(ms_v / ms_c, 2),
+                   round(ms_b2 / ms_cold, 2), "vm/compiled": round(ms_v / ms_c, 2),
                    "scipy/compiled": round(ms_s / ms_c, 2)},
         "max_dq_q0": {"compiled": res_c.max_dq_q0, "before": res_b.max_dq_q0, "vm": res_v.max_dq_q0,
                       "scipy": val_s},

@@ -20,7 +20,6 @@ import statistics
 import time
 
 import numpy as np
-
 from crosswind.scenarios import load_scenario
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.assessment import governing, lowpass, unloading

@@ -89,7 +89,8 @@ def solve_point(task: PointTask) -> CwcPoint:
     p = task.point
     guess = task.guess_ms if task.guess_scale is None else quasi_static_guess_ms(job, p) * task.guess_scale
     try:
-        result = critical_gust(response, job.env.unloading_limit, guess, job.tolerance_ms, job.bracket_top_ms)
+        with sim.warm_starts():  # the search's neighbouring gusts start from each other's equilibria
+            result = critical_gust(response, job.env.unloading_limit, guess, job.tolerance_ms, job.bracket_top_ms)
     except BeyondTable:  # low speed, large wind angle: the table ends before the gust does
         return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, None, task.rcwc_ms, None, 0, 0,
                         CwcStatus.BEYOND_TABLE, time.perf_counter() - t0)

@@ -5,7 +5,10 @@ from __future__ import annotations
 import hashlib
 import math
 import pickle
+import threading
 from collections import OrderedDict
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -34,8 +37,6 @@ class SimulationSettings:
     integration: Integration = Integration()
     wind_points: int = 1  # points along the car the wind is averaged over
     backend: str = "compiled"  # compiled | vm
-    #: start each equilibrium from the last one of the same operating point (the CWC search asks neighbours)
-    warm_start: bool = True
     #: True: the path as it was before issue 18 (legacy generated code, DM calls, cold equilibria) -
     #: kept callable only for benchmark B1's "before" variant
     legacy: bool = False
@@ -89,7 +90,7 @@ class Simulator:
         self.q0_n = vehicle.static_wheel_load_n
         self.offsets_m = evaluation_offsets_m(vehicle.car_body.length_m, settings.wind_points)
         self._parameters: dict[OperatingPoint, np.ndarray] = {}
-        self._last_q: OrderedDict[OperatingPoint, np.ndarray] = OrderedDict()  # warm starts, per point
+        self._warm = threading.local()  # per thread: the last equilibrium of each point inside warm_starts()
 
     # ------------------------------------------------------------------
     def parameters(self, op: OperatingPoint) -> np.ndarray:
@@ -165,17 +166,31 @@ class Simulator:
         return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, backend, t, wind, filtered,
                           raw, wheel, states)
 
+    @contextmanager
+    def warm_starts(self) -> Iterator[Simulator]:
+        """Inside the block, each equilibrium starts from the last one of its operating point.
+
+        A CWC search asks two to four neighbouring gusts of one point: Newton from the previous
+        equilibrium takes one or two iterations instead of eight.  The memory lives only as long as
+        the block, so a result depends on the block's own sequence of questions, never on what the
+        process simulated before (a resumed or parallel table equals a serial one bit for bit).
+        """
+        previous = getattr(self._warm, "last", None)
+        self._warm.last = {}
+        try:
+            yield self
+        finally:
+            self._warm.last = previous
+
     def _start_equilibrium(self, op: OperatingPoint, p: np.ndarray, mean_wind_ms: float) -> Equilibrium:
-        """The equilibrium under the starting wind: warm from the point's last one when that converges."""
-        last = self._last_q.get(op) if self.settings.warm_start and not self.settings.legacy else None
+        """The equilibrium under the starting wind: warm (inside ``warm_starts``) when that converges."""
+        memory = getattr(self._warm, "last", None)
+        last = None if memory is None or self.settings.legacy else memory.get(op)
         eq = None if last is None else warm_equilibrium(self.model, p, mean_wind_ms, self.q0_n, last)
         if eq is None:
             eq = solve_equilibrium(self.model, p, mean_wind_ms, self.q0_n)
-        if eq.status == SimulationStatus.OK and self.settings.warm_start:
-            self._last_q[op] = eq.q
-            self._last_q.move_to_end(op)
-            while len(self._last_q) > _MAX_WARM_POINTS:
-                self._last_q.popitem(last=False)
+        if memory is not None and eq.status == SimulationStatus.OK:
+            memory[op] = eq.q
         return eq
 
     def march_batch(self, op: OperatingPoint, wind_ms: np.ndarray, x0: np.ndarray) -> BatchMarch:
@@ -235,7 +250,6 @@ class Simulator:
         return wheel, (np.hstack(states)[:, : n_steps + 1] if keep_states else None)
 
 
-_MAX_WARM_POINTS = 256  # operating points whose last equilibrium a simulator keeps
 _SIMULATORS: OrderedDict[str, Simulator] = OrderedDict()
 _MAX_CACHED = 64
 

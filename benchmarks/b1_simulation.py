@@ -73,10 +73,8 @@ def profile_summary(fn, calls: int = 40, top: int = 8) -> list[str]:
     return lines[start:start + top + 1]
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=15, help="repetitions of the compiled variant (vm: /3, scipy: /5)")
-    args = ap.parse_args()
+def measure(repeats: int) -> dict:
+    """Every variant's median time and result (compiled and before alternately, warm then cold)."""
     scenario = load_scenario()
     op = OperatingPoint.from_kmh(300, 90)
     compiled = scenario.simulator("compiled")
@@ -89,18 +87,33 @@ def main() -> None:
     with compiled.warm_starts():  # as inside a CWC search: the equilibrium starts from the last gust's
         compiled.simulate(op, TARGET_GUST_MS)
         side = alternate_ms({"compiled": lambda: compiled.simulate(op, TARGET_GUST_MS),
-                             "before": lambda: before.simulate(op, TARGET_GUST_MS)}, args.repeats)
+                             "before": lambda: before.simulate(op, TARGET_GUST_MS)}, repeats)
     side_cold = alternate_ms({"cold": lambda: compiled.simulate(op, TARGET_GUST_MS),
-                              "before": lambda: before.simulate(op, TARGET_GUST_MS)}, args.repeats)
+                              "before": lambda: before.simulate(op, TARGET_GUST_MS)}, repeats)
     ms_c, ms_b, ms_cold, ms_b2 = side["compiled"], side["before"], side_cold["cold"], side_cold["before"]
     with compiled.warm_starts():
         profile = profile_summary(lambda: compiled.simulate(op, TARGET_GUST_MS))
-    ms_v, res_v = median_ms(lambda: vm.simulate(op, TARGET_GUST_MS), max(3, args.repeats // 3))
+    ms_v, res_v = median_ms(lambda: vm.simulate(op, TARGET_GUST_MS), max(3, repeats // 3))
     # what a user would write without this project: solve_ivp on CasADi Functions (VM)
     ms_s, (val_s, rhs_calls_s) = median_ms(lambda: reference_max_unloading(vm, op, TARGET_GUST_MS),
-                                       max(3, args.repeats // 5))
+                                       max(3, repeats // 5))
     # context only: the same BDF driving the compiled functions
     ms_sc, _ = median_ms(lambda: reference_max_unloading(compiled, op, TARGET_GUST_MS), 3)
+
+    return {"compiled": compiled, "res_c": res_c, "res_b": res_b, "res_v": res_v, "ms_c": ms_c, "ms_b": ms_b,
+            "ms_cold": ms_cold, "ms_b2": ms_b2, "ms_v": ms_v, "ms_s": ms_s, "ms_sc": ms_sc, "val_s": val_s,
+            "rhs_calls_s": rhs_calls_s, "profile": profile}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=15, help="repetitions of the compiled variant (vm: /3, scipy: /5)")
+    args = ap.parse_args()
+    m = measure(args.repeats)
+    compiled, res_c, res_b, res_v = m["compiled"], m["res_c"], m["res_b"], m["res_v"]
+    ms_c, ms_b, ms_cold, ms_b2, ms_v, ms_s, ms_sc = (m[k] for k in ("ms_c", "ms_b", "ms_cold", "ms_b2", "ms_v",
+                                                                   "ms_s", "ms_sc"))
+    val_s, rhs_calls_s, profile = m["val_s"], m["rhs_calls_s"], m["profile"]
 
     structure = compiled.model.structure
     n_samples = len(res_c.t_s) - 1

@@ -24,6 +24,21 @@ class CriticalGust:
     history: tuple[tuple[float, float], ...] = field(default=(), repr=False)  # (gust peak, max ΔQ/Q0) per simulation
 
 
+def _search_step(history: list[tuple[float, float]], u: float, fu: float, limit: float, tol_ms: float) -> float:
+    """The next step before the root is bracketed: secant on the last two points, else a power-law step."""
+    if len(history) >= 2 and history[-1][1] != history[-2][1] and not math.isnan(history[-2][1]):
+        (u1, y1), (u2, y2) = history[-2], history[-1]
+        # 10 % long: land just past the root so the next bracket is tight
+        step = 1.1 * (limit - y2) * (u2 - u1) / (y2 - y1)
+    else:
+        y = fu + limit
+        step = u * ((limit / y) ** 0.7 - 1.0) if y > 0 else u  # ΔQ/Q0 grows like û^1.4 near the limit
+    step = math.copysign(min(max(abs(step), tol_ms), 0.3 * max(u, 5.0)), step if step else (1 if fu < 0 else -1))
+    if fu < 0 and step < 0 or fu >= 0 and step > 0:  # monotone response: move towards the limit
+        step = -step
+    return step
+
+
 def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, guess_ms: float,
                   tol_ms: float = 0.05, top_ms: float = 80.0, max_simulations: int = 25) -> CriticalGust:
     """``response(û) -> (max ΔQ/Q0, governing bogie)``; NaN means a failed simulation."""
@@ -69,18 +84,7 @@ def critical_gust(response: Callable[[float], tuple[float, int]], limit: float, 
                 return done(nxt)
             u = nxt
             continue
-        # not yet bracketed: secant on the last two points, else a power-law step
-        if len(history) >= 2 and history[-1][1] != history[-2][1] and not math.isnan(history[-2][1]):
-            (u1, y1), (u2, y2) = history[-2], history[-1]
-            # 10 % long: land just past the root so the next bracket is tight
-            step = 1.1 * (limit - y2) * (u2 - u1) / (y2 - y1)
-        else:
-            y = fu + limit
-            step = u * ((limit / y) ** 0.7 - 1.0) if y > 0 else u  # ΔQ/Q0 grows like û^1.4 near the limit
-        step = math.copysign(min(max(abs(step), tol_ms), 0.3 * max(u, 5.0)), step if step else (1 if fu < 0 else -1))
-        if fu < 0 and step < 0 or fu >= 0 and step > 0:  # monotone response: move towards the limit
-            step = -step
-        u_next = u + step
+        u_next = u + _search_step(history, u, fu, limit, tol_ms)
         if u_next >= top_ms:
             if u >= top_ms:
                 return done(None, CwcStatus.BELOW_AT_TOP)

@@ -19,7 +19,7 @@ from .simulate import Simulator
 
 def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: float,
                             rtol: float = 1e-6) -> tuple[float, int]:
-    """(max filtered ΔQ/Q0, number of right-hand-side evaluations)."""
+    """(max filtered ΔQ/Q0, number of right-hand-side evaluations); the absolute tolerances scale with ``rtol``."""
     p = sim.parameters(op)
     fns = sim.model.functions
     history = sim.history(op, gust_peak_ms)
@@ -45,7 +45,7 @@ def reference_max_unloading(sim: Simulator, op: OperatingPoint, gust_peak_ms: fl
         return np.asarray(fns["rhs_jac"](x, load_at(time), p))
 
     # atol scaled to the states: displacements ~1e-2 m, rates ~1e-1 m/s
-    atol = np.concatenate([np.full(N_DOF, 1e-8), np.full(N_DOF, 1e-6)])
+    atol = np.concatenate([np.full(N_DOF, 1e-8), np.full(N_DOF, 1e-6)]) * (rtol / 1e-6)
     sol = solve_ivp(f, (t[0], t[-1]), eq.state, method="BDF", t_eval=t, rtol=rtol, atol=atol, jac=jac)
     wheel = np.column_stack([np.asarray(fns["rhs"](sol.y[:, k], load_at(tk), p)[1]).ravel()
                              for k, tk in enumerate(sol.t)])

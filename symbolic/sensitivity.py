@@ -43,7 +43,7 @@ import numpy as np
 from .assessment import WINDWARD_ROWS, lowpass
 from .codegen import load_or_vm
 from .layout import N_DOF, N_STATES
-from .model import VehicleModel
+from .model import VehicleModel, get_model
 from .parameters import OperatingPoint
 from .simulate import GustResult, Simulator
 from .status import SimulationStatus
@@ -91,8 +91,6 @@ class AdjointModel:
 
 @lru_cache(maxsize=4)
 def get_adjoint_model(structure: ModelStructure, backend: str = "compiled") -> AdjointModel:
-    from .model import get_model  # the model object of the same structure (cached per process)
-
     symbolic = adjoint_functions(get_model(structure, backend))
     ordered = [symbolic[k] for k in SENSITIVITY_FUNCTIONS]
     loaded, used, _ = load_or_vm(ordered, backend)

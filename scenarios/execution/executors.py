@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
+from crosswind.scenarios.execution.dask_executor import DaskExecutor
 from crosswind.symbolic.batch import LazyFuture, NoMainSpawnContext, worker_ready, worker_start
 from crosswind.symbolic.structure import ModelStructure
 
@@ -54,8 +55,6 @@ class LocalExecutor(ProcessPoolExecutor):
 def make_executor(workers: int | None = None, dask_address: str | None = None, **dask_options) -> Executor:
     """The executor the command line asks for: Dask at an address, one in-process worker, or local processes."""
     if dask_address is not None:
-        from ..execution.dask_executor import DaskExecutor
-
         return DaskExecutor.connect(dask_address, **dask_options)
     if workers == 1:
         return SerialExecutor()

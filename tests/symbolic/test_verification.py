@@ -115,6 +115,22 @@ def test_7_compiled_vm_and_adaptive_reference(scenario, sim, op300):
     assert abs(a.max_dq_q0 - ref) < 1e-3
 
 
+#: ten points spread over the 77-point table, each at (about) its CWC: (a_nc, beta_w, km/h, gust m/s)
+SPREAD = [(0.0, 90, 160, 40.1), (0.0, 90, 280, 32.1), (0.0, 90, 360, 29.4), (0.0, 80, 320, 30.4),
+          (0.0, 60, 280, 34.4), (0.0, 60, 360, 32.1), (0.0, 40, 320, 42.5), (0.5, 90, 280, 29.8),
+          (0.5, 90, 360, 27.4), (1.0, 90, 320, 26.2)]
+
+
+@pytest.mark.parametrize("anc, wind_angle_deg, speed_kmh, gust_ms", SPREAD)
+def test_the_fixed_step_scheme_agrees_with_bdf_over_the_table(scenario, sim, anc, wind_angle_deg, speed_kmh,
+                                                               gust_ms):
+    """RK4 at the default step (10 ms since issue 18) against BDF at rtol 1e-8: max ΔQ/Q0 within 1e-4."""
+    op = OperatingPoint.from_kmh(speed_kmh, wind_angle_deg, anc, scenario.env.default_cant_m)
+    fixed = sim.simulate(op, gust_ms).max_dq_q0
+    reference, _ = reference_max_unloading(sim, op, gust_ms, rtol=1e-8)
+    assert abs(fixed - reference) < 1e-4, (fixed, reference)
+
+
 def _cwc(simulator, op):
     limit = simulator.env.unloading_limit
 

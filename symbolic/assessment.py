@@ -5,9 +5,9 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 from .conventions import WINDWARD_SIDE
+from .filtering import butter_sos, sosfiltfilt
 
 #: wheel-load rows (see vehicle.WHEEL_LOADS) of the windward wheels of each bogie
 WINDWARD_ROWS = ((2 * 0 + WINDWARD_SIDE, 2 * 1 + WINDWARD_SIDE), (2 * 2 + WINDWARD_SIDE, 2 * 3 + WINDWARD_SIDE))
@@ -23,13 +23,15 @@ def lowpass(signal: np.ndarray, sample_hz: float, cutoff_hz: float | None, order
     """Zero-phase Butterworth low-pass along the last axis (None: unfiltered)."""
     if cutoff_hz is None:
         return np.asarray(signal, dtype=float)
-    return sosfiltfilt(butter_sections(order, float(cutoff_hz), float(sample_hz)).copy(), signal, axis=-1)
+    return sosfiltfilt(butter_sections(order, float(cutoff_hz), float(sample_hz)), signal)
 
 
 @lru_cache(maxsize=16)
 def butter_sections(order: int, cutoff_hz: float, sample_hz: float) -> np.ndarray:
     """The Butterworth second-order sections (designing them took a tenth of a simulation)."""
-    return butter(order, cutoff_hz, fs=sample_hz, output="sos")  # callers never write to it
+    sos = butter_sos(order, cutoff_hz, sample_hz)
+    sos.flags.writeable = False
+    return sos
 
 
 def governing(dq_q0: np.ndarray, t_s: np.ndarray) -> tuple[float, int, float]:

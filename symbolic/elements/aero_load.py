@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-from scipy.interpolate import PchipInterpolator
+import numpy as np
 
 from .base import Compliance
 from .kinematics import add, cross
@@ -41,11 +41,61 @@ class SteadyLoads:
     front_share: float  # the front bogie's share, split by the centre of pressure x_cp = d·C_Mz/C_Fy
 
 
+def _pchip_edge(h0: float, h1: float, m0: float, m1: float) -> float:
+    """One-sided three-point end slope, shape preserving (scipy's PchipInterpolator._edge_case)."""
+    d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    if np.sign(d) != np.sign(m0):
+        return 0.0
+    if np.sign(m0) != np.sign(m1) and abs(d) > 3.0 * abs(m0):
+        return 3.0 * m0
+    return d
+
+
+class Pchip:
+    """Monotone piecewise-cubic Hermite interpolation, as scipy's ``PchipInterpolator`` (extrapolating).
+
+    Written out (slopes, cubic coefficients and their evaluation in scipy's order of operations)
+    because importing scipy.interpolate was a fifth of every worker process's start.
+    """
+
+    def __init__(self, x, y):
+        self.x = x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        hk = np.diff(x)
+        mk = (y[1:] - y[:-1]) / hk
+        d = np.zeros_like(y)
+        if len(y) == 2:
+            d[:] = mk[0]
+        else:
+            smk = np.sign(mk)
+            flat = (smk[1:] != smk[:-1]) | (mk[1:] == 0) | (mk[:-1] == 0)
+            w1, w2 = 2 * hk[1:] + hk[:-1], hk[1:] + 2 * hk[:-1]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                whmean = (w1 / mk[:-1] + w2 / mk[1:]) / (w1 + w2)
+            d[1:-1] = np.where(flat, 0.0, 1.0 / np.where(flat, 1.0, whmean))
+            d[0] = _pchip_edge(hk[0], hk[1], mk[0], mk[1])
+            d[-1] = _pchip_edge(hk[-1], hk[-2], mk[-1], mk[-2])
+        slope = np.diff(y) / hk
+        t = (d[:-1] + d[1:] - 2 * slope) / hk
+        self.c = np.stack((t / hk, (slope - d[:-1]) / hk - t, d[:-1], y[:-1]))
+
+    def __call__(self, x_new: float) -> float:
+        x = self.x
+        i = min(max(int(np.searchsorted(x, x_new, side="right")) - 1, 0), len(x) - 2)
+        s = x_new - x[i]
+        res, z = 0.0, 1.0
+        for k in range(4):  # scipy's evaluate_poly1: the sum of c[3 - k]·s^k, powers built up
+            res = res + self.c[3 - k, i] * z
+            if k < 3:
+                z *= s
+        return float(res)
+
+
 @lru_cache(maxsize=512)
-def _pchip(beta_deg: tuple, values: tuple) -> PchipInterpolator:
+def _pchip(beta_deg: tuple, values: tuple) -> Pchip:
     # built once per curve: the quasi-static CWC guesses read the same curves thousands of times, and
     # building the interpolant was three quarters of the main process's work in a CWC table
-    return PchipInterpolator(beta_deg, values)
+    return Pchip(beta_deg, values)
 
 
 def aero_coefficients(vehicle, beta_deg: float) -> dict[str, float]:

@@ -133,7 +133,7 @@ def worker_start(parent_pid: int, preload: tuple[ModelStructure, ...] = ()) -> N
     _watch_parent(parent_pid)
     for structure in preload:
         try:
-            get_model(structure)
+            get_model(structure, "compiled")  # the key Simulator asks with (lru_cache tells them apart)
         except Exception:  # noqa: BLE001 - a task that needs this model reports the problem itself
             pass
 

@@ -8,10 +8,11 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 from .calls import PlainCall, fast_call
-from .codegen import LEGACY_CFLAGS, load_or_vm
+from .codegen import LEGACY_CFLAGS, CompilerUnavailable, find_compiler, index, load_or_vm
 from .conventions import COEFFICIENTS
 from .equations import build_functions
 from .integrator import chunk
@@ -62,20 +63,44 @@ class VehicleModel:
 
     structure: ModelStructure
     backend: str = "compiled"
-    symbolic: dict = field(init=False)
     functions: dict = field(init=False)
     library: Path | None = field(init=False, default=None)
     #: the functions as Python calls returning NumPy arrays (buffered; plain DM calls for the legacy path)
     calls: dict = field(init=False)
+    _symbolic: dict | None = field(init=False, default=None, repr=False)
 
     def __post_init__(self):
-        self.symbolic = symbolic_functions(self.structure)
-        ordered = [self.symbolic[k] for k in FUNCTIONS]
-        flags = LEGACY_CFLAGS if self.structure.legacy else None
-        loaded, self.backend, self.library = load_or_vm(ordered, self.backend, flags)
-        self.functions = {k: loaded[self.symbolic[k].name()] for k in FUNCTIONS}
+        self.functions = self._indexed() if self.backend == "compiled" and not self.structure.legacy else None
+        if self.functions is None:
+            ordered = [self.symbolic[k] for k in FUNCTIONS]
+            flags = LEGACY_CFLAGS if self.structure.legacy else None
+            loaded, self.backend, self.library = load_or_vm(ordered, self.backend, flags)
+            self.functions = {k: loaded[self.symbolic[k].name()] for k in FUNCTIONS}
+            if self.library is not None and not self.structure.legacy:
+                index.record(repr(self.structure), find_compiler(), self.library,
+                             [self.symbolic[k].name() for k in FUNCTIONS])
         wrap = PlainCall if self.structure.legacy else fast_call
         self.calls = {k: wrap(f) for k, f in self.functions.items()}
+
+    def _indexed(self) -> dict | None:
+        """The compiled functions straight from the cache index (no symbolic build), or None."""
+        try:
+            found = index.lookup(repr(self.structure), find_compiler())
+            if found is None:
+                return None
+            library, names = found
+            loaded = {k: ca.external(name, str(library)) for k, name in zip(FUNCTIONS, names)}
+        except (CompilerUnavailable, RuntimeError, OSError, ValueError):
+            return None
+        self.library = library
+        return loaded
+
+    @property
+    def symbolic(self) -> dict:
+        """The symbolic functions (built on first use: a worker that only simulates never needs them)."""
+        if self._symbolic is None:
+            self._symbolic = symbolic_functions(self.structure)
+        return self._symbolic
 
     @property
     def parameters(self) -> Layout:

@@ -17,6 +17,7 @@ first task finds it ready.
 from __future__ import annotations
 
 import os
+import threading
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
 from crosswind.scenarios.execution.dask_executor import DaskExecutor
@@ -33,8 +34,32 @@ class SerialExecutor(Executor):
         return LazyFuture(fn, args, kwargs)
 
 
+class _Handoff(LazyFuture):
+    """A task submitted before any worker was ready: run here if waited for first, else by a worker."""
+
+    def __init__(self, fn, args, kwargs):
+        super().__init__(fn, args, kwargs)
+        self._claim_lock = threading.Lock()
+        self._claimed = False
+
+    def claim(self) -> bool:
+        with self._claim_lock:
+            taken, self._claimed = self._claimed, True
+        return not taken
+
+    def run(self) -> None:
+        if self.claim():
+            super().run()
+
+
 class LocalExecutor(ProcessPoolExecutor):
     """Worker processes on this machine (spawned: CasADi and fork do not mix well).
+
+    The workers start at once.  Until the first of them is ready, a submitted task waits in this
+    process, and runs here if the caller waits for it first (the caller has nothing else to do):
+    a batch too small to pay for the workers' start is done serially, without a rule of thumb,
+    and a large one loses nothing while the pool warms up.  Once a worker is ready every waiting
+    task not yet started goes to the pool.
 
     Tasks must be importable by module name (functions defined in a script's ``__main__`` are not).
     ``preload``: model structures each worker loads before its first task (default: the default one).
@@ -45,11 +70,48 @@ class LocalExecutor(ProcessPoolExecutor):
         self.name = f"local ({self.workers} worker processes)"
         super().__init__(self.workers, mp_context=NoMainSpawnContext(), initializer=worker_start,
                          initargs=(os.getpid(), tuple(preload)))
+        self._handoff_lock = threading.Lock()
+        self._waiting: list[_Handoff] | None = []  # None once a worker is ready
         for _ in range(self.workers):  # start every worker now: they import and load while the caller prepares
-            self.submit(worker_ready)
+            super().submit(worker_ready).add_done_callback(self._worker_ready)
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        with self._handoff_lock:
+            if self._waiting is not None:
+                task = _Handoff(fn, args, kwargs)
+                self._waiting.append(task)
+                return task
+        return super().submit(fn, *args, **kwargs)
+
+    def _worker_ready(self, _fut: Future) -> None:
+        with self._handoff_lock:
+            waiting, self._waiting = self._waiting, None
+        for task in waiting or ():
+            if task.claim():  # not started here: a worker runs it
+                fn, args, kwargs = task._call
+                try:
+                    inner = super().submit(fn, *args, **kwargs)
+                except RuntimeError as exc:  # shut down meanwhile
+                    task.set_exception(exc)
+                    continue
+                inner.add_done_callback(lambda f, task=task: _copy_outcome(f, task))
 
     def close(self) -> None:
+        with self._handoff_lock:
+            waiting, self._waiting = self._waiting, None
+        for task in waiting or ():
+            if task.claim():
+                task.cancel()
         self.shutdown(wait=True, cancel_futures=True)
+
+
+def _copy_outcome(source: Future, target: Future) -> None:
+    if source.cancelled():
+        target.cancel()
+    elif source.exception() is not None:
+        target.set_exception(source.exception())
+    else:
+        target.set_result(source.result())
 
 
 def make_executor(workers: int | None = None, dask_address: str | None = None, **dask_options) -> Executor:

@@ -93,3 +93,19 @@ def _alive(pid: int) -> bool:
             return fh.read().split()[2] != "Z"
     except OSError:
         return False
+
+
+def test_tasks_run_here_until_a_worker_is_ready_then_in_the_workers():
+    ex = LocalExecutor(2)
+    try:
+        assert ex.submit(os.getpid).result() == os.getpid()  # waited for at once: run in this process
+        deadline = time.time() + 120
+        pid = os.getpid()
+        while pid == os.getpid() and time.time() < deadline:
+            time.sleep(0.05)
+            pid = ex.submit(os.getpid).result()
+        assert pid != os.getpid()  # once a worker is ready, tasks go to the pool
+        results = [f.result() for f in [ex.submit(abs, -k) for k in range(20)]]
+        assert results == list(range(20))
+    finally:
+        ex.close()

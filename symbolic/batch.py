@@ -131,11 +131,17 @@ def worker_start(parent_pid: int, preload: tuple[ModelStructure, ...] = ()) -> N
     layer's package would add seconds to every worker's start).
     """
     _watch_parent(parent_pid)
-    for structure in preload:
+    preload_models(preload)
+
+
+def preload_models(structures: tuple[ModelStructure, ...] = (ModelStructure(),)) -> int:
+    """Load the compiled models of ``structures`` in this process (a worker before its first task)."""
+    for structure in structures:
         try:
             get_model(structure, "compiled")  # the key Simulator asks with (lru_cache tells them apart)
         except Exception:  # noqa: BLE001 - a task that needs this model reports the problem itself
             pass
+    return os.getpid()
 
 
 def worker_ready() -> int:

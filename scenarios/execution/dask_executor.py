@@ -17,6 +17,8 @@ import threading
 import time
 from concurrent.futures import Executor, Future
 
+from crosswind.symbolic.batch import preload_models
+
 from ..errors import UsageError
 
 
@@ -61,6 +63,13 @@ def _handshake(address: str, timeout_s: float) -> None:
         raise UsageError(f"--dask {address}: expected a Dask scheduler, found a {kind}")
 
 
+def _preload(client) -> None:
+    try:
+        client.run(preload_models)
+    except Exception:  # noqa: BLE001 - a worker that did not preload loads the model with its first task
+        pass
+
+
 class ClusterLost(RuntimeError):
     """The Dask scheduler or all of its workers went away; completed results are kept."""
 
@@ -102,6 +111,8 @@ class DaskExecutor(Executor):
             first = str(exc).splitlines()[0][:120] if str(exc) else "no answer"
             raise UsageError(f"--dask {address}: no Dask scheduler answers there within {timeout_s:g} s "
                              f"({type(exc).__name__}: {first})") from None
+        # every worker there now loads the model once, before its first task (best effort, in the background)
+        threading.Thread(target=_preload, args=(client,), name="crosswind-dask-preload", daemon=True).start()
         return cls(client, own=True, wait_for_workers_s=wait_for_workers_s, poll_s=poll_s)
 
     # ---------------------------------------------------------------- Executor

@@ -30,8 +30,9 @@ from .structure import ModelStructure
 
 N_WHEELS = len(WHEEL_LOADS)
 SOURCE = "crosswind_lanes.c"
-#: the vector math comes from glibc's libmvec; CW_NO_MVEC builds the scalar-call fallback
-LANE_FLAGS = (*CFLAGS, "-fopenmp-simd", "-fno-trapping-math")
+#: the vector math comes from glibc's libmvec (CW_NO_MVEC: the scalar-call fallback); 512-bit vectors where the
+#: CPU has them (GCC prefers 256 by default; a block of 8 lanes then fills one register: B7 3.9x -> 4.7-5x)
+LANE_FLAGS = (*CFLAGS, "-fopenmp-simd", "-fno-trapping-math", "-mprefer-vector-width=512")
 
 _MARCH = r"""
 #define L {lanes}

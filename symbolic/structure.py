@@ -29,7 +29,8 @@ class Integration:
         return self.dt_s * self.substeps
 
     def describe(self) -> str:
-        return (f"RK4 at {self.dt_s * 1e3:g} ms, {self.substeps} steps per {self.macro_dt_s * 1e3:g} ms sample, "
+        steps = f"{self.substeps} step{'s' if self.substeps != 1 else ''}"
+        return (f"RK4 at {self.dt_s * 1e3:g} ms, {steps} per {self.macro_dt_s * 1e3:g} ms sample, "
                 f"chunks of {self.chunk_steps} samples")
 
 

@@ -5,14 +5,18 @@ from __future__ import annotations
 import hashlib
 import math
 import pickle
+import threading
 from collections import OrderedDict
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from .assessment import governing, lowpass, unloading
 from .conventions import COEFFICIENTS
-from .equilibrium import Equilibrium, solve_equilibrium
+from .ensemble import BatchAssessment, BatchMarch, assess, lane_march
+from .equilibrium import Equilibrium, solve_equilibrium, warm_equilibrium
 from .model import VehicleModel, get_model, structure_for
 from .parameters import MIN_SPEED_KMH, MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
 from .status import NO_EQUILIBRIUM_DQ_Q0, SimulationStatus
@@ -33,6 +37,9 @@ class SimulationSettings:
     integration: Integration = Integration()
     wind_points: int = 1  # points along the car the wind is averaged over
     backend: str = "compiled"  # compiled | vm
+    #: True: the path as it was before issue 18 (legacy generated code, DM calls, cold equilibria) -
+    #: kept callable only for benchmark B1's "before" variant
+    legacy: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,10 +85,12 @@ class Simulator:
         self.vehicle, self.env = vehicle, env
         self.wind = wind or default_wind_model()
         self.settings = settings
-        self.model = model or get_model(structure_for(vehicle, settings.integration), settings.backend)
+        self.model = model or get_model(structure_for(vehicle, settings.integration, settings.legacy),
+                                        settings.backend)
         self.q0_n = vehicle.static_wheel_load_n
         self.offsets_m = evaluation_offsets_m(vehicle.car_body.length_m, settings.wind_points)
         self._parameters: dict[OperatingPoint, np.ndarray] = {}
+        self._warm = threading.local()  # per thread: the last equilibrium of each point inside warm_starts()
 
     # ------------------------------------------------------------------
     def parameters(self, op: OperatingPoint) -> np.ndarray:
@@ -98,7 +107,8 @@ class Simulator:
         return {c: values[i] for i, c in enumerate(COEFFICIENTS)}
 
     def _check_table(self, gust_peak_ms: float, mean_wind_ms: float, p) -> None:
-        beta_max = max(float(self.model.functions["aero"](w, p)[1]) for w in (gust_peak_ms, mean_wind_ms))
+        aero = self.model.calls["aero"]
+        beta_max = max(float(np.asarray(aero(w, p)[1]).ravel()[0]) for w in (gust_peak_ms, mean_wind_ms))
         table = self.vehicle.model_coefficients()
         top = table.beta_deg[-1]
         if beta_max > top + 1e-9:
@@ -128,7 +138,7 @@ class Simulator:
         history = self.history(op, gust_peak_ms, seed)
         mean = history.equilibrium_wind_ms
         self._check_table(gust_peak_ms, mean, p)
-        eq = solve_equilibrium(self.model, p, mean, self.q0_n)
+        eq = self._start_equilibrium(op, p, mean)
         backend = self.model.backend
         if eq.status != SimulationStatus.OK:
             empty = np.zeros((2, 0))
@@ -156,6 +166,48 @@ class Simulator:
         return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, backend, t, wind, filtered,
                           raw, wheel, states)
 
+    @contextmanager
+    def warm_starts(self) -> Iterator[Simulator]:
+        """Inside the block, each equilibrium starts from the last one of its operating point.
+
+        A CWC search asks two to four neighbouring gusts of one point: Newton from the previous
+        equilibrium takes one or two iterations instead of eight.  The memory lives only as long as
+        the block, so a result depends on the block's own sequence of questions, never on what the
+        process simulated before (a resumed or parallel table equals a serial one bit for bit).
+        """
+        previous = getattr(self._warm, "last", None)
+        self._warm.last = {}
+        try:
+            yield self
+        finally:
+            self._warm.last = previous
+
+    def _start_equilibrium(self, op: OperatingPoint, p: np.ndarray, mean_wind_ms: float) -> Equilibrium:
+        """The equilibrium under the starting wind: warm (inside ``warm_starts``) when that converges."""
+        memory = getattr(self._warm, "last", None)
+        last = None if memory is None or self.settings.legacy else memory.get(op)
+        eq = None if last is None else warm_equilibrium(self.model, p, mean_wind_ms, self.q0_n, last)
+        if eq is None:
+            eq = solve_equilibrium(self.model, p, mean_wind_ms, self.q0_n)
+        if memory is not None and eq.status == SimulationStatus.OK:
+            memory[op] = eq.q
+        return eq
+
+    def march_batch(self, op: OperatingPoint, wind_ms: np.ndarray, x0: np.ndarray) -> BatchMarch:
+        """K histories through the batched compiled march (one call; the same scheme as ``integrate``).
+
+        ``wind_ms`` (K, n + 1): each history's wind on the macro-step grid; ``x0`` (K, 46) start
+        states, or one (46,) state for all (e.g. ``self.equilibrium(op, mean).state``).
+        """
+        check_operating_point(op)
+        return lane_march(self.model)(self.parameters(op), x0, wind_ms)
+
+    def assess_batch(self, op: OperatingPoint, wind_ms: np.ndarray, x0: np.ndarray) -> BatchAssessment:
+        """``march_batch`` with the assessment (ΔQ/Q0, filter, maximum) of every history."""
+        march = self.march_batch(op, wind_ms, x0)
+        return assess(march, self.q0_n, 1.0 / self.model.structure.macro_dt_s, self.env.filter_hz,
+                      self.env.filter_order)
+
     def time_grid_s(self, history: WindHistory, duration_s: float | None = None) -> np.ndarray:
         """Sample times of a run: a sample falls exactly on the history's alignment time (the gust peak).
 
@@ -181,7 +233,7 @@ class Simulator:
         n_steps = len(wind_ms) - 1
         n_calls = int(math.ceil(n_steps / n_chunk))
         padded = np.concatenate([wind_ms, np.full(n_calls * n_chunk + 1 - len(wind_ms), wind_ms[-1])])
-        chunk = self.model.functions["chunk"]
+        chunk = self.model.calls["chunk"]
         x = np.asarray(x0, dtype=float)
         loads = [np.asarray(wheel_loads0_n, dtype=float)[:, None]]
         states = [x[:, None]]

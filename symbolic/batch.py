@@ -20,11 +20,13 @@ import sys
 import threading
 import time
 import types
+import warnings
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future
 from multiprocessing import popen_spawn_posix
 
+from .codegen import one_line_warnings
 from .model import get_model
 from .structure import ModelStructure
 
@@ -132,6 +134,7 @@ def worker_start(parent_pid: int, preload: tuple[ModelStructure, ...] = ()) -> N
     layer's package would add seconds to every worker's start).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C for the whole run
+    warnings.formatwarning = one_line_warnings  # a cache fallback says so in one line, as in the parent
     _watch_parent(parent_pid)
     preload_models(preload)
 

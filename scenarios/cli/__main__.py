@@ -2,6 +2,6 @@
 
 import sys
 
-from .root import main
+from .root import console
 
-sys.exit(main())
+sys.exit(console())

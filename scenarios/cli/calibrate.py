@@ -71,15 +71,24 @@ def method_of(args) -> str:
             raise UsageError(f"--stage {args.stage} contradicts --method gradient (the gradient method is one step)")
         stage_only = [f"--{n}" for n in ("budget", "batch", "iterations", "seed") if getattr(args, n) is not None]
         if stage_only:
-            raise UsageError(f"{', '.join(stage_only)} apply to the staged method, not to --method gradient")
+            raise UsageError(f"{', '.join(stage_only)} {_verb(stage_only)} to the staged method, not to --method "
+                             "gradient")
         return method
     if gradient_only:
-        raise UsageError(f"{', '.join(gradient_only)} apply to --method gradient only")
+        raise UsageError(f"{', '.join(gradient_only)} {_verb(gradient_only)} to --method gradient only")
+    elsewhere = {"1": ("iterations",), "2": ("budget", "batch", "seed", "screening")}.get(args.stage, ())
+    other_stage = [f"--{n}" for n in elsewhere if getattr(args, n) is not None]
+    if other_stage:
+        raise UsageError(f"{', '.join(other_stage)} {_verb(other_stage)} to another stage than --stage {args.stage}")
     if args.stage is None:
         raise UsageError("give --stage 1|2|all, or --method gradient")
     if args.stage == "all" and args.screening is not None:
         raise UsageError("--screening names stage 1's input; --stage all runs its own screening into OUT/screening")
     return method
+
+
+def _verb(flags_given: list[str]) -> str:
+    return "applies" if len(flags_given) == 1 else "apply"
 
 
 def run(args) -> int:

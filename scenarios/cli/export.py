@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .. import api
 from ..errors import UsageError
-from ..outputs.outdir import check_output_dir, claimed, command_line
+from ..outputs.outdir import check_output_dir, claimed, command_line, refuse_held
 from ..runs.export import ExportRun
 from . import flags
 from .common import MEAN_WIND_RANGE_MS, operating_point, print_json, vehicle_file, within
@@ -64,6 +64,9 @@ def fmu_path(out: Path) -> Path:
     check_output_dir(path.parent if str(path.parent) else Path("."), "the folder of --out")
     if path.is_dir():
         raise UsageError(f"--out {path} is a folder, not a .fmu file")
+    if path.is_symlink():
+        raise UsageError(f"--out {path} is a symbolic link; name the .fmu file itself")
+    refuse_held(path)
     if path.exists() and not _our_fmu(path):
         raise UsageError(f"--out {path} exists and is not an FMU crosswind wrote; choose another file name")
     return path

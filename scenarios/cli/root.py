@@ -17,7 +17,7 @@ import importlib
 import os
 import signal
 import sys
-from importlib.metadata import PackageNotFoundError, version
+import warnings
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
@@ -80,14 +80,31 @@ def build_parser(argv: list[str]) -> tuple[argparse.ArgumentParser, object | Non
 
 
 def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version  # standard library; slow to import: only here
+
     try:
         return f"crosswind {version('crosswind')}"
     except PackageNotFoundError:
         return "crosswind (not installed)"
 
 
+def _one_line(message, category, filename, lineno, line=None) -> str:
+    text = str(message)
+    return f"{text}\n" if text.startswith("crosswind:") else f"{filename}:{lineno}: {category.__name__}: {text}\n"
+
+
+def console() -> int:
+    """The ``crosswind`` executable: ``main``, then signals arriving while the interpreter exits are ignored
+    (the outcome is decided and printed; a late Ctrl-C must not turn it into a traceback or a lost line)."""
+    code = main()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
-    """The console entry point: one line and an exit code for every outcome, never a traceback."""
+    """One line and an exit code for every outcome, never a traceback."""
+    warnings.formatwarning = _one_line
     previous = signal.signal(signal.SIGTERM, _terminate), signal.signal(signal.SIGINT, _interrupt)
     _SIGNALLED["interrupt"] = False
     argv = sys.argv[1:] if argv is None else list(argv)

@@ -55,6 +55,8 @@ def request(args) -> SimulateRequest:
     scenario = api.load_scenario(vehicle_file(args), args.wind)
     op = operating_point(args, scenario.env.default_cant_m)
     within("--gust-peak-ms", args.gust_peak_ms, GUST_RANGE_MS, "m/s")
+    if args.out is not None and args.model == "quasi-static":
+        raise UsageError("--out writes the multibody model's time series; the quasi-static model has none")
     return SimulateRequest(scenario, op, args.gust_peak_ms, args.model, args.backend, args.out)
 
 

@@ -81,11 +81,29 @@ def _shared(real: Path) -> bool:
     return any(real == held or held in real.parents for held in _HELD)
 
 
+def _crosswinds(folder: Path) -> bool:
+    """A folder crosswind wrote: its mark, or only folders crosswind wrote inside."""
+    if (folder / LOCK_NAME).exists():
+        return True
+    entries = list(folder.iterdir())
+    return bool(entries) and all(e.is_dir() and _crosswinds(e) for e in entries)
+
+
+def refuse_held(path: Path) -> None:
+    """A file about to be written inside a folder tree a live run holds is refused (``export fmu``)."""
+    for above in Path(path).resolve().parents:
+        holder = _holder(above / LOCK_NAME)
+        if holder:
+            raise UsageError(f"{_short(Path(path))} lies inside {_short(above)}, in use by {holder}; wait for it or "
+                             "choose another --out")
+
+
 def refuse_foreign(path: Path) -> None:
     """A folder with files but without crosswind's mark (its lock file) is a user's: never written into."""
     if not path.is_dir() or (path / LOCK_NAME).exists():
         return
-    found = sorted(p.name for p in path.iterdir() if not p.name.startswith(".crosswind-"))
+    found = sorted(p.name for p in path.iterdir() if not p.name.startswith(".crosswind-")
+                   and not (p.is_dir() and _crosswinds(p)))
     if found:
         shown = ", ".join(found[:3]) + (f" and {len(found) - 3} more" if len(found) > 3 else "")
         raise UsageError(f"output folder {_short(path)} holds files crosswind did not write ({shown}); "
@@ -124,13 +142,28 @@ def claimed(path: Path, command: str):
         refuse_foreign(real)
     except OSError as exc:  # a name too long, a folder that cannot be read
         raise UsageError(f"--out {_short(real)} cannot be written ({exc.strerror or exc})") from None
+    created = not real.exists()
     path = check_output_dir(path)
-    with _locked(path, command):
-        _HELD.add(real)
-        try:
-            yield path
-        finally:
-            _HELD.discard(real)
+    try:
+        with _locked(path, command):
+            _HELD.add(real)
+            try:
+                yield path
+            finally:
+                _HELD.discard(real)
+    finally:
+        if created:
+            _remove_if_unused(real)
+
+
+def _remove_if_unused(folder: Path) -> None:
+    """A folder this run created and left with nothing but its lock (a refusal, an early error) goes again."""
+    try:
+        if [p.name for p in folder.iterdir()] == [LOCK_NAME]:
+            (folder / LOCK_NAME).unlink()
+            folder.rmdir()
+    except OSError:
+        pass
 
 
 @contextmanager

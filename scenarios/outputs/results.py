@@ -141,10 +141,24 @@ def _verified(path: Path, key: str) -> dict[tuple, CwcPoint]:
         if records[i].strip() != _digest(line):
             raise Damaged(f"row {i} fails its checksum")
         point = _parse(next(csv.DictReader([lines[0], line])))
-        if point is None or (point.status == "ok" and (point.cwc_ms is None or not math.isfinite(point.cwc_ms))):
+        if point is None or not _plausible(point):
             raise Damaged(f"row {i} is not a valid result")
         out[point.key] = point
     return out
+
+
+def _plausible(p: CwcPoint) -> bool:
+    """A row a CWC search could have written: an operating point of the model's range, a finite CWC within
+    the search's reach, a margin that is the CWC minus the RCWC (a checksum can be recomputed; physics not)."""
+    if not (108.0 <= p.speed_kmh <= 600.0 and 0.0 <= p.wind_angle_deg <= 180.0 and 0.0 <= p.anc_ms2 <= 3.0):
+        return False
+    if p.status != "ok":
+        return True
+    if p.cwc_ms is None or not (math.isfinite(p.cwc_ms) and 0.0 < p.cwc_ms <= 150.0):
+        return False
+    if p.rcwc_ms is not None and (p.margin_ms is None or abs(p.margin_ms - (p.cwc_ms - p.rcwc_ms)) > 1e-3):
+        return False
+    return 1 <= p.simulations <= 1000
 
 
 def set_aside(path: Path, why: str) -> Path:
@@ -213,6 +227,9 @@ class ResultsWriter:
         self.path = Path(path)
         self.key = key
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        for target in (self.path, records_path(self.path)):
+            if target.is_symlink() or (target.exists() and not target.is_file()):
+                set_aside(target, "is not a results file")  # a folder or a link where the file goes
         self.rows: dict[tuple, CwcPoint] = dict(keep or {})
         self._rewrite(list(self.rows.values()))
         self._fh = self.path.open("a", newline="")
@@ -223,11 +240,14 @@ class ResultsWriter:
         records = [json.dumps({"key": self.key, "columns": list(COLUMNS)})] + [_digest(line) for line in lines[1:]]
         for target, text in ((self.path, lines), (records_path(self.path), records)):
             tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-            with tmp.open("w", newline="") as fh:
-                fh.write("".join(f"{line}\n" for line in text))
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, target)
+            try:
+                with tmp.open("w", newline="") as fh:
+                    fh.write("".join(f"{line}\n" for line in text))
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                os.replace(tmp, target)
+            finally:
+                tmp.unlink(missing_ok=True)
 
     def add(self, point: CwcPoint) -> None:
         self.rows[point.key] = point

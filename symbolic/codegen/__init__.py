@@ -39,6 +39,12 @@ def _warn(message: str) -> None:
     warnings.warn(f"crosswind: {message}", RuntimeWarning, stacklevel=3)
 
 
+def one_line_warnings(message, category, filename, lineno, line=None) -> str:
+    """``warnings.formatwarning`` for command-line processes: crosswind's warnings as the one line they say."""
+    text = str(message)
+    return f"{text}\n" if text.startswith("crosswind:") else f"{filename}:{lineno}: {category.__name__}: {text}\n"
+
+
 def load_or_vm(functions: list[ca.Function], backend: str = "compiled", flags: tuple[str, ...] | None = None
                ) -> tuple[dict[str, ca.Function], str, Path | None]:
     """Compiled functions when asked and possible; CasADi's VM otherwise (with a warning)."""
@@ -59,6 +65,6 @@ def load_or_vm(functions: list[ca.Function], backend: str = "compiled", flags: t
     return {f.name(): f for f in functions}, "vm", None
 
 
-__all__ = ["CFLAGS", "LEGACY_CFLAGS", "Compiler", "CompilerUnavailable", "LIBRARY", "SOURCE_STEM", "cache", "cache_dir",
+__all__ = ["one_line_warnings", "CFLAGS", "LEGACY_CFLAGS", "Compiler", "CompilerUnavailable", "LIBRARY", "SOURCE_STEM", "cache", "cache_dir",
            "cached_entry", "compiled_functions", "compiler_path", "find_compiler", "generate_sources",
            "library_key", "load_or_vm", "private_entry", "valid_entry"]

@@ -11,6 +11,7 @@ Build folders of killed builds are removed by the next build.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import json
 import os
@@ -140,6 +141,9 @@ def cached_entry(functions: list[ca.Function], compiler: Compiler, root: Path, g
 
 def private_entry(functions: list[ca.Function], compiler: Compiler) -> Path:
     """A build in a private temporary folder, for when the cache cannot be used."""
-    folder = Path(tempfile.mkdtemp(prefix="crosswind-private-")) / "entry"
+    root = Path(tempfile.mkdtemp(prefix="crosswind-private-"))
+    # the library stays mapped while this process runs; nothing of it is left once the process ends
+    atexit.register(shutil.rmtree, root, True)
+    folder = root / "entry"
     build_entry(functions, compiler, folder, library_key(functions, compiler))
     return folder

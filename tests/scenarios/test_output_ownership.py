@@ -109,3 +109,33 @@ def test_runs_one_command_nests_share_its_claim(tmp_path):
     with pytest.raises(UsageError):
         with claimed(Path(""), "empty"):
             pass
+
+
+def test_export_fmu_inside_a_held_tree_or_through_a_link_is_refused(tmp_path, capsys):
+    held = tmp_path / "run"
+    child = _hold(held)
+    try:
+        assert main(["export", "fmu", "--out", str(held / "v.fmu")]) == 2
+        assert "in use by" in _one_line(capsys.readouterr().err)
+    finally:
+        child.kill()
+        child.wait()
+        child.stdout.close()
+    link = tmp_path / "link.fmu"
+    link.symlink_to(tmp_path / "nowhere.fmu")
+    assert main(["export", "fmu", "--out", str(link)]) == 2
+    assert "symbolic link" in _one_line(capsys.readouterr().err) and not (tmp_path / "nowhere.fmu").exists()
+
+
+def test_a_refused_run_leaves_no_folder_behind(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert main(["calibrate", "--stage", "2", "--out", str(out), "--workers", "1"]) == 2  # no stage 1 to read
+    capsys.readouterr()
+    assert not (out / "stage2").exists()
+
+
+def test_a_folder_holding_only_crosswinds_subfolders_is_crosswinds(tmp_path):
+    (tmp_path / "R" / "sub").mkdir(parents=True)
+    (tmp_path / "R" / "sub" / LOCK_NAME).write_text("")
+    with claimed(tmp_path / "R", "test") as folder:
+        assert folder.is_dir()

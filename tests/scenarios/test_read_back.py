@@ -96,3 +96,31 @@ def test_stage_2_refuses_a_stage_1_summary_it_cannot_trust_in_one_line(tmp_path,
     assert main(["calibrate", "--stage", "2", "--out", str(out), "--workers", "1", "--iterations", "1"]) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert any("set aside" in line for line in err) and "checksum" in err[-1] and "--stage 1" in err[-1]
+
+
+def test_a_forged_row_with_a_recomputed_checksum_is_still_refused(reference, tmp_path, capsys):
+    import hashlib
+
+    out = tmp_path / "cwc"
+    assert main([*CWC, "--out", str(out)]) == 0
+    lines = (out / "cwc.csv").read_text().splitlines()
+    cells = lines[2].split(",")
+    cells[4] = cells[-1] = "1e300"  # a CWC no search reaches, its checksum recomputed as a forger would
+    lines[2] = ",".join(cells)
+    (out / "cwc.csv").write_text("\n".join(lines) + "\n")
+    records = records_path(out / "cwc.csv").read_text().splitlines()
+    records[2] = hashlib.sha256(lines[2].encode()).hexdigest()
+    records_path(out / "cwc.csv").write_text("\n".join(records) + "\n")
+    capsys.readouterr()
+    assert main([*CWC, "--out", str(out), "--resume"]) == 0
+    assert "not a valid result" in capsys.readouterr().err
+    assert _table(out / "cwc.csv") == reference
+
+
+def test_a_results_path_that_is_a_folder_is_set_aside_not_a_dead_end(reference, tmp_path, capsys):
+    out = tmp_path / "cwc"
+    (out / "cwc.csv").mkdir(parents=True)
+    (out / ".crosswind.lock").write_text("")
+    assert main([*CWC, "--out", str(out)]) == 0
+    assert "set aside" in capsys.readouterr().err and _table(out / "cwc.csv") == reference
+    assert not list(out.glob(".cwc.csv.*.tmp"))

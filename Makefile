@@ -55,6 +55,8 @@ bench: setup
 	$(PY) benchmarks/b4_export.py
 	$(PY) benchmarks/b5_line_risk.py
 	$(PY) benchmarks/b6_gradient.py
+	$(PY) benchmarks/b7_batch.py
+	$(PY) benchmarks/b8_reference_check.py
 
 lint: setup
 	$(VENV)/bin/ruff check .

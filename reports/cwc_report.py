@@ -132,13 +132,14 @@ def cwc_report_data(run_name: str, scenario, grid, targets, result, which: str, 
                          result.wall_s, result.computed, result.simulations, executor)
 
 
-def cwc_table_figures(vehicle_name: str, rows: list[dict], beta_deg: np.ndarray, model_curves: dict, table,
-                      out_dir: Path) -> dict[str, Path]:
-    """The six-panel CWC figure and the coefficient curves (model spline over the table points)."""
-    return {
-        "cwc": figures.cwc_panels({vehicle_name: rows}, out_dir / "cwc.png"),
-        "coefficients": figures.coefficient_curves(
-            beta_deg, {f"{table.name} (model spline)": model_curves}, out_dir / "coefficients.png",
-            {"beta_deg": table.beta_deg} | {c: np.asarray(v) for c, v in table.curves.items()},
-            f"Aerodynamic coefficients ({table.provenance.status})"),
-    }
+def cwc_table_figure(vehicle_name: str, rows: list[dict], out_dir: Path) -> Path:
+    """The six-panel CWC figure (Figure 2 layout) of one vehicle's table."""
+    return figures.cwc_panels({vehicle_name: rows}, out_dir / "cwc.png")
+
+
+def coefficients_figure(beta_deg: np.ndarray, model_curves: dict, table, out_dir: Path) -> Path:
+    """The coefficient curves as the model uses them (C1 spline) over the table points."""
+    return figures.coefficient_curves(
+        beta_deg, {f"{table.name} (model spline)": model_curves}, out_dir / "coefficients.png",
+        {"beta_deg": table.beta_deg} | {c: np.asarray(v) for c, v in table.curves.items()},
+        f"Aerodynamic coefficients ({table.provenance.status})")

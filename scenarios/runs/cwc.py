@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from crosswind.reports import figures
-from crosswind.reports.cwc_report import cwc_report, cwc_report_data, cwc_table_figures
+from crosswind.reports.cwc_report import coefficients_figure, cwc_report, cwc_report_data, cwc_table_figure
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.grid import Grid, TargetSet
@@ -118,9 +118,17 @@ def cwc_table(scenario: Scenario, grid: Grid, targets: TargetSet, which: str = "
     executor = executor or SerialExecutor()
     job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings, tolerance_ms, bracket_top_ms)
     csv_path = None if out_dir is None else Path(out_dir) / "cwc.csv"
-    ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
-    wall = time.perf_counter() - t0
-    figs = {} if out_dir is None else cwc_figures(scenario, ordered, Path(out_dir))
+    beside = out_dir is not None and not isinstance(executor, SerialExecutor)
+    with ThreadPoolExecutor(1) as drawing:
+        # the coefficient figure needs no CWC: drawn while the workers compute the table (this process waits);
+        # in-process work draws it after, never two threads in the compiled model at once
+        coefficients = drawing.submit(coefficient_figure, scenario, Path(out_dir)) if beside else None
+        ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
+        wall = time.perf_counter() - t0
+        figs = {} if out_dir is None else {"cwc": cwc_table_figure(scenario.vehicle.name, rows_of(ordered),
+                                                                   Path(out_dir)),
+                                           "coefficients": coefficients.result() if beside else
+                                           coefficient_figure(scenario, Path(out_dir))}
     result = CwcRun(ordered, csv_path, figs, None, wall, sum(p.simulations for p in ordered), computed,
                     f"{targets.name} ({targets.provenance.status})", scenario.vehicle.name)
     if out_dir is not None and report:
@@ -141,8 +149,7 @@ def rows_of(points: list[CwcPoint]) -> list[dict]:
     return [dataclasses.asdict(p) for p in points]
 
 
-def cwc_figures(scenario: Scenario, points: list[CwcPoint], out_dir: Path) -> dict:
+def coefficient_figure(scenario: Scenario, out_dir: Path) -> Path:
     beta = np.linspace(0.0, 90.0, 181)
-    return cwc_table_figures(scenario.vehicle.name, rows_of(points), beta,
-                             scenario.simulator().coefficient_curves(beta), scenario.vehicle.final_coefficients(),
-                             out_dir)
+    return coefficients_figure(beta, scenario.simulator().coefficient_curves(beta),
+                               scenario.vehicle.final_coefficients(), out_dir)

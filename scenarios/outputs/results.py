@@ -17,12 +17,12 @@ import json
 import math
 import os
 import pickle
-import sys
-import time
 from pathlib import Path
 
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.status import CwcStatus
+
+from . import verified
 
 #: the columns of cwc.csv; ``cwc_unrounded_ms`` keeps full precision so that a resumed run is exact
 COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
@@ -163,14 +163,7 @@ def _plausible(p: CwcPoint) -> bool:
 
 def set_aside(path: Path, why: str) -> Path:
     """Rename a damaged results file (and its records) out of the way, saying so in one line."""
-    path = Path(path)
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    aside = path.with_name(f"{path.name}.damaged-{stamp}")
-    os.replace(path, aside)
-    if records_path(path).exists():
-        os.replace(records_path(path), records_path(aside))
-    print(f"crosswind: {path} {why}: set aside as {aside.name}; its points are computed again", file=sys.stderr)
-    return aside
+    return verified.set_aside(path, why, records_path, "its points are computed again")
 
 
 def resumable(path: Path, key: str, strict: bool = True) -> dict[tuple, CwcPoint]:

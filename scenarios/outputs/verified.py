@@ -8,6 +8,7 @@ import json
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from .outdir import atomic_write_text
@@ -51,10 +52,13 @@ def read_json(path: Path, key: str | None = None) -> dict | None:
     return data
 
 
-def set_aside(path: Path, why: str) -> Path:
+def set_aside(path: Path, why: str, beside: Callable[[Path], Path] = digest_path,
+              then: str = "it is computed again") -> Path:
+    """Rename a file that failed (and its record ``beside(path)``) out of the way, saying so in one line."""
+    path = Path(path)
     aside = path.with_name(f"{path.name}.damaged-{time.strftime('%Y%m%d-%H%M%S')}")
     os.replace(path, aside)
-    if digest_path(path).exists():
-        os.replace(digest_path(path), digest_path(aside))
-    print(f"crosswind: {path} {why}: set aside as {aside.name}; it is computed again", file=sys.stderr)
+    if beside(path).exists():
+        os.replace(beside(path), beside(aside))
+    print(f"crosswind: {path} {why}: set aside as {aside.name}; {then}", file=sys.stderr)
     return aside

@@ -38,6 +38,10 @@ SUBCOMMANDS = (
 )
 
 
+#: the subcommands whose runs continue with --resume
+RESUMABLE = frozenset({"cwc", "screen", "calibrate", "reference-check"})
+
+
 class Terminated(BaseException):
     """SIGTERM arrived: unwind like Ctrl-C (pools closed, files complete), then exit 143."""
 
@@ -109,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     _SIGNALLED["interrupt"] = False
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), "crosswind")
-    resumable = False
+    resumable = command in RESUMABLE  # known before the arguments are parsed (a Ctrl-C while importing)
     try:
         parser, module = build_parser(argv)
         args = parser.parse_args(argv)

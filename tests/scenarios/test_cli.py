@@ -113,3 +113,13 @@ def test_help_lists_every_subcommand_without_loading_the_numerical_stack():
             "print(module is None, 'casadi' in sys.modules, 'numpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60).stdout.split()
     assert out == ["True", "False", "False"]
+
+
+def test_resume_is_offered_exactly_by_the_subcommands_that_have_it():
+    from crosswind.scenarios.cli.root import RESUMABLE, SUBCOMMANDS, build_parser
+
+    for name, _, _ in SUBCOMMANDS:
+        parser, _ = build_parser([name])
+        sub = parser._subparsers._group_actions[0].choices[name]
+        has = any(a.dest == "resume" for a in sub._actions)
+        assert has == (name in RESUMABLE), name

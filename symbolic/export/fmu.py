@@ -117,6 +117,36 @@ def _pack(dae, files: dict, path: Path) -> None:
                 z.write(local, arc[2:] if arc.startswith("./") else arc)
 
 
+#: the compiler CasADi's shell importer runs, wrapped: when Ctrl-C stops it, the wrapper leaves a mark (CasADi
+#: waits for it through system(), which ignores the signal in this process and reports "Compilation failed")
+_WRAPPER = """#!/bin/sh
+trap 'touch "$0.interrupted"; exit 130' INT TERM
+"$CROSSWIND_FMU_CC" "$@"
+"""
+
+
+def _compile(dae, files: dict, work: Path) -> dict:
+    """``compile_fmu`` through the wrapper; KeyboardInterrupt where the compile was stopped by Ctrl-C."""
+    wrapper = work / "crosswind-cc"
+    wrapper.write_text(_WRAPPER)
+    wrapper.chmod(0o700)
+    options = {"include_dirs": [str(fmi3_include_dir())],
+               "compiler_options": {"compiler": str(wrapper), "linker": str(wrapper), "cleanup": False}}
+    previous = os.environ.get("CROSSWIND_FMU_CC")
+    os.environ["CROSSWIND_FMU_CC"] = shutil.which(os.environ.get("CC", "gcc")) or "gcc"
+    try:
+        return dict(dae.compile_fmu(files, options))
+    except RuntimeError:
+        if Path(f"{wrapper}.interrupted").exists():
+            raise KeyboardInterrupt() from None
+        raise
+    finally:
+        if previous is None:
+            os.environ.pop("CROSSWIND_FMU_CC", None)
+        else:
+            os.environ["CROSSWIND_FMU_CC"] = previous
+
+
 def build_fmu(vehicle: Vehicle, env: Environment, wind: WindModel, op: OperatingPoint, mean_wind_ms: float,
               path: Path, info: ExportInfo) -> FmuExport:
     """Write the FMU of ``vehicle`` to ``path``, at rest at ``op`` under ``mean_wind_ms``."""
@@ -135,7 +165,7 @@ def build_fmu(vehicle: Vehicle, env: Environment, wind: WindModel, op: Operating
             files = dict(dae.export_fmu({"no_warning": True}))
             xml = patch_description(Path("modelDescription.xml").read_text(), starts, "\n".join(info.lines()))
             Path("modelDescription.xml").write_text(xml)
-            files = dict(dae.compile_fmu(files, {"include_dirs": [str(fmi3_include_dir())]}))
+            files = _compile(dae, files, work)
             tmp = work / "out.fmu"
             _pack(dae, files, tmp)
         staged = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # beside the target: the rename is atomic

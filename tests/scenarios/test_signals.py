@@ -62,3 +62,18 @@ def test_ctrl_c_while_importing_is_one_line(tmp_path):
         pytest.skip("the command finished before the signal")
     assert child.returncode == 130 and len(lines) == 1 and "interrupted" in lines[0], stderr
     assert "--resume" not in lines[0]  # simulate has no --resume: none is offered
+
+
+def test_ctrl_c_while_the_fmu_is_compiled_is_an_interrupt_not_a_failure(tmp_path):
+    child = _start(["export", "fmu", "--out", str(tmp_path / "v.fmu")], tmp_path)
+    t0 = time.time()
+    while not subprocess.run(["pgrep", "-g", str(child.pid), "cc1"], capture_output=True).stdout:
+        if child.poll() is not None or time.time() - t0 > 120:
+            child.communicate()
+            pytest.skip("the compiler was not seen running")
+        time.sleep(0.05)
+    os.killpg(child.pid, signal.SIGINT)
+    _, stderr = child.communicate(timeout=120)
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert child.returncode == 130 and len(lines) == 1 and "interrupted" in lines[0], stderr
+    assert not (tmp_path / "v.fmu").exists()

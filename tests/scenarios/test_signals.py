@@ -53,10 +53,13 @@ def test_a_signal_while_workers_simulate_is_one_line(sig, code, word, tmp_path):
 
 
 def test_ctrl_c_while_importing_is_one_line(tmp_path):
-    child = _start(["simulate", "--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "30"], tmp_path)
-    time.sleep(0.3)  # the numerical stack is still being imported
-    os.killpg(child.pid, signal.SIGINT)
-    _, stderr = child.communicate(timeout=60)
+    for delay_s in (0.3, 0.6, 1.0):  # a loaded machine may still be in the interpreter's own start at 0.3 s
+        child = _start(["simulate", "--speed-kmh", "300", "--wind-angle-deg", "90", "--gust-peak-ms", "30"], tmp_path)
+        time.sleep(delay_s)  # the numerical stack is being imported
+        os.killpg(child.pid, signal.SIGINT)
+        _, stderr = child.communicate(timeout=60)
+        if "Fatal Python error" not in stderr:  # Python's start (site), before any code of crosswind ran
+            break
     lines = [line for line in stderr.splitlines() if line.strip()]
     if child.returncode == 0:  # the machine was fast enough to finish first: nothing to check
         pytest.skip("the command finished before the signal")

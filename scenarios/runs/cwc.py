@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from concurrent.futures import Executor, ThreadPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -118,17 +118,10 @@ def cwc_table(scenario: Scenario, grid: Grid, targets: TargetSet, which: str = "
     executor = executor or SerialExecutor()
     job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings, tolerance_ms, bracket_top_ms)
     csv_path = None if out_dir is None else Path(out_dir) / "cwc.csv"
-    beside = out_dir is not None and not isinstance(executor, SerialExecutor)
-    with ThreadPoolExecutor(1) as drawing:
-        # the coefficient figure needs no CWC: drawn while the workers compute the table (this process waits);
-        # in-process work draws it after, never two threads in the compiled model at once
-        coefficients = drawing.submit(coefficient_figure, scenario, Path(out_dir)) if beside else None
-        ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
-        wall = time.perf_counter() - t0
-        figs = {} if out_dir is None else {"cwc": cwc_table_figure(scenario.vehicle.name, rows_of(ordered),
-                                                                   Path(out_dir)),
-                                           "coefficients": coefficients.result() if beside else
-                                           coefficient_figure(scenario, Path(out_dir))}
+    ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
+    wall = time.perf_counter() - t0
+    figs = {} if out_dir is None else {"cwc": cwc_table_figure(scenario.vehicle.name, rows_of(ordered), Path(out_dir)),
+                                       "coefficients": coefficient_figure(scenario, Path(out_dir))}
     result = CwcRun(ordered, csv_path, figs, None, wall, sum(p.simulations for p in ordered), computed,
                     f"{targets.name} ({targets.provenance.status})", scenario.vehicle.name)
     if out_dir is not None and report:

@@ -33,7 +33,6 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-import scipy.fft
 
 from ..parameters import Provenance
 from .base import WindHistory, WindModel
@@ -226,7 +225,7 @@ class TurbulentWind(WindModel):
         for start in range(0, n_points, FFT_BLOCK_POINTS):
             stop = min(start + FFT_BLOCK_POINTS, n_points)
             block[: stop - start, 1: 1 + len(n)] = a[start:stop]
-            out[start:stop] = scipy.fft.irfft(block[: stop - start], n=n_time, axis=1)[:, :keep]
+            out[start:stop] = np.fft.irfft(block[: stop - start], n=n_time, axis=1)[:, :keep]  # NumPy 2 keeps float32
         return out
 
 

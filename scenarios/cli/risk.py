@@ -7,7 +7,9 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from crosswind.optimise.risk import Threshold
+from crosswind.optimise.risk.assess import DIRECTIONS
 
 from .. import api
 from ..errors import UsageError
@@ -93,27 +95,27 @@ def run(args) -> int:
 
 
 def show(r: RiskRun) -> None:
-    s = r.to_json()
-    w = s["worst"]
-    print(f"crosswind risk — line '{r.line.name}' ({r.line.provenance.status}), vehicle '{r.vehicle.name}': "
-          f"{len(r.sections)} sections, {r.vehicle.nodes} surface nodes ({r.vehicle.computed} computed now), "
-          f"{r.wall_s:.1f} s on {r.executor}")
-    print(f"  line total: {r.vehicle.risk.line_annual_exceedances:.3g} expected exceedances per year (both "
-          "directions)")
-    print(f"  worst: km {w['from_km']:g}-{w['to_km']:g} {w['direction']}, p = {w['p']:.3g} per passage")
+    risk, s, v = r.vehicle.risk, r.sections, r.vehicle
+    print(f"crosswind risk — line '{r.line.name}' ({r.line.provenance.status}), vehicle '{v.name}': "
+          f"{len(s)} sections, {v.nodes} surface nodes ({v.computed} computed now), {r.wall_s:.1f} s on {r.executor}")
+    print(f"  line total: {risk.line_annual_exceedances:.3g} expected exceedances per year (both directions)")
+    d, i = risk.worst()
+    print(f"  worst: km {s.from_km[i]:g}-{s.to_km[i]:g} {DIRECTIONS[d]}, p = {risk.p_per_passage[d, i]:.3g} per passage")
     if r.compare is not None:
         print(f"  compared vehicle '{r.compare.name}': {r.compare.risk.line_annual_exceedances:.3g} exceedances per "
               "year")
     if r.threshold is not None:
-        print(f"  threshold {r.threshold.describe()}: {len(s['over_threshold'])} section-directions over it")
-        for o in s["over_threshold"]:
-            v, gap = o["restricted_speed_kmh"], o["sectors_not_assessed_there"]
-            print(f"    km {o['from_km']:g}-{o['to_km']:g} {o['direction']}: "
-                  + (f"restrict to {v:g} km/h" if v is not None else "not met even at the floor")
+        over = np.argwhere(risk.over(r.threshold))
+        print(f"  threshold {r.threshold.describe()}: {len(over)} section-directions over it")
+        for j, k in over:
+            speed, gap = v.restricted_kmh[j, k], int(v.restricted_unassessed[j, k])
+            print(f"    km {s.from_km[k]:g}-{s.to_km[k]:g} {DIRECTIONS[j]}: "
+                  + (f"restrict to {speed:g} km/h" if np.isfinite(speed) else "not met even at the floor")
                   + (f" ({gap} wind sectors not assessed at that speed)" if gap else ""))
-    if s["nodes_not_assessed"]:
-        print(f"  {s['nodes_not_assessed']} surface nodes beyond the coefficient table (not assessed: a gap, "
-              f"not a zero risk); {s['unassessed_sector_rows']} section-directions touch one")
+    missing = len(v.not_assessed())
+    if missing:
+        print(f"  {missing} surface nodes beyond the coefficient table (not assessed: a gap, not a zero risk); "
+              f"{int((risk.unassessed_sectors > 0).sum())} section-directions touch one")
     print(f"  results: {r.csv}")
     for fig, path in r.figures.items():
         print(f"  figure ({fig}): {path}")

@@ -156,3 +156,24 @@ def test_an_unwritable_cache_builds_privately_with_a_warning(monkeypatch, tmp_pa
         loaded, backend, path = codegen.load_or_vm(_functions(13.0))
     assert backend == "compiled" and "crosswind-private-" in str(path)
     _check(loaded, _functions(13.0))
+
+
+def test_a_private_build_leaves_nothing_behind_once_the_process_ends(tmp_path):
+    import subprocess
+    import sys
+
+    blocked = tmp_path / "not-a-folder"
+    blocked.write_text("a file where the cache should be\n")
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    code = ("from crosswind.scenarios.inputs import load_scenario\n"
+            "from crosswind.symbolic import OperatingPoint\n"
+            "r = load_scenario().simulator().simulate(OperatingPoint.from_kmh(300, 90), 30.0)\n"
+            "print(r.backend, round(r.max_dq_q0, 6))\n")
+    env = {**__import__("os").environ, "CROSSWIND_CACHE": str(blocked / "cache"), "TMPDIR": str(temp)}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[0] == "compiled"  # built privately, used, then removed at exit
+    warning = [line for line in done.stderr.splitlines() if "private temporary folder" in line]
+    assert len(warning) == 1
+    assert not list(temp.glob("crosswind-private-*"))

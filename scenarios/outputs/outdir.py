@@ -135,7 +135,9 @@ def claimed(path: Path, command: str):
         raise UsageError("--out must name a folder, found an empty text")
     real = Path(path).resolve()
     if _shared(real):  # a run nested in this command's own claim (a stage of --stage all, say)
-        yield check_output_dir(path)
+        folder = check_output_dir(path)
+        (folder / LOCK_NAME).touch()  # the mark: a later run of that stage alone finds the folder crosswind's
+        yield folder
         return
     try:
         refuse_nested(real)

@@ -139,3 +139,11 @@ def test_a_folder_holding_only_crosswinds_subfolders_is_crosswinds(tmp_path):
     (tmp_path / "R" / "sub" / LOCK_NAME).write_text("")
     with claimed(tmp_path / "R", "test") as folder:
         assert folder.is_dir()
+
+
+def test_a_nested_run_marks_its_folder_so_a_later_run_of_it_alone_may_write_there(tmp_path):
+    with claimed(tmp_path / "all", "outer"):
+        with claimed(tmp_path / "all" / "stage1", "inner") as inner:
+            (inner / "summary.json").write_text("{}")
+    with claimed(tmp_path / "all" / "stage1", "stage 1 alone") as again:  # not refused as a user's folder
+        assert (again / LOCK_NAME).exists()

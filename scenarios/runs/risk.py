@@ -71,6 +71,10 @@ class RiskRun:
         """risk.csv's rows: one per section and direction (up first, then down)."""
         return rows_of(self.line, self.sections, self.vehicle, self.compare)
 
+    def plot(self, out_dir: Path) -> dict:
+        """The run's figures (along the line, wind roses, CWC surfaces) drawn into ``out_dir``: kind -> path."""
+        return risk_run_figures(self.line, self.sections, self.vehicle, self.compare, self.threshold, Path(out_dir))
+
     def to_json(self) -> dict:
         risk, s = self.vehicle.risk, self.sections
         d, i = risk.worst()

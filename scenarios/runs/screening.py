@@ -52,6 +52,11 @@ class ScreeningRun:
         """The rows of morris.csv (numbers unrounded; the CSV writes them to 6 significant digits)."""
         return screening_rows(self.result, self.retained)
 
+    def plot(self, path: Path) -> Path:
+        """μ* of every candidate as bars, the retained ones marked (the screening's figure)."""
+        return figures.mu_star_bars(self.result.rows(), self.retained, Path(path),
+                                    f"Morris screening, r = {self.result.trajectories}")
+
 
 CSV_HEADER = ["rank", "name", "mu_star", "mu", "sigma", "mu_star_conf", "retained"]
 

@@ -87,3 +87,19 @@ def test_the_readmes_python_examples_run_as_written(index, tmp_path):
     script.write_text(_readme_python_blocks()[index])
     r = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
+
+
+def test_screening_and_risk_results_plot_their_figures(tmp_path):
+    import crosswind as cw
+    import yaml
+
+    from .test_risk_cli import LINE
+
+    screening = cw.screen(out=tmp_path / "screening", trajectories=2, model="quasi-static")
+    assert len(screening.rows()) == 24 and screening.plot(tmp_path / "bars.png").stat().st_size > 1000
+    line = tmp_path / "line.yaml"
+    line.write_text(yaml.safe_dump(LINE, sort_keys=False))
+    run = cw.risk(line, out=tmp_path / "risk", report=False)
+    drawn = run.plot(tmp_path / "figures")
+    assert {"along_line", "surface"} <= set(drawn) and all(p.stat().st_size > 1000 for p in drawn.values())
+    assert len(run.rows()) == 2 * len(LINE["sections"])

@@ -69,7 +69,15 @@ def wind_samples_ms(sim: Simulator, wind: TurbulentWind, op: OperatingPoint, mea
 
 def integrate_histories(sim: Simulator, op: OperatingPoint, x0: np.ndarray, wheel_loads0_n: np.ndarray,
                         winds_ms: np.ndarray) -> list[np.ndarray]:
-    """Wheel loads (8 × samples) of each row of ``winds_ms`` from the state x0 (the batched call goes here)."""
+    """Wheel loads (8 × samples) of each row of ``winds_ms`` from the state x0: every history in one call of
+    the batched compiled march (structure of arrays, issue 18), not one Python call each."""
+    march = sim.march_batch(op, np.ascontiguousarray(winds_ms, dtype=float), x0)
+    return [march.wheel_loads_n[k] for k in range(len(winds_ms))]
+
+
+def integrate_one_by_one(sim: Simulator, op: OperatingPoint, x0: np.ndarray, wheel_loads0_n: np.ndarray,
+                         winds_ms: np.ndarray) -> list[np.ndarray]:
+    """The same through one ``integrate`` call per history (the reference the batched march is tested on)."""
     p = sim.parameters(op)
     return [sim.integrate(p, x0, row, wheel_loads0_n)[0] for row in winds_ms]
 

@@ -69,3 +69,23 @@ def test_median_gust_equivalent_cwc_is_near_the_deterministic_one(sim, turbulent
     assert 0.5 <= ratio <= 1.5
     assert c.low_ms <= c.mean_wind_ms <= c.high_ms
     assert min(lv.p_exceed for lv in curve.levels) < 0.5 < max(lv.p_exceed for lv in curve.levels)
+
+
+def test_records_go_through_the_batched_march_and_equal_one_call_each():
+    from crosswind.scenarios.inputs import load_scenario
+    from crosswind.symbolic.turbulent_run import integrate_histories, integrate_one_by_one
+    from crosswind.symbolic.wind.turbulent import TurbulentWind
+
+    scenario = load_scenario()
+    sim = scenario.simulator()
+    op = OperatingPoint.from_kmh(300, 90)
+    wind = TurbulentWind(record_s=5.0, run_in_s=1.0)
+    eq = sim.equilibrium(op, 20.0)
+    keys = record_keys(3, op, 20.0, range(4))
+    winds = wind_samples_ms(sim, wind, op, 20.0, keys)
+    batched = integrate_histories(sim, op, eq.state, eq.wheel_loads_n, winds)
+    single = integrate_one_by_one(sim, op, eq.state, eq.wheel_loads_n, winds)
+    assert len(batched) == len(single) == 4
+    for b, s in zip(batched, single, strict=True):
+        assert b.shape == s.shape
+        assert np.max(np.abs(b - s)) <= 1e-6 * np.max(np.abs(s))

@@ -20,7 +20,7 @@ from pathlib import Path
 from crosswind.optimise.risk import Threshold
 from crosswind.symbolic.parameters import OperatingPoint
 
-from .execution.executors import LocalExecutor
+from .execution.executors import LocalExecutor, SerialExecutor
 from .inputs import (
     DEFAULT_CALIBRATION,
     DEFAULT_RUN,
@@ -176,5 +176,5 @@ def _calibration(path: Path | None, vehicle: Path | None):
     return load_calibration(path or DEFAULT_CALIBRATION, vehicle=vehicle)
 
 
-def _serial():
-    return cwc_run.SerialExecutor()
+def _serial() -> SerialExecutor:
+    return SerialExecutor()

@@ -12,7 +12,7 @@ from .kinds import SCHEMA_KINDS, schema_text
 from .line_files import DEFAULT_LINE, load_climate, load_line
 from .loader import DATA, DEFAULT_VEHICLE, DEFAULT_WIND, load_coefficients, load_vehicle, load_wind
 from .runfile import DEFAULT_RUN, RunSpec, load_run
-from .scenario import Scenario, load_scenario, quasi_static_point, simulate_point
+from .scenario import Scenario, load_scenario
 from .screening_result import read_screening
 from .tables import load_grid, load_targets
 from .yamlio import read_yaml
@@ -21,5 +21,5 @@ __all__ = ["DATA", "DEFAULT_CALIBRATION", "DEFAULT_LINE", "DEFAULT_RUN", "DEFAUL
            "OPERATING_LIMITS", "SCHEMA_KINDS", "CalibrationSpec", "RunSpec", "Scenario", "ScenarioError",
            "ScreeningSpec", "check_keys", "check_operating_value", "load_calibration", "load_climate",
            "load_coefficients", "load_grid", "load_line", "load_run", "load_scenario", "load_targets", "load_vehicle",
-           "load_wind", "number", "operating_problem", "quasi_static_point", "read_screening", "read_yaml",
-           "schema_text", "simulate_point", "whole_number"]
+           "load_wind", "number", "operating_problem", "read_screening", "read_yaml",
+           "schema_text", "whole_number"]

@@ -6,9 +6,8 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-from crosswind.symbolic import quasistatic
-from crosswind.symbolic.parameters import Environment, OperatingPoint, Vehicle
-from crosswind.symbolic.simulate import GustResult, SimulationSettings, Simulator
+from crosswind.symbolic.parameters import Environment, Vehicle
+from crosswind.symbolic.simulate import SimulationSettings, Simulator
 from crosswind.symbolic.wind import WindModel
 
 from .loader import DEFAULT_VEHICLE, DEFAULT_WIND, load_coefficients, load_vehicle, load_wind
@@ -52,12 +51,3 @@ def load_scenario(vehicle_file: str | Path | None = None, wind_file: str | Path 
     if coefficients_file is not None:
         vehicle = dataclasses.replace(vehicle, aerodynamics=load_coefficients(coefficients_file))
     return Scenario(vehicle, wind, env, points, str(vehicle_file), str(wind_file))
-
-
-def simulate_point(scenario: Scenario, op: OperatingPoint, gust_peak_ms: float, backend: str = "compiled") -> GustResult:
-    return scenario.simulator(backend).simulate(op, gust_peak_ms)
-
-
-def quasi_static_point(scenario: Scenario, op: OperatingPoint, gust_peak_ms: float):
-    """Quasi-static three-mass estimate with the gust peak as a steady wind."""
-    return quasistatic.unloading(scenario.vehicle, scenario.env, op, gust_peak_ms)

@@ -76,3 +76,9 @@ def write_run(path: Path, name: str, vehicle: Path, wind: Path, grid: Path, targ
            "search": {"tolerance_ms": tolerance_ms, "bracket_top_ms": bracket_top_ms},
            "outputs": {"directory": output_dir, "report": True}}
     return atomic_write_text(Path(path), yaml.safe_dump(doc, sort_keys=False))
+
+
+def derived_coefficients(base: Vehicle, what: str) -> Provenance:
+    """The provenance of a derived vehicle's coefficient table: the baseline's, with ``what`` applied."""
+    return Provenance(f"'{base.aerodynamics.name}' with {what} applied; {base.aerodynamics.provenance.source}",
+                      base.aerodynamics.provenance.status)

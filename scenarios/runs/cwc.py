@@ -63,11 +63,6 @@ class CwcRun:
         return figures.cwc_panels({self.vehicle or "vehicle": rows_of(self.points)}, Path(path))
 
 
-def cwc_job(run: RunSpec, scenario: Scenario) -> CwcJob:
-    return CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings, run.tolerance_ms,
-                  run.bracket_top_ms)
-
-
 def compute_table(job: CwcJob, points: list, targets: TargetSet, csv_path: Path | None, executor: Executor,
                   resume: bool, progress: bool = False, key: str | None = None) -> tuple[list[CwcPoint], int]:
     """CWCs of ``points`` into ``csv_path`` as they finish; (requested rows in grid order, points computed now).

@@ -36,7 +36,7 @@ from crosswind.symbolic.parameters import Provenance
 from ..inputs import DEFAULT_CALIBRATION, DEFAULT_LINE, CalibrationSpec, load_calibration, load_line, load_scenario
 from ..outputs.outdir import atomic_write_text, owns_output
 from ..outputs.progress import progress_bar
-from ..outputs.writer import calibration_record, write_run, write_vehicle
+from ..outputs.writer import calibration_record, derived_coefficients, write_run, write_vehicle
 from .risk import VehicleRisk, vehicle_risk
 
 DEFAULT_VARIANTS = 20
@@ -185,8 +185,7 @@ def variant_provenance(spec: CalibrationSpec, settings: VariantSettings, draw, n
         f"{draw.distance:.4f} (unit cube) to CWC >= RCWC + {settings.margin_ms:g} m/s at the {n_points} required "
         f"points of '{spec.targets.name}' ({spec.targets.provenance.status}); inherits the baseline "
         f"'{base.name}' data.", "illustrative")
-    coef = Provenance(f"'{base.aerodynamics.name}' with the variant's scale factors applied; "
-                      f"{base.aerodynamics.provenance.source}", base.aerodynamics.provenance.status)
+    coef = derived_coefficients(base, "the variant's scale factors")
     return prov, coef
 
 

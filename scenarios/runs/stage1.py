@@ -24,7 +24,7 @@ from ..outputs.outdir import atomic_write_text, owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
 from ..outputs.verified import read_json, write_json
-from ..outputs.writer import calibration_record, write_run, write_vehicle
+from ..outputs.writer import calibration_record, derived_coefficients, write_run, write_vehicle
 
 
 @dataclass(frozen=True)
@@ -77,8 +77,7 @@ def calibrated_provenance(spec: CalibrationSpec, stage: str, detail: str) -> tup
         f"crosswind {stage} calibration ({spec.file.name}, {detail}, {datetime.date.today().isoformat()}) of "
         f"'{base.name}' against target set '{spec.targets.name}' ({spec.targets.provenance.status}): inherits the "
         f"baseline's data and the targets' provenance.", "illustrative")
-    coef = Provenance(f"'{base.aerodynamics.name}' with the {stage} factors applied; "
-                      f"{base.aerodynamics.provenance.source}", base.aerodynamics.provenance.status)
+    coef = derived_coefficients(base, f"the {stage} factors")
     return prov, coef
 
 

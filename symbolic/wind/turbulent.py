@@ -36,6 +36,7 @@ import numpy as np
 
 from ..parameters import Provenance
 from .base import WindHistory, WindModel
+from .chinese_hat import ChineseHatGust
 
 #: von Kármán constant of the along-wind spectrum n·S/σ² = 4f/(1 + 70.8 f²)^(5/6), f = n·L_u/U
 VON_KARMAN_B = 70.8
@@ -134,6 +135,15 @@ class TurbulentWind(WindModel):
                 f"{self.period_s:g} s period up to {self.cutoff_hz:g} Hz; {admittance}); "
                 f"records of {self.run_in_s:g} s run-in + {self.record_s:g} s assessed; "
                 f"gust factor {self.gust_factor():g} (A {self.peak_factor:g})")
+
+    def deterministic_twin(self) -> ChineseHatGust:
+        """The Chinese-hat gust of the same A, I_u and C (its other constants the embedded file's): the
+        deterministic CWC "of the same settings" a probabilistic one is set beside (stochastic-wind.md §1)."""
+        return ChineseHatGust(name=f"chinese-hat twin of {self.name}", peak_factor=self.peak_factor,
+                              turbulence_intensity=self.turbulence_intensity, decay_constant=self.decay_constant,
+                              provenance=Provenance(f"Chinese hat sharing A, I_u and C with {self.name}; n̄, "
+                                                    "start fraction and tail of the embedded gust file",
+                                                    "reconstructed"))
 
     def constants(self) -> dict[str, float]:
         return {k: getattr(self, k) for k in self.UPPER}

@@ -252,6 +252,11 @@ def bootstrap_cwc(params: GumbelLinear, mean_wind_ms, maxima, censored, limit: f
     return out
 
 
+def column_tag(p: float) -> str:
+    """The CSV column prefix of probability p: 0.5 -> 'cwc_p50', 0.01 -> 'cwc_p1', 0.025 -> 'cwc_p2_5'."""
+    return f"cwc_p{p * 100:g}".replace(".", "_")
+
+
 @dataclass(frozen=True)
 class FragilityCurve:
     """P(max ΔQ/Q0 > limit | U) of one operating point, with its data, verdict and probabilistic CWCs."""
@@ -309,7 +314,7 @@ class FragilityCurve:
         """The CWC CSV's columns of every requested p, e.g. ``cwc_p50_mean_ms`` … ``cwc_p50_gust_equivalent_ms``."""
         out = {}
         for c in self.cwcs:
-            tag = f"cwc_p{c.probability * 100:g}".replace(".", "_")
+            tag = column_tag(c.probability)
             out.update({f"{tag}_mean_ms": c.mean_wind_ms, f"{tag}_low_ms": c.low_ms, f"{tag}_high_ms": c.high_ms,
                         f"{tag}_gust_equivalent_ms": c.gust_equivalent_ms})
         return out

@@ -68,13 +68,29 @@ def _required_bands(rows: list[dict]) -> list[tuple[float, float]]:
     return [(a - 5.0, b + 5.0) for a, b in bands]
 
 
-def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Path:
+def _band(ax, rows: list[dict], cond: tuple, color: str) -> None:
+    """A shaded interval (rows with ``low_ms``, ``high_ms``) over the speeds of one condition."""
+    pts = sorted((r for r in rows if (r["anc_ms2"], r["wind_angle_deg"]) == cond and r["low_ms"] is not None
+                  and r["high_ms"] is not None), key=lambda r: r["speed_kmh"])
+    if len(pts) == 1:  # one speed: an error bar, not a band of zero width
+        ax.errorbar([pts[0]["speed_kmh"]], [0.5 * (pts[0]["low_ms"] + pts[0]["high_ms"])],
+                    yerr=[[0.5 * (pts[0]["high_ms"] - pts[0]["low_ms"])]], color=color, capsize=4, lw=1.0)
+    elif pts:
+        ax.fill_between([r["speed_kmh"] for r in pts], [r["low_ms"] for r in pts], [r["high_ms"] for r in pts],
+                        color=color, alpha=0.2, lw=0)
+
+
+def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "",
+               bands: dict[str, list[dict]] | None = None) -> Path:
     """Six panels, one per condition: each series' CWC against the RCWC.
 
     ``series`` maps a label to result rows (anc, wind_angle_deg, speed_kmh,
     mark, cwc_ms, rcwc_ms).  Squares mark calibration points, circles
     validation points; grey bands cover the speeds the standard requires.
+    ``bands`` maps a series' label to intervals (rows with ``low_ms`` and
+    ``high_ms``) shaded in that series' colour (a probabilistic CWC's 95 %).
     """
+    bands = bands or {}
     first = next(iter(series.values()))
     conditions = list(dict.fromkeys((r["anc_ms2"], r["wind_angle_deg"]) for r in first))
     ncols = 3
@@ -89,6 +105,8 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "") -> Pa
         ax.plot([r["speed_kmh"] for r in rows], [r["rcwc_ms"] for r in rows], "k--", marker="_", ms=14, mew=1.5,
                 lw=1.3, label="RCWC (target)")
         for (label, data), color in zip(series.items(), colors):
+            if label in bands:
+                _band(ax, bands[label], cond, color)
             pts = sorted((r for r in data if (r["anc_ms2"], r["wind_angle_deg"]) == cond and r["cwc_ms"] is not None),
                          key=lambda r: r["speed_kmh"])
             ax.plot([r["speed_kmh"] for r in pts], [r["cwc_ms"] for r in pts], "-", color=color, lw=1.2, label=label)

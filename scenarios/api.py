@@ -24,6 +24,7 @@ from .execution.executors import LocalExecutor, SerialExecutor
 from .inputs import (
     DEFAULT_CALIBRATION,
     DEFAULT_RUN,
+    ProbabilisticSettings,
     Scenario,
     load_calibration,
     load_grid,
@@ -33,6 +34,7 @@ from .inputs import (
 )
 from .runs import cwc as cwc_run
 from .runs import export as export_run
+from .runs import probabilistic_cwc as probabilistic_run
 from .runs import reference_check as reference_check_run
 from .runs import risk as risk_run
 from .runs import screening as screening_run
@@ -40,6 +42,7 @@ from .runs.cwc import CwcRun
 from .runs.export import ExportRun
 from .runs.gradient import run_gradient
 from .runs.pipeline import run_all
+from .runs.probabilistic_cwc import DEFAULT_TURBULENT_WIND, ProbabilisticCwcRun
 from .runs.risk import RiskRun
 from .runs.screening import ScreeningRun
 from .runs.simulate import SimulationRun
@@ -47,8 +50,8 @@ from .runs.simulate import simulate as simulate_run
 from .runs.stage1 import run_stage1
 from .runs.stage2 import run_stage2
 
-__all__ = ["calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario", "local_workers", "reference_check",
-           "risk", "screen", "simulate"]
+__all__ = ["ProbabilisticSettings", "calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario",
+           "local_workers", "probabilistic_cwc_table", "reference_check", "risk", "screen", "simulate"]
 
 CALIBRATION_OUT = Path("out/calibration")
 
@@ -83,19 +86,48 @@ def cwc_table(scenario: Scenario | None = None, points: str = "all", grid: Path 
     run = load_run(DEFAULT_RUN)
     grid_data = load_grid(grid or run.grid)
     target_data = load_targets(targets or run.targets, grid_data)
-    return cwc_run.cwc_table(_scenario(scenario), grid_data, target_data, points, out, executor, resume, progress,
+    scenario = _scenario(scenario)
+    if scenario.wind.stochastic:  # a turbulent wind: the probabilistic table with the default settings
+        return probabilistic_run.probabilistic_table(scenario, grid_data, target_data, points, out, executor, resume,
+                                                     progress, report, tolerance_ms, bracket_top_ms)
+    return cwc_run.cwc_table(scenario, grid_data, target_data, points, out, executor, resume, progress,
                              report, tolerance_ms, bracket_top_ms)
+
+
+def probabilistic_cwc_table(scenario: Scenario | None = None, points: str = "calibration",
+                            settings: ProbabilisticSettings | None = None, grid: Path | None = None,
+                            targets: Path | None = None, out: Path | None = None, executor: Executor | None = None,
+                            resume: bool = False, report: bool = True, progress: bool = False
+                            ) -> ProbabilisticCwcRun:
+    """Probabilistic CWCs (fragility curves per point) in a turbulent wind; ``scenario`` defaults to the
+    embedded vehicle in the embedded turbulent wind.  Each point's ``curve`` is a FragilityCurve: evaluate it
+    at any mean wind, ``plot_data()``, ``to_json()``."""
+    run = load_run(DEFAULT_RUN)
+    grid_data = load_grid(grid or run.grid)
+    scenario = load_scenario(wind_file=DEFAULT_TURBULENT_WIND) if scenario is None else scenario
+    if not scenario.wind.stochastic:
+        raise ValueError(f"a probabilistic CWC needs a turbulent wind; the scenario's is '{scenario.wind.name}'")
+    return probabilistic_run.probabilistic_table(scenario, grid_data, load_targets(targets or run.targets, grid_data),
+                                                 points, out, executor, resume, progress, report,
+                                                 settings=settings)
 
 
 def cwc_file(run_file: Path | None = None, out: Path | None = None, points: str = "all",
              executor: Executor | None = None, resume: bool = False, report: bool | None = None,
-             progress: bool = False, vehicle: Path | None = None) -> CwcRun:
-    """The CWC table of a run file; ``vehicle`` replaces its vehicle (which then keeps its own coefficients)."""
+             progress: bool = False, vehicle: Path | None = None, wind: Path | None = None,
+             settings: ProbabilisticSettings | None = None) -> CwcRun | ProbabilisticCwcRun:
+    """The CWC table of a run file; ``vehicle`` replaces its vehicle (which then keeps its own coefficients),
+    ``wind`` its wind.  A turbulent wind gives the probabilistic table (``settings`` replaces the run file's
+    ``probabilistic:`` block)."""
     run = load_run(run_file or DEFAULT_RUN)
     if vehicle is not None:  # its own coefficient table: the run file's override is for the run file's vehicle
         run = dataclasses.replace(run, vehicle=Path(vehicle).resolve(), coefficients=None)
-    return cwc_run.run_cwc(run, run.output_dir if out is None else out, points, executor, resume, progress,
-                           report)
+    if wind is not None:
+        run = dataclasses.replace(run, wind=Path(wind).resolve())
+    out = run.output_dir if out is None else out
+    if load_scenario(run.vehicle, run.wind, run.coefficients).wind.stochastic:
+        return probabilistic_run.run_probabilistic(run, out, points, executor, resume, progress, report, settings)
+    return cwc_run.run_cwc(run, out, points, executor, resume, progress, report)
 
 
 def screen(calibration: Path | None = None, out: Path = CALIBRATION_OUT / "screening",

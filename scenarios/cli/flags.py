@@ -73,6 +73,27 @@ def wind(p: argparse.ArgumentParser, what: str = WIND_HELP) -> None:
     p.add_argument("--wind", type=Path, default=None, help=what)
 
 
+def probability(text: str) -> float:
+    """argparse type: a probability strictly between 0 and 1 (0 and 1 have no crossing on a fragility curve)."""
+    value = finite_float(text)
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a probability strictly between 0 and 1, found {text!r}")
+    return value
+
+
+def probabilistic(p: argparse.ArgumentParser) -> None:
+    """The settings of a probabilistic CWC (turbulent wind only); each replaces the run file's value."""
+    g = p.add_argument_group("probabilistic CWC (a turbulent wind only; default: the run file's probabilistic: block)")
+    g.add_argument("--probability", type=probability, action="append", metavar="P",
+                   help="exceedance probability of the CWC, repeatable (default 0.5): U_p with P(U_p) = p")
+    g.add_argument("--realisations-per-point", type=at_least(32, 100_000), metavar="N",
+                   help="turbulent records per operating point (default 160: ±0.5 m/s intervals at p = 0.5)")
+    g.add_argument("--seed", type=at_least(0), metavar="N",
+                   help="base seed; realisation (seed, point, level, index) is the same on any executor (default 0)")
+    g.add_argument("--bootstrap-replicates", type=at_least(0, 100_000), metavar="N",
+                   help="bootstrap replicates of the 95 %% intervals (default 200; 0: no intervals)")
+
+
 def operating_point(p: argparse.ArgumentParser, required: bool = True) -> None:
     """Speed, wind angle, a_nc and cant of one operating point (limits are checked against the quantity table)."""
     p.add_argument("--speed-kmh", type=finite_float, required=required, default=None if required else 300.0,

@@ -1,0 +1,154 @@
+"""Probabilistic CWCs of many grid points: one fragility curve per point, as tasks for an executor.
+
+Each point starts from its deterministic CWC û (the Chinese-hat twin of the
+turbulent wind: the same A, I_u and C) and spends its realisation budget on
+mean-wind levels around û / gust factor (``fragility.adaptive_levels``).  A
+realisation's randomness is keyed by (base seed, point, level, index) only,
+so a point gives the same curve in any worker, in any order, resumed or not.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+
+from crosswind.symbolic.batch import Completions
+from crosswind.symbolic.grid import GridPoint
+from crosswind.symbolic.parameters import Environment, Vehicle
+from crosswind.symbolic.simulate import BeyondTable, SimulationSettings, cached_simulator
+from crosswind.symbolic.wind.turbulent import TurbulentWind
+
+from .fragility import FragilityCurve, LevelPlan, point_fragility
+
+#: status of a point with a fragility curve; the others say why it has none
+OK = "ok"
+NO_DETERMINISTIC = "no-deterministic-cwc"
+BEYOND_TABLE = "beyond-table"
+NO_FIT = "no-fit"
+
+
+@dataclass(frozen=True)
+class ProbabilisticJob:
+    """What every point of one probabilistic table shares (picklable, sent to workers)."""
+
+    vehicle: Vehicle
+    env: Environment
+    wind: TurbulentWind
+    settings: SimulationSettings = SimulationSettings()
+    probabilities: tuple[float, ...] = (0.5,)
+    plan: LevelPlan = LevelPlan()
+    base_seed: int = 0
+    bootstrap_replicates: int = 200
+
+
+@dataclass(frozen=True)
+class FragilityTask:
+    job: ProbabilisticJob
+    point: GridPoint
+    rcwc_ms: float | None
+    cwc_deterministic_ms: float | None
+    deterministic_status: str = OK
+
+
+@dataclass(frozen=True)
+class ProbabilisticPoint:
+    """The probabilistic CWC of one grid point: its fragility curve, or why it has none."""
+
+    anc_ms2: float
+    wind_angle_deg: float
+    speed_kmh: float
+    mark: str
+    rcwc_ms: float | None
+    cwc_deterministic_ms: float | None
+    curve: FragilityCurve | None
+    status: str
+    reason: str = ""
+    wall_s: float = 0.0
+
+    @property
+    def key(self) -> tuple[float, float, float]:
+        return (self.anc_ms2, self.wind_angle_deg, self.speed_kmh)
+
+    @property
+    def realisations(self) -> int:
+        return 0 if self.curve is None else int(self.curve.meta.get("realisations", 0))
+
+    @property
+    def simulations(self) -> int:
+        """Records integrated (censored realisations need none)."""
+        return 0 if self.curve is None else int(self.curve.meta.get("simulations", 0))
+
+    def gust_equivalent_ms(self, p: float = 0.5) -> float | None:
+        if self.curve is None:
+            return None
+        value = self.curve.cwc(p).gust_equivalent_ms
+        return value if math.isfinite(value) else None
+
+    def ratio(self, p: float = 0.5) -> float | None:
+        """p's gust-equivalent CWC over the deterministic CWC (stochastic-wind.md §5: about 0.85-1.15)."""
+        g = self.gust_equivalent_ms(p)
+        return None if g is None or not self.cwc_deterministic_ms else g / self.cwc_deterministic_ms
+
+    def to_json(self) -> dict:
+        return {"anc_ms2": self.anc_ms2, "wind_angle_deg": self.wind_angle_deg, "speed_kmh": self.speed_kmh,
+                "mark": self.mark, "rcwc_ms": self.rcwc_ms, "cwc_deterministic_ms": self.cwc_deterministic_ms,
+                "curve": None if self.curve is None else self.curve.to_json(), "status": self.status,
+                "reason": self.reason, "wall_s": self.wall_s}
+
+    @classmethod
+    def from_json(cls, d: dict) -> ProbabilisticPoint:
+        curve = None if d["curve"] is None else FragilityCurve.from_json(d["curve"])
+        return cls(float(d["anc_ms2"]), float(d["wind_angle_deg"]), float(d["speed_kmh"]), str(d["mark"]),
+                   d["rcwc_ms"], d["cwc_deterministic_ms"], curve, str(d["status"]), str(d["reason"]),
+                   float(d["wall_s"]))
+
+
+def solve_fragility(task: FragilityTask) -> ProbabilisticPoint:
+    """The fragility curve of one grid point (runs in a worker)."""
+    t0 = time.perf_counter()
+    p, job = task.point, task.job
+
+    def without(status: str, reason: str) -> ProbabilisticPoint:
+        return ProbabilisticPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, task.rcwc_ms,
+                                  task.cwc_deterministic_ms, None, status, reason, time.perf_counter() - t0)
+
+    if task.cwc_deterministic_ms is None:  # no start for the levels: the deterministic search found no CWC
+        return without(NO_DETERMINISTIC, f"the deterministic CWC search gave '{task.deterministic_status}'")
+    sim = cached_simulator(job.vehicle, job.env, job.wind, job.settings)
+    op = p.operating_point(job.env.default_cant_m)
+    try:
+        curve = point_fragility(sim, job.wind, op, task.cwc_deterministic_ms, job.base_seed, job.probabilities,
+                                job.plan, job.bootstrap_replicates)
+    except BeyondTable as exc:
+        return without(BEYOND_TABLE, str(exc))
+    except ValueError as exc:  # a fit without any maximum (every record censored) or without a crossing
+        return without(NO_FIT, str(exc))
+    curve.meta["mark"] = p.mark
+    return ProbabilisticPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, task.rcwc_ms,
+                              task.cwc_deterministic_ms, curve, OK, "", time.perf_counter() - t0)
+
+
+def probabilistic_points(tasks: Iterable[FragilityTask], executor: Executor,
+                         known: dict[tuple, ProbabilisticPoint] | None = None) -> Iterator[ProbabilisticPoint]:
+    """Fragility curves of the tasks' points not in ``known``, through ``executor.submit``, as they finish."""
+    known = known or {}
+    pending = Completions()
+    for task in tasks:
+        if task.point.key not in known:
+            pending.add(executor.submit(solve_fragility, task))
+    while pending:
+        for fut in pending.take(wait=True):
+            yield fut.result()
+
+
+def plan_for(realisations_per_point: int, low_tail_p: float | None = None) -> LevelPlan:
+    """The level plan of a budget: 16-realisation pilots and batches (the tested defaults)."""
+    return LevelPlan(budget=int(realisations_per_point), low_tail_p=low_tail_p)
+
+
+def ratio_band(points: Sequence[ProbabilisticPoint], p: float = 0.5) -> tuple[float, float] | None:
+    ratios = [r for r in (q.ratio(p) for q in points) if r is not None]
+    return (min(ratios), max(ratios)) if ratios else None

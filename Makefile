@@ -57,6 +57,7 @@ bench: setup
 	$(PY) benchmarks/b6_gradient.py
 	$(PY) benchmarks/b7_batch.py
 	$(PY) benchmarks/b8_reference_check.py
+	$(PY) benchmarks/b9_probabilistic_cwc.py --dask --split
 
 lint: setup
 	$(VENV)/bin/ruff check .

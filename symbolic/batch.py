@@ -26,6 +26,8 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future
 from multiprocessing import popen_spawn_posix
 
+from threadpoolctl import threadpool_limits
+
 from .codegen import one_line_warnings
 from .model import get_model
 from .structure import ModelStructure
@@ -140,7 +142,13 @@ def worker_start(parent_pid: int, preload: tuple[ModelStructure, ...] = ()) -> N
 
 
 def preload_models(structures: tuple[ModelStructure, ...] = (ModelStructure(),)) -> int:
-    """Load the compiled models of ``structures`` in this process (a worker before its first task)."""
+    """Load the compiled models of ``structures`` in this process (a worker before its first task).
+
+    It also limits BLAS to one thread for the worker's life: every core already runs a worker, and
+    OpenBLAS's own threads then fight them (the turbulent field's small matrix products took 0.5 to
+    12 ms each with the default threads on the 2-core machine, 0.7 ms with one).
+    """
+    threadpool_limits(limits=1, user_api="blas")
     for structure in structures:
         try:
             get_model(structure, "compiled")  # the key Simulator asks with (lru_cache tells them apart)

@@ -28,6 +28,7 @@ phase factor exp(+2πi·n·Δ·cos β_w / U) from one point to the next.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -208,35 +209,114 @@ class TurbulentWind(WindModel):
         coherence = np.exp(-n * separation_m * decay / mean_wind_ms)
         return coherence * np.exp(2j * np.pi * n * separation_m * math.cos(beta) / mean_wind_ms)
 
+    def line_constants(self, mean_wind_ms: float,
+                       wind_angle_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(scale of the first point's innovations, scale of the others', ρ) per generated line.
+
+        The line amplitude √(2·S·Δn)·N/2 is constant along the chain, so it scales the innovations (one pass
+        over the field, not two); ``innovations`` are centred uniforms, E|w|² = 1/6, hence the √6.
+        """
+        n = self.frequencies_hz()
+        n_time = self.n_time()
+        dn = 1.0 / (n_time * self.time_step_s)
+        amplitude = np.sqrt(2.0 * self.target_spectrum(n, mean_wind_ms) * dn) * (n_time / 2.0) * math.sqrt(6.0)
+        rho = self.step_correlation(n, mean_wind_ms, wind_angle_deg, self.point_spacing_m)
+        innovation = np.sqrt(np.maximum(1.0 - np.abs(rho) ** 2, 0.0))
+        return amplitude.astype(np.float32), (amplitude * innovation).astype(np.float32), rho.astype(np.complex64)
+
+    @staticmethod
+    def innovations(n_points: int, lines: int, rng: np.random.Generator) -> np.ndarray:
+        """Centred complex innovations (points × lines), real and imaginary parts uniform on [−½, ½).
+
+        They have the second moments of a circular complex normal (E[w²] = 0; E|w|² = 1/6, scaled back in
+        ``line_constants``), and the spectrum and the coherence depend on nothing else.  The field at a
+        point sums some 1 200 lines, so it is Gaussian by the central limit theorem (a test checks its
+        kurtosis).  Single precision, and uniforms rather than normals: the draws were most of the
+        field's cost, which must stay below the simulation's.
+        """
+        a = rng.random((n_points, 2 * lines), dtype=np.float32)
+        a -= np.float32(0.5)
+        return a.view(np.complex64)
+
+    def amplitudes(self, mean_wind_ms: float, wind_angle_deg: float, n_points: int,
+                   rng: np.random.Generator) -> np.ndarray:
+        """The complex amplitudes (points × generated frequencies) of u′, the Markov chain along the track done."""
+        first, rest, rho = self.line_constants(mean_wind_ms, wind_angle_deg)
+        a = self.innovations(n_points, len(rho), rng)
+        a[0] *= first
+        a[1:] *= rest
+        for j in range(1, n_points):  # the Markov chain along the track, all frequencies at once
+            a[j] += rho * a[j - 1]
+        return a
+
     def fixed_point_field(self, mean_wind_ms: float, wind_angle_deg: float, n_points: int,
                           rng: np.random.Generator, n_keep: int | None = None) -> np.ndarray:
         """u′ [m/s] at ``n_points`` points ``point_spacing_m`` apart, rows: points, columns: time steps.
 
         Only the first ``n_keep`` time steps (default: the whole period) are returned.
         """
-        n = self.frequencies_hz()
-        n_time = self.n_time()
-        dn = 1.0 / (n_time * self.time_step_s)
-        # single precision: the field's statistics need no more, and it halves the cost of the
-        # random numbers and of the inverse FFT (generation must stay cheaper than the simulation)
-        amplitude = (np.sqrt(2.0 * self.target_spectrum(n, mean_wind_ms) * dn) * (n_time / 2.0)).astype(np.float32)
-        rho = self.step_correlation(n, mean_wind_ms, wind_angle_deg, self.point_spacing_m).astype(np.complex64)
-        innovation = np.sqrt(np.maximum(1.0 - np.abs(rho) ** 2, 0.0)).astype(np.float32)
-        # complex normal w, E|w|² = 1: pairs of float32 normals viewed as complex64
-        a = rng.standard_normal((n_points, 2 * len(n)), dtype=np.float32).view(np.complex64)
-        a *= np.float32(math.sqrt(0.5))
-        a[1:] *= innovation
-        for j in range(1, n_points):  # the Markov chain along the track, all frequencies at once
-            a[j] += rho * a[j - 1]
-        a *= amplitude
+        a = self.amplitudes(mean_wind_ms, wind_angle_deg, n_points, rng)
+        n_time, lines = self.n_time(), a.shape[1]
         keep = n_time if n_keep is None else min(int(n_keep), n_time)
         out = np.empty((n_points, keep))
         block = np.zeros((min(FFT_BLOCK_POINTS, n_points), n_time // 2 + 1), dtype=np.complex64)
         for start in range(0, n_points, FFT_BLOCK_POINTS):
             stop = min(start + FFT_BLOCK_POINTS, n_points)
-            block[: stop - start, 1: 1 + len(n)] = a[start:stop]
+            block[: stop - start, 1: 1 + lines] = a[start:stop]
             out[start:stop] = np.fft.irfft(block[: stop - start], n=n_time, axis=1)[:, :keep]  # NumPy 2 keeps float32
         return out
+
+    def band_field(self, mean_wind_ms: float, wind_angle_deg: float, n_points: int, rng: np.random.Generator,
+                   first_step: np.ndarray, width: int) -> np.ndarray:
+        """u′ at point j and time steps ``first_step[j]`` + 0 … width − 1 only: the same numbers as
+        ``fixed_point_field`` there (to single precision), without the inverse FFT of the whole period.
+
+        A moving car reads each fixed point during a fraction of a second only, so a record needs a
+        narrow band of each point's series: the sum over the lines at those steps,
+        (2/N)·Re Σ_k a_jk·exp(2πi·k·(k0_j + s)/N), costs a few per cent of the FFT.
+        """
+        plan = _band_plan(tuple(self.constants().items()), float(mean_wind_ms), float(wind_angle_deg),
+                          np.asarray(first_step, dtype=np.int64).tobytes(), int(width))
+        a = self.innovations(n_points, plan.step.shape[0], rng)
+        a *= plan.scale
+        rho = plan.rho
+        for j in range(1, n_points):  # the chain of the phase-shifted amplitudes b_j = a_j·exp(2πi·k·k0_j/N)
+            a[j] += rho[plan.shift[j]] * a[j - 1]
+        return (a @ plan.step).real * (2.0 / self.n_time())
+
+
+@dataclass(frozen=True)
+class _BandPlan:
+    """What every realisation of one level and car shares in ``band_field``.
+
+    With S_j = exp(2πi·k·k0_j/N) the phase of point j's first step, b_j = a_j·S_j obeys the chain
+    b_j = ρ·(S_j/S_{j−1})·b_{j−1} + c_j·S_j·w_j, so the phases enter the scale of the innovations and
+    the chain's factor (k0_j − k0_{j−1} takes a few values only) instead of a pass over the field.
+    """
+
+    scale: np.ndarray  # c_j·S_j (points × lines)
+    rho: np.ndarray  # ρ·exp(2πi·k·d/N) for d = 0 … max shift (shifts × lines)
+    shift: np.ndarray  # k0_j − k0_{j−1} (points; shift[0] unused)
+    step: np.ndarray  # exp(2πi·k·s/N) (lines × width)
+
+
+@functools.lru_cache(maxsize=4)
+def _band_plan(constants: tuple, mean_wind_ms: float, wind_angle_deg: float, first_step: bytes,
+               width: int) -> _BandPlan:
+    model = TurbulentWind(**dict(constants))
+    first_scale, rest_scale, rho = model.line_constants(mean_wind_ms, wind_angle_deg)
+    n_time, lines = model.n_time(), len(rho)
+    k0 = np.frombuffer(first_step, dtype=np.int64)
+    k = np.arange(1, lines + 1, dtype=np.int64)
+
+    def phase(steps: np.ndarray) -> np.ndarray:  # exp(2πi·k·steps/N), reduced modulo N in integers
+        return np.exp(2j * np.pi * ((steps[:, None] * k[None, :]) % n_time) / n_time)
+
+    scale = phase(k0) * np.vstack([first_scale, np.broadcast_to(rest_scale, (len(k0) - 1, lines))])
+    shift = np.concatenate([[0], np.diff(k0)])
+    rho_by_shift = rho[None, :] * phase(np.arange(int(shift.max()) + 1))
+    return _BandPlan(scale.astype(np.complex64), rho_by_shift.astype(np.complex64), shift,
+                     phase(np.arange(width)).T.astype(np.complex64))
 
 
 @dataclass(frozen=True)
@@ -283,20 +363,45 @@ class TurbulentHistory(WindHistory):
     def field_ms(self) -> np.ndarray:
         """u′ at the fixed points over the run (rows: points, columns: time steps) [m/s]."""
         if self.mean_wind_ms <= 0.0:
-            return np.zeros((self.n_points, 2))
+            return np.zeros((self.n_points, self.n_steps))
         rng = np.random.default_rng(self.key.seed_sequence())
-        n_keep = int(math.ceil(self.duration_s / self.model.time_step_s)) + 2
-        return self.model.fixed_point_field(self.mean_wind_ms, self.wind_angle_deg, self.n_points, rng, n_keep)
+        return self.model.fixed_point_field(self.mean_wind_ms, self.wind_angle_deg, self.n_points, rng, self.n_steps)
+
+    @property
+    def n_steps(self) -> int:
+        """Time steps of the field a record needs (its duration, and one step beyond for interpolation)."""
+        return int(math.ceil(self.duration_s / self.model.time_step_s)) + 2
+
+    @cached_property
+    def band(self) -> tuple[np.ndarray, np.ndarray]:
+        """(first time step of each point's band, u′ over the band [m/s]): the part of the field the car reads.
+
+        Point x_j is read while some point of the car (within half its length of the middle) is within one
+        spacing of it; at rest, or when that takes most of the record, the band is the whole series.
+        """
+        dt, reach_m = self.model.time_step_s, self.model.point_spacing_m + 0.5 * self.car_length_m
+        n_steps = self.n_steps
+        width = n_steps if self.speed_ms <= 0.0 else int(math.ceil(2.0 * reach_m / (self.speed_ms * dt))) + 3
+        if width >= n_steps // 2:
+            return np.zeros(self.n_points, dtype=np.int64), self.field_ms
+        first = np.clip(np.floor((self.field_x_m - reach_m) / (self.speed_ms * dt)).astype(np.int64), 0,
+                        n_steps - width)
+        rng = np.random.default_rng(self.key.seed_sequence())
+        return first, self.model.band_field(self.mean_wind_ms, self.wind_angle_deg, self.n_points, rng, first, width)
 
     def wind_ms(self, t_s: np.ndarray, offsets_m: np.ndarray) -> np.ndarray:
         """U + u′ at the car's points x = V·t + offset, averaged over the offsets (bilinear in x and t)."""
         t = np.asarray(t_s, dtype=float)[:, None]
+        if self.mean_wind_ms <= 0.0:  # no wind, no turbulence
+            return np.zeros(t.shape[0])
         x = self.speed_ms * t + np.asarray(offsets_m, dtype=float)[None, :]
-        u = self.field_ms
-        fx = np.clip((x - self.first_point_m) / self.model.point_spacing_m, 0.0, u.shape[0] - 1.000001)
-        ft = np.clip(np.broadcast_to(t, x.shape) / self.model.time_step_s, 0.0, u.shape[1] - 1.000001)
+        first, u = self.band
+        fx = np.clip((x - self.first_point_m) / self.model.point_spacing_m, 0.0, self.n_points - 1.000001)
+        ft = np.clip(np.broadcast_to(t, x.shape) / self.model.time_step_s, 0.0, self.n_steps - 1.000001)
         i, k = fx.astype(int), ft.astype(int)
         wx, wt = fx - i, ft - k
-        value = ((1 - wx) * ((1 - wt) * u[i, k] + wt * u[i, k + 1])
-                 + wx * ((1 - wt) * u[i + 1, k] + wt * u[i + 1, k + 1]))
+        # column of step k in each point's band (both points of a cell are read within their bands)
+        here, ahead = k - first[i], k - first[np.minimum(i + 1, self.n_points - 1)]
+        value = ((1 - wx) * ((1 - wt) * u[i, here] + wt * u[i, here + 1])
+                 + wx * ((1 - wt) * u[i + 1, ahead] + wt * u[i + 1, ahead + 1]))
         return self.mean_wind_ms + value.mean(axis=1)

@@ -18,6 +18,7 @@ import pytest
 from crosswind.scenarios.inputs import DATA, DEFAULT_WIND, load_wind
 from crosswind.symbolic.wind import WIND_MODELS, ChineseHatGust, RealisationKey, TurbulentWind
 from crosswind.symbolic.wind.turbulent import von_karman_spectrum
+from scipy.interpolate import RegularGridInterpolator
 
 WIND = TurbulentWind()
 FILE = DATA / "wind" / "turbulent-reconstructed.yaml"
@@ -35,6 +36,19 @@ def test_ensemble_sigma_is_intensity_times_mean(mean_ms):
     sigma = math.sqrt(np.mean(np.var(u, axis=1)))
     assert sigma == pytest.approx(WIND.turbulence_intensity * mean_ms, rel=0.02)
     assert np.mean(u) == pytest.approx(0.0, abs=1e-6 * mean_ms)  # the mean wind U is added by the history
+
+
+def test_the_field_is_gaussian_though_its_innovations_are_uniform():
+    # innovations have a complex normal's second moments only; summed over ~1 200 lines the field's marginal
+    # is Gaussian: kurtosis 3 and skewness 0 within sampling error (the maxima a fragility curve fits depend
+    # on the tails).  40 realisations × 3 points × 6 000 correlated samples: the tolerances are ~5 standard
+    # errors of these estimators for this correlated sample
+    u = _fields(25.0, 90.0, 3, 40, seed=11).ravel()
+    z = (u - u.mean()) / u.std()
+    assert np.mean(z**4) == pytest.approx(3.0, abs=0.15)
+    assert abs(np.mean(z**3)) < 0.1
+    # and the tail: the fraction beyond 3σ is the normal's 0.27 % within a third
+    assert np.mean(np.abs(z) > 3.0) == pytest.approx(0.0027, rel=0.35)
 
 
 def test_periodogram_matches_the_spectrum_band_by_band():
@@ -119,10 +133,21 @@ def test_a_moving_car_reads_the_field_at_its_positions_averaged_over_the_car():
     k = np.arange(0, int(history.duration_s / WIND.time_step_s))
     t = k * WIND.time_step_s
     first = int(np.flatnonzero(np.isclose(history.field_x_m, 0.0))[0])
-    np.testing.assert_allclose(history.wind_ms(t, np.zeros(1)), 25.0 + history.field_ms[first + k, k], atol=1e-12)
+    # the car reads a narrow band of each point's series, summed over the lines at those steps only; the
+    # whole series (inverse FFT) agrees with it to single precision (u′ is float32: ~1e-7 of 25 m/s)
+    band_first, band = history.band
+    assert band.shape[1] < history.n_steps // 10
+    np.testing.assert_allclose(history.wind_ms(t, np.zeros(1)), 25.0 + history.field_ms[first + k, k], atol=1e-5)
     offsets = np.array([-10.0, 0.0, 10.0])  # two spacings either side
     expected = 25.0 + np.mean([history.field_ms[first + k + o, k] for o in (-2, 0, 2)], axis=0)
-    np.testing.assert_allclose(history.wind_ms(t, offsets), expected, atol=1e-12)
+    np.testing.assert_allclose(history.wind_ms(t, offsets), expected, atol=1e-5)
+    # off the grid nodes too: bilinear in x and t over the whole series, the car's half length either side
+    between = np.linspace(0.0, history.duration_s - 0.2, 1001)
+    offsets = np.array([-13.0, -4.3, 0.0, 7.7, 13.0])
+    xs = speed * between[:, None] + offsets[None, :]
+    full = RegularGridInterpolator((history.field_x_m, history.field_t_s), history.field_ms)
+    want = 25.0 + full(np.stack([xs, np.broadcast_to(between[:, None], xs.shape)], axis=-1)).mean(axis=1)
+    np.testing.assert_allclose(history.wind_ms(between, offsets), want, atol=1e-5)
     assert history.field_x_m[-1] >= speed * history.duration_s + 13.0  # the field covers the whole run
 
 

@@ -98,6 +98,11 @@ class ProbabilisticCwcRun:
         """The six-panel figure (Figure 2 layout) with the probabilistic band, the deterministic CWC and the RCWC."""
         return band_figure(self.rows(), self.probabilities, self.vehicle, Path(path))
 
+    def plot_curves(self, path: Path) -> Path:
+        """The fragility curves of the calibration points (all points' when none is one), as in the report."""
+        curves = curve_data(self)
+        return fragility_figure([d for _, d in curves], [t for t, _ in curves], Path(path))
+
     def to_json(self) -> dict:
         ratios = [r for r in (p.ratio(self.probabilities[0]) for p in self.points) if r is not None]
         return {"points": len(self.points), "failed": self.failed, "simulations": self.simulations,
@@ -223,8 +228,6 @@ def curve_data(run: ProbabilisticCwcRun) -> list[tuple[str, dict]]:
 
 def draw_figures(run: ProbabilisticCwcRun, out_dir: Path) -> dict[str, Path]:
     figs = {"cwc": run.plot(out_dir / "cwc.png")}
-    curves = curve_data(run)
-    if curves:
-        figs["fragility"] = fragility_figure([d for _, d in curves], [t for t, _ in curves],
-                                             out_dir / "fragility.png")
+    if curve_data(run):
+        figs["fragility"] = run.plot_curves(out_dir / "fragility.png")
     return figs

@@ -18,6 +18,7 @@ from crosswind.optimise.fragility import column_tag
 from crosswind.optimise.probabilistic import ProbabilisticPoint
 
 from ..outputs.outdir import atomic_write_text
+from ..outputs.results import records_path
 
 POINT_COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark")
 #: after the per-probability columns: the first probability's gust equivalent against the deterministic CWC
@@ -87,6 +88,8 @@ def write_tables(out_dir: Path, points: Sequence[ProbabilisticPoint], probabilit
                  ) -> tuple[Path, Path]:
     """(cwc.csv, fragility.csv) of ``points`` in the order given."""
     out_dir = Path(out_dir)
+    # a deterministic table's row records would describe rows this file no longer has
+    records_path(out_dir / "cwc.csv").unlink(missing_ok=True)
     cwc = atomic_write_text(out_dir / "cwc.csv", _csv(columns(probabilities),
                                                       [point_row(p, probabilities) for p in points]))
     fragility = atomic_write_text(out_dir / "fragility.csv",

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 import yaml
 from crosswind.scenarios import api
+from crosswind.scenarios.execution.dask_executor import DaskExecutor
 from crosswind.scenarios.inputs import (
     DEFAULT_RUN,
     ProbabilisticSettings,
@@ -102,6 +103,22 @@ def test_a_killed_run_resumed_on_two_workers_writes_the_same_files(table, inputs
     assert again.computed == 1
     for name in ("cwc.csv", "fragility.csv"):
         assert (resumed / name).read_bytes() == (out / name).read_bytes()
+
+
+def test_a_dask_cluster_gives_the_same_files(table, inputs, tmp_path):
+    from distributed import LocalCluster
+
+    run, out = table
+    scenario, grid, targets = inputs
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
+                      dashboard_address=":0") as cluster:
+        executor = DaskExecutor.connect(cluster.scheduler_address)
+        try:
+            probabilistic_table(scenario, grid, targets, "all", tmp_path, executor, report=False, settings=SMALL)
+        finally:
+            executor.close()
+    for name in ("cwc.csv", "fragility.csv"):
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes()
 
 
 def test_a_damaged_curve_is_set_aside_and_computed_again(table, inputs, tmp_path, capsys):

@@ -41,6 +41,8 @@ from .chinese_hat import ChineseHatGust
 
 #: von Kármán constant of the along-wind spectrum n·S/σ² = 4f/(1 + 70.8 f²)^(5/6), f = n·L_u/U
 VON_KARMAN_B = 70.8
+#: E|w|² of one innovation: real and imaginary parts uniform on the 256 values −127.5 … 127.5
+INNOVATION_VARIANCE = 2.0 * (256**2 - 1) / 12.0
 #: points per block of the inverse FFT (bounds the memory of one field to a few MB)
 FFT_BLOCK_POINTS = 128
 
@@ -214,29 +216,29 @@ class TurbulentWind(WindModel):
         """(scale of the first point's innovations, scale of the others', ρ) per generated line.
 
         The line amplitude √(2·S·Δn)·N/2 is constant along the chain, so it scales the innovations (one pass
-        over the field, not two); ``innovations`` are centred uniforms, E|w|² = 1/6, hence the √6.
+        over the field, not two), divided by their standard deviation √INNOVATION_VARIANCE.
         """
         n = self.frequencies_hz()
         n_time = self.n_time()
         dn = 1.0 / (n_time * self.time_step_s)
-        amplitude = np.sqrt(2.0 * self.target_spectrum(n, mean_wind_ms) * dn) * (n_time / 2.0) * math.sqrt(6.0)
+        amplitude = np.sqrt(2.0 * self.target_spectrum(n, mean_wind_ms) * dn) * (n_time / 2.0) / math.sqrt(INNOVATION_VARIANCE)
         rho = self.step_correlation(n, mean_wind_ms, wind_angle_deg, self.point_spacing_m)
         innovation = np.sqrt(np.maximum(1.0 - np.abs(rho) ** 2, 0.0))
         return amplitude.astype(np.float32), (amplitude * innovation).astype(np.float32), rho.astype(np.complex64)
 
     @staticmethod
     def innovations(n_points: int, lines: int, rng: np.random.Generator) -> np.ndarray:
-        """Centred complex innovations (points × lines), real and imaginary parts uniform on [−½, ½).
+        """Centred complex innovations (points × lines): real and imaginary parts uniform on the 256 values
+        −127.5 … 127.5 (8-bit integers from the generator's raw 64-bit words, centred by ½).
 
-        They have the second moments of a circular complex normal (E[w²] = 0; E|w|² = 1/6, scaled back in
-        ``line_constants``), and the spectrum and the coherence depend on nothing else.  The field at a
-        point sums some 1 200 lines, so it is Gaussian by the central limit theorem (a test checks its
-        kurtosis).  Single precision, and uniforms rather than normals: the draws were most of the
-        field's cost, which must stay below the simulation's.
+        They have the second moments of a circular complex normal (E[w²] = 0; E|w|² = INNOVATION_VARIANCE,
+        scaled back in ``line_constants``), and the spectrum and the coherence depend on nothing else.  The
+        field at a point sums some 1 200 lines, each a chain over many innovations, so it is Gaussian by
+        the central limit theorem (a test checks its kurtosis and its tail).  Raw bytes rather than normals:
+        the draws were most of the field's cost, which must stay below the simulation's.
         """
-        a = rng.random((n_points, 2 * lines), dtype=np.float32)
-        a -= np.float32(0.5)
-        return a.view(np.complex64)
+        raw = rng.bit_generator.random_raw(-(-n_points * lines // 4)).view(np.int8)[: 2 * n_points * lines]
+        return np.add(raw, np.float32(0.5), dtype=np.float32).view(np.complex64).reshape(n_points, lines)
 
     def amplitudes(self, mean_wind_ms: float, wind_angle_deg: float, n_points: int,
                    rng: np.random.Generator) -> np.ndarray:

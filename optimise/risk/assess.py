@@ -79,11 +79,20 @@ def surface_cwc(surfaces: dict[float, CwcSurface], cant_m: np.ndarray, speed, an
     return cwc, assessed
 
 
-def assess_line(sections: SectionArrays, surfaces: dict[float, CwcSurface], climates: list[WindClimate],
-                barrier: bool = True) -> LineRisk:
-    """The risk of every section in both directions; ``barrier=False`` ignores the wind barriers."""
-    freq, scale_a, shape_k, gust = climate_arrays(climates)
-    ci = sections.climate
+@dataclass(frozen=True)
+class SectorConditions:
+    """What each (direction, section, sector) meets: wind from θ, its β_w, the a_nc used, the speed, the CWC."""
+
+    theta_deg: np.ndarray  # (1, 1, 12)
+    wind_angle_deg: np.ndarray  # (2, n, 12)
+    anc_ms2: np.ndarray
+    speed_kmh: np.ndarray
+    cwc_ms: np.ndarray  # inf: no CWC (outside 10°-170°), NaN: not assessed
+    assessed: np.ndarray
+
+
+def sector_conditions(sections: SectionArrays, surfaces: dict[float, CwcSurface]) -> SectorConditions:
+    """β_w, side, a_nc and the surface's CWC of every direction, section and sector (line-risk.md §2)."""
     theta = np.asarray(SECTOR_FROM_DEG)[None, None, :]
     heading = sections.bearing_deg[None, :, None] + np.array([0.0, 180.0])[:, None, None]
     rel = wrap_deg(theta - heading)  # (2, n, 12); > 0: wind from the right, pushing left
@@ -92,6 +101,16 @@ def assess_line(sections: SectionArrays, surfaces: dict[float, CwcSurface], clim
     anc = np.where(curve * rel > 0, sections.anc_ms2[None, :, None], 0.0)
     speed = np.broadcast_to(sections.speed_kmh[None, :, None], beta.shape)
     cwc, assessed = surface_cwc(surfaces, sections.cant_m, speed, beta, anc)
+    return SectorConditions(theta, beta, anc, speed, cwc, assessed)
+
+
+def assess_line(sections: SectionArrays, surfaces: dict[float, CwcSurface], climates: list[WindClimate],
+                barrier: bool = True) -> LineRisk:
+    """The risk of every section in both directions; ``barrier=False`` ignores the wind barriers."""
+    freq, scale_a, shape_k, gust = climate_arrays(climates)
+    ci = sections.climate
+    cond = sector_conditions(sections, surfaces)
+    theta, beta, anc, cwc, assessed = cond.theta_deg, cond.wind_angle_deg, cond.anc_ms2, cond.cwc_ms, cond.assessed
     shelter = sections.barrier if barrier else np.ones(len(sections))
     c = (sections.exposure * shelter * gust[ci])[None, :, None]
     local_scale = c * scale_a[ci][None, :, :]

@@ -148,8 +148,47 @@ def surface_map(speeds_kmh, angles_deg, ancs_ms2, cwc_ms, status, path: Path, ti
     return _save(fig, path)
 
 
-def risk_run_figures(line, s, main, second, threshold, out: Path) -> dict:
-    """The figures of a risk run: along the line, a wind rose per climate, each CWC surface as a map."""
+def both_risks(from_km, to_km, p_gust: np.ndarray, p_fragility: np.ndarray, path: Path, title: str = "",
+               factor: float = 10.0) -> Path:
+    """Two panels over chainage: p per passage both ways (worse direction, log) and their ratio per direction.
+
+    ``p_gust``, ``p_fragility``: (direction, section); the ratio panel shades
+    the band within ``factor`` of 1 (outside it the report lists the section).
+    """
+    fig = Figure(figsize=(13, 7.0))
+    ax_p, ax_r = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    worst_g, worst_f = np.max(p_gust, axis=0), np.max(p_fragility, axis=0)
+    positive = np.concatenate([worst_g[worst_g > 0], worst_f[worst_f > 0], [1.0]])
+    floor = max(10 ** np.floor(np.log10(positive.min())) / 10, P_FLOOR)
+    ax_p.plot(*_steps(from_km, to_km, np.maximum(worst_g, floor)), color="k", lw=1.4,
+              label="gust factor (Chinese-hat twin, step at û/G)")
+    ax_p.plot(*_steps(from_km, to_km, np.maximum(worst_f, floor)), color="tab:red", lw=1.4,
+              label="fragility curves over the Weibull climate")
+    ax_p.set_yscale("log")
+    ax_p.set_ylim(bottom=floor / 2)
+    ax_p.set_ylabel(f"probability per passage\n(worse direction; < {floor:.0e} drawn at it)")
+    ax_p.grid(alpha=0.3, which="both")
+    ax_p.legend(**LEGEND)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(p_gust > 0, p_fragility / p_gust, np.nan)
+    for d, (label, color) in enumerate((("up", "tab:blue"), ("down", "tab:orange"))):
+        ax_r.plot(*_steps(from_km, to_km, ratio[d]), color=color, lw=1.3, label=f"{label}: fragility / gust factor")
+    ax_r.axhspan(1 / factor, factor, color="0.85", alpha=0.5, label=f"within a factor {factor:g}")
+    ax_r.axhline(1.0, color="k", lw=0.8)
+    ax_r.set_yscale("log")
+    ax_r.set_ylabel("ratio of the two")
+    ax_r.set_xlabel("chainage [km]")
+    ax_r.grid(alpha=0.3, which="both")
+    ax_r.legend(**LEGEND)
+    if title:
+        ax_p.set_title(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def risk_run_figures(line, s, main, second, threshold, out: Path, fragility=None) -> dict:
+    """The figures of a risk run: along the line, a wind rose per climate, each CWC surface as a map; with a
+    fragility result, both risks along the line."""
     series = {main.name: main.risk.p_per_passage.max(axis=0)}
     if second is not None:
         series[second.name] = second.risk.p_per_passage.max(axis=0)
@@ -163,6 +202,10 @@ def risk_run_figures(line, s, main, second, threshold, out: Path) -> dict:
         s.from_km, s.to_km, s.speed_kmh, series, s.exposure, s.barrier, out / "risk-along-line.png",
         threshold=None if threshold is None else (threshold.value, threshold.per), without_barrier=without,
         restricted_kmh=restricted, floor_kmh=line.restriction_floor_kmh, title=f"{line.name} ({line.provenance.status})")}
+    if fragility is not None:
+        figs["fragility_along_line"] = both_risks(
+            s.from_km, s.to_km, main.risk.p_per_passage, fragility.risk.p_per_passage, out / "risk-fragility.png",
+            f"{line.name}: two risk figures ({fragility.wind.name}; {fragility.with_curves} nodes with full curves)")
     for name, c in line.climates.items():
         figs[f"wind_rose_{name}"] = wind_rose(c.frequency, c.weibull_a_ms, out / f"wind-rose-{name}.png",
                                                            f"wind climate '{c.name}' ({c.provenance.status})")

@@ -115,6 +115,8 @@ def _spread(values: np.ndarray, count: int, keep: float | None = None) -> np.nda
     values = np.unique(values)
     if count >= len(values):
         return values
+    if count == 1 and keep is not None:
+        return values[[int(np.argmin(np.abs(values - keep)))]]
     idx = set(np.round(np.linspace(0, len(values) - 1, count)).astype(int).tolist())
     if keep is not None and count >= 3:
         near = int(np.argmin(np.abs(values - keep)))
@@ -280,3 +282,38 @@ def assess_line_fragility(sections: SectionArrays, surfaces: dict[float, CwcSurf
     return FragilityRisk(p, p * sections.trains_per_year[None, :], (f * one).sum(axis=2), (f * median_step).sum(axis=2),
                          share, pick(half), pick(cond.theta_deg), pick(cond.wind_angle_deg), pick(median), records,
                          ((~covered) & (f > 0)).sum(axis=2), ((~cond.assessed) & (freq[ci][None] > 0)).sum(axis=2))
+
+
+#: a fragility and a gust-factor result further apart than this are listed with a reason
+LISTED_FACTOR = 10.0
+
+
+def difference_factors(p_gust, p_fragility, p_one_record, p_median_step) -> dict[str, np.ndarray]:
+    """The ratio fragility / gust factor split into three factors whose product it is.
+
+    ``median``: a step at the curve's median instead of at û/G (the ratio of
+    probabilistic to deterministic CWC alone); ``spread``: the curve's width
+    around its median (its low tail); ``record``: ℓ/(T·V) records per section.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return {"median": np.asarray(p_median_step) / np.asarray(p_gust),
+                "spread": np.asarray(p_one_record) / np.asarray(p_median_step),
+                "record": np.asarray(p_fragility) / np.asarray(p_one_record)}
+
+
+def difference_reason(p_gust: float, p_fragility: float, p_one_record: float, p_median_step: float,
+                      extrapolated_share: float, half_p: float, median_ratio: float, records: float) -> str:
+    """Why the two results differ, in words: the factor that moves most, the part of the integrand it lives in."""
+    if p_gust == 0 and p_fragility == 0:
+        return "both zero"
+    f = {k: float(v) for k, v in difference_factors(p_gust, p_fragility, p_one_record, p_median_step).items()}
+    size = {k: abs(math.log(v)) if v > 0 and math.isfinite(v) else math.inf for k, v in f.items()}
+    top = max(size, key=size.get)
+    words = {"median": f"the median shift (U50·G/û = {median_ratio:.3g}) gives ×{f['median']:.3g}",
+             "spread": f"the curve's spread below its median gives ×{f['spread']:.3g}",
+             "record": f"{records:.3g} records per section (ℓ/(T·V)) give ×{f['record']:.3g}"}
+    text = words[top] + f"; half of the integral from winds where P(record) < {half_p:.2g}"
+    if extrapolated_share > 0.5:
+        text = (f"low-tail extrapolation: {extrapolated_share:.0%} of it from winds below the lowest simulated "
+                f"level; " + text)
+    return text

@@ -23,13 +23,16 @@ from crosswind.reports.latex import ReportFiles
 from crosswind.reports.risk_figures import risk_run_figures
 from crosswind.reports.risk_report import risk_report_files
 from crosswind.symbolic.cwc_table import CwcJob
+from crosswind.symbolic.wind.turbulent import TurbulentWind
 
+from ..errors import UsageError
 from ..execution.executors import SerialExecutor, executor_name
 from ..inputs import DEFAULT_LINE, Scenario, load_line, load_scenario
 from ..outputs.outdir import owns_output
 from ..outputs.results import resumable
 from .cwc import compute_table
-from .risk_outputs import rows_of, write_csv
+from .risk_fragility import DEFAULT_TURBULENT, FragilityResult, FragilitySettings, build_fragility
+from .risk_outputs import fragility_json, rows_of, write_csv
 
 
 @dataclass(frozen=True)
@@ -66,14 +69,16 @@ class RiskRun:
     report: ReportFiles | None
     wall_s: float
     executor: str
+    fragility: FragilityResult | None = None  # `risk --fragility`: the line's risk from fragility curves
 
     def rows(self) -> list[dict]:
         """risk.csv's rows: one per section and direction (up first, then down)."""
-        return rows_of(self.line, self.sections, self.vehicle, self.compare)
+        return rows_of(self.line, self.sections, self.vehicle, self.compare, self.fragility)
 
     def plot(self, out_dir: Path) -> dict:
         """The run's figures (along the line, wind roses, CWC surfaces) drawn into ``out_dir``: kind -> path."""
-        return risk_run_figures(self.line, self.sections, self.vehicle, self.compare, self.threshold, Path(out_dir))
+        return risk_run_figures(self.line, self.sections, self.vehicle, self.compare, self.threshold, Path(out_dir),
+                                self.fragility)
 
     def to_json(self) -> dict:
         risk, s = self.vehicle.risk, self.sections
@@ -99,6 +104,8 @@ class RiskRun:
             out["compare"] = {"vehicle": self.compare.name,
                               "line_annual_exceedances": self.compare.risk.line_annual_exceedances,
                               "surface_nodes_computed": self.compare.computed}
+        if self.fragility is not None:
+            out["fragility"] = fragility_json(self.fragility, s)
         return out
 
     summary = to_json  # the earlier name
@@ -165,13 +172,33 @@ def vehicle_risk(scenario: Scenario, line: Line, sections: SectionArrays, out_di
     return VehicleRisk(scenario, surfaces, files, nodes, computed, risk, without, *restricted)
 
 
+def deterministic(scenario: Scenario) -> Scenario:
+    """A scenario whose wind is turbulent gets its Chinese-hat twin (the same A, I_u, C) for the CWC surface."""
+    if getattr(scenario.wind, "stochastic", False):
+        return dataclasses.replace(scenario, wind=scenario.wind.deterministic_twin())
+    return scenario
+
+
+def turbulent_scenario(vehicle_file: Path | None, wind_file: Path | None) -> Scenario:
+    scenario = load_scenario(vehicle_file, wind_file or DEFAULT_TURBULENT)
+    if not isinstance(scenario.wind, TurbulentWind):
+        raise UsageError(f"risk --fragility needs a turbulent wind file (model: turbulent); {wind_file} is a "
+                         f"'{scenario.wind.key}' wind")
+    return scenario
+
+
 @owns_output()
 def run_risk(line_file: Path | None = None, out_dir: Path = Path("out/risk"), vehicle_file: Path | None = None,
              compare_file: Path | None = None, wind_file: Path | None = None, threshold: Threshold | None = None,
-             executor: Executor | None = None, progress: bool = False, report: bool = True) -> RiskRun:
+             executor: Executor | None = None, progress: bool = False, report: bool = True,
+             fragility: FragilitySettings | None = None) -> RiskRun:
+    """The line's risk; with ``fragility`` also from fragility curves in the turbulent ``wind_file``
+    (default: the embedded one), the gust-factor result then computed with its Chinese-hat twin."""
     t0 = time.perf_counter()
-    scenario = load_scenario(vehicle_file, wind_file)
-    other = load_scenario(compare_file, wind_file) if compare_file else None
+    turbulent = None if fragility is None else turbulent_scenario(vehicle_file, wind_file)
+    scenario = deterministic(turbulent or load_scenario(vehicle_file, wind_file))
+    other = deterministic(load_scenario(compare_file, wind_file or (None if turbulent is None else
+                                                                    DEFAULT_TURBULENT))) if compare_file else None
     line = load_line(line_file or DEFAULT_LINE, scenario.wind, scenario.env.default_cant_m)
     threshold = threshold or line.threshold
     sections = line.arrays(scenario.vehicle.wheelset.contact_half_distance_m)
@@ -179,10 +206,12 @@ def run_risk(line_file: Path | None = None, out_dir: Path = Path("out/risk"), ve
     out_dir = Path(out_dir)
     main = vehicle_risk(scenario, line, sections, out_dir, executor, threshold, progress)
     second = None if other is None else vehicle_risk(other, line, sections, out_dir, executor, threshold, progress)
-    csv_path = write_csv(out_dir / "risk.csv", line, sections, main, second)
-    figs = risk_run_figures(line, sections, main, second, threshold, out_dir)
+    frag = None if turbulent is None else build_fragility(turbulent, line, sections, main.surfaces, out_dir, executor,
+                                                          fragility, _version(), progress)
+    csv_path = write_csv(out_dir / "risk.csv", line, sections, main, second, frag)
+    figs = risk_run_figures(line, sections, main, second, threshold, out_dir, frag)
     run = RiskRun(line, sections, main, second, threshold, csv_path, figs, None, time.perf_counter() - t0,
-                  executor_name(executor))
+                  executor_name(executor), frag)
     if report:
         run = dataclasses.replace(run, report=risk_report_files(run, run.rows(), out_dir))
     return run

@@ -41,6 +41,26 @@ class RiskReportData:
     wall_s: float
     executor: str
     extra_run_rows: dict[str, str] = field(default_factory=dict)
+    fragility: FragilityReportData | None = None
+
+
+@dataclass(frozen=True)
+class FragilityReportData:
+    """The `risk --fragility` section: the turbulent wind, the reduced nodes, both line totals."""
+
+    wind: str
+    wind_description: str
+    wind_status: str
+    record_s: float
+    gust_factor: float
+    nodes: list[dict]  # one per reduced node: a_nc, speed, angle, deterministic CWC, ratio, spread, status ...
+    line_annual_exceedances: float
+    realisations_per_node: int
+    low_tail_p: float
+    simulations: int
+    computed: int
+    wall_s: float
+    listed_factor: float = 10.0
 
 
 def _p(v) -> str:
@@ -142,6 +162,94 @@ def not_assessed_table(nodes: list[tuple], vehicle: str) -> Table | str:
                  ["cant [mm]", "a_nc", "speed [km/h]", "β_w [deg]", "status"], body, "rrrp{5cm}l")
 
 
+def fragility_method(f: FragilityReportData) -> list[str]:
+    with_curves = sum(n["status"] == "ok" for n in f.nodes)
+    return [
+        f"Beside the gust-factor result, the risk from fragility curves of the turbulent wind '{f.wind}' "
+        f"({f.wind_status}): {f.wind_description}. Per sector the probability per passage is f_s times the integral "
+        "of P(max ΔQ/Q0 > limit | U) over the Weibull distribution of the local mean wind U = exposure × barrier × ū "
+        "(no gust factor: the turbulence is in the records). The gust-factor result beside it is computed with the "
+        f"turbulent wind's Chinese-hat twin (the same A, I_u and C; G = {f.gust_factor:.3g}), so the two differ "
+        "only by the wind model's randomness, not by its constants.",
+        f"APPROXIMATION: full curves only at {with_curves} of {len(f.nodes)} reduced nodes of the CWC surface (a "
+        "tensor sub-grid: a_nc 0 and the largest used, the speeds nearest the lowest and highest line speed, wind "
+        "angles spread over those with a deterministic CWC); every other point of the line gets the curve of its "
+        "neighbours carried through the ratio of probabilistic to deterministic CWC and the fitted spread: the "
+        "mean wind at each probability over the deterministic CWC's mean wind û/G, interpolated linearly in speed, "
+        "β_w and a_nc, probability by probability, times the point's own û/G from the surface. Outside the "
+        "reduced nodes' range the nearest nodes' ratios are used (no extrapolation of the ratios).",
+        f"Each curve: a Gumbel fit of the record maxima with location and log-scale linear in U, levels reaching "
+        f"down to P = {f.low_tail_p:g} or so ({f.realisations_per_node} records per node). Below the lowest simulated "
+        "level the curve is the fit's extrapolation; the share of each result coming from there is in risk.csv "
+        "(fragility_extrapolated_share).",
+        f"Record length: a record covers T·V metres (T = {f.record_s:g} s); a section of length L gets "
+        "1 - (1 - P_record(U))^(L/(T·V)) given the wind U (records independent given U, one wind state per "
+        "passage), then integrated over the climate. The gust-factor method has no length: one gust per passage.",
+        "Speed restrictions, barriers' comparison and a compared vehicle stay gust-factor results."]
+
+
+def fragility_listed(d: RiskReportData) -> Table | str:
+    f = d.fragility
+    rows = [r for r in d.rows if _far(r["p_per_passage"], r["p_per_passage_fragility"], f.listed_factor)]
+    if not rows:
+        return f"No section-direction has the two risk figures more than a factor {f.listed_factor:g} apart."
+    body = [[_km(r), r["direction"], _p(r["p_per_passage"]), _p(r["p_per_passage_fragility"]),
+             _ratio(r["p_per_passage"], r["p_per_passage_fragility"]), r["fragility_reason"]] for r in rows]
+    return Table(f"Section-directions whose two risk figures differ by more than a factor {f.listed_factor:g}, and "
+                 "why (the factor that moves most of median shift × spread × record length)",
+                 ["km", "dir.", "p gust factor", "p fragility", "ratio", "reason"], body, "llrrrp{8.5cm}")
+
+
+def _far(p_gust: float, p_frag: float, factor: float) -> bool:
+    if p_gust <= 0 or p_frag <= 0:
+        return (p_gust > 0) != (p_frag > 0)
+    return max(p_gust / p_frag, p_frag / p_gust) > factor
+
+
+def _ratio(p_gust: float, p_frag: float) -> str:
+    return "--" if p_gust <= 0 else f"{p_frag / p_gust:.3g}"
+
+
+def fragility_nodes_table(f: FragilityReportData) -> Table:
+    body = [[f"{n['anc_ms2']:g}", f"{n['speed_kmh']:g}", f"{n['wind_angle_deg']:g}",
+             f"{n['cwc_deterministic_ms']:.2f}", _num(n["ratio_p50"]), _num(n["spread"]), _p(n["lowest_level_p"]),
+             str(n["realisations"]), n["fit"], n["reason"] or n["status"]] for n in f.nodes]
+    return Table("Reduced nodes: deterministic CWC (twin), U50·G/û, spread (U at P = 1e-3 over U50), the fitted "
+                 "P at the lowest simulated level, records, goodness of fit",
+                 ["a_nc", "km/h", "β_w", "CWC [m/s]", "U50·G/û", "spread", "P lowest", "records", "fit",
+                  "status"], body, "rrrrrrrrlp{4cm}")
+
+
+def _num(v) -> str:
+    return "--" if v is None or v != v else f"{v:.3f}"
+
+
+def fragility_both_table(d: RiskReportData) -> Table:
+    rows = sorted(d.rows, key=lambda r: -max(r["p_per_passage"], r["p_per_passage_fragility"]))[:MAX_SECTION_ROWS]
+    body = [[_km(r), r["direction"], _p(r["p_per_passage"]), _p(r["p_per_passage_fragility"]),
+             _ratio(r["p_per_passage"], r["p_per_passage_fragility"]), _p(r["exceedances_per_year"]),
+             _p(r["exceedances_per_year_fragility"]), f"{r['fragility_median_ratio']:.3f}",
+             f"{r['records_per_section']:.2f}", f"{r['fragility_extrapolated_share']:.0%}"] for r in rows]
+    return Table("Both risk figures per section and direction (highest first): gust factor and fragility curves",
+                 ["km", "dir.", "p g.f.", "p fragility", "ratio", "per year g.f.", "per year fr.", "U50·G/û",
+                  "records", "extrap."], body, "llrrrrrrrr")
+
+
+def fragility_section(d: RiskReportData) -> list:
+    f = d.fragility
+    worst_f = max(d.rows, key=lambda r: r["p_per_passage_fragility"])
+    summary = (f"Line total: {d.line_annual_exceedances:.3g} expected exceedances per year from the gust factor, "
+               f"{f.line_annual_exceedances:.3g} from the fragility curves. Worst by the curves: km {_km(worst_f)} "
+               f"{worst_f['direction']}, p = {worst_f['p_per_passage_fragility']:.2e} per passage. "
+               f"{f.simulations} turbulent records in the node curves ({f.computed} curves computed in this run, "
+               f"{f.wall_s:.0f} s).")
+    blocks: list = [summary, *fragility_method(f), fragility_listed(d)]
+    if "fragility_along_line" in d.figures:
+        blocks.append((d.figures["fragility_along_line"], "Both risk figures along the line (worse direction) and "
+                       "their ratio per direction; the shaded band: within a factor 10."))
+    return blocks + [fragility_both_table(d), fragility_nodes_table(f)]
+
+
 def risk_report(d: RiskReportData) -> Report:
     extra = [("gust factor", n, Provenance(src, st)) for n, _, src, st in d.gust_factors]
     prov_rows, warnings = provenance_rows(d.provenance + extra)
@@ -181,6 +289,7 @@ def risk_report(d: RiskReportData) -> Report:
         sections=[("Summary", summary), ("Figures", figures), ("Method and assumptions", assumptions(d)),
                   ("Inputs and data provenance", [Table("Input files", ["item", "path"], [list(f) for f in d.files],
                                                         "lp{13cm}"), provenance_table(prov_rows)]),
+                  *([("Risk from fragility curves", fragility_section(d))] if d.fragility else []),
                   ("Every section", [section_table(d)]),
                   ("Surface nodes not assessed", [not_assessed_table(d.not_assessed, d.vehicle)]
                    + ([not_assessed_table(d.compare_not_assessed, d.compare)] if d.compare else [])),
@@ -203,8 +312,27 @@ def risk_report_files(run, rows: list[dict], out: Path) -> ReportFiles:
                       for c in line.climates.values()],
         floor_kmh=line.restriction_floor_kmh, bracket_top_ms=next(iter(main.surfaces.values())).bracket_top_ms,
         surface_nodes=main.nodes + (second.nodes if second else 0),
-        computed=main.computed + (second.computed if second else 0), wall_s=run.wall_s, executor=run.executor)
+        computed=main.computed + (second.computed if second else 0), wall_s=run.wall_s, executor=run.executor,
+        fragility=None if run.fragility is None else fragility_data(run.fragility))
     return build(risk_report(data), out, "risk-report")
+
+
+def fragility_data(f) -> FragilityReportData:
+    """The report's plain data of a fragility result (``scenarios.runs.risk_fragility.FragilityResult``)."""
+    nodes = []
+    for n in f.details:
+        c = n.curve
+        nodes.append({"anc_ms2": n.anc_ms2, "speed_kmh": n.speed_kmh, "wind_angle_deg": n.wind_angle_deg,
+                      "cwc_deterministic_ms": n.cwc_deterministic_ms, "ratio_p50": n.ratio(0.5),
+                      "spread": None if c is None else n.spread(1e-3),
+                      "lowest_level_p": None if c is None else float(c.p_exceed(n.lowest_level_ms())),
+                      "realisations": 0 if c is None else int(c.meta.get("realisations", 0)),
+                      "fit": "--" if c is None else ("accepted" if c.goodness_of_fit.accepted else "rejected"),
+                      "status": n.status, "reason": n.reason})
+    return FragilityReportData(f.wind.name, f.wind.describe().replace("á", "a"), f.wind.provenance.status, f.wind.record_s,
+                               f.wind.gust_factor(), nodes, f.risk.line_annual_exceedances,
+                               f.settings.realisations_per_node, f.settings.low_tail_p, f.simulations, f.computed,
+                               f.wall_s)
 
 
 def provenance_items(run) -> list[tuple]:
@@ -218,7 +346,10 @@ def provenance_items(run) -> list[tuple]:
         items += [("vehicle", veh.name, veh.provenance), ("coefficients", veh.aerodynamics.name,
                                                           veh.aerodynamics.provenance)]
     w = run.vehicle.scenario.wind
-    return items + [("wind model", w.name, w.provenance)]
+    items.append(("wind model", w.name, w.provenance))
+    if run.fragility is not None:
+        items.append(("turbulent wind model", run.fragility.wind.name, run.fragility.wind.provenance))
+    return items
 
 
 def input_files(run) -> list[tuple[str, str]]:
@@ -228,4 +359,6 @@ def input_files(run) -> list[tuple[str, str]]:
         files.append(("compared vehicle file", run.compare.scenario.vehicle_file))
     files.append(("wind-model file", run.vehicle.scenario.wind_file))
     files += [("surface file", str(p)) for v in (run.vehicle, run.compare) if v for p in v.surface_files]
+    if run.fragility is not None:
+        files += [("fragility node log", str(p)) for p in run.fragility.logs]
     return files

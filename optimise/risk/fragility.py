@@ -311,7 +311,7 @@ def difference_reason(p_gust: float, p_fragility: float, p_one_record: float, p_
     top = max(size, key=size.get)
     words = {"median": f"the median shift (U50·G/û = {median_ratio:.3g}) gives ×{f['median']:.3g}",
              "spread": f"the curve's spread below its median gives ×{f['spread']:.3g}",
-             "record": f"{records:.3g} records per section (ℓ/(T·V)) give ×{f['record']:.3g}"}
+             "record": f"{records:.3g} records per section (L/(T·V), L the section length) give ×{f['record']:.3g}"}
     text = words[top] + f"; half of the integral from winds where P(record) < {half_p:.2g}"
     if extrapolated_share > 0.5:
         text = (f"low-tail extrapolation: {extrapolated_share:.0%} of it from winds below the lowest simulated "

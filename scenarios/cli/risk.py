@@ -14,7 +14,8 @@ from crosswind.optimise.risk.assess import DIRECTIONS
 from .. import api
 from ..errors import UsageError
 from ..outputs.outdir import claimed, command_line
-from ..runs.risk import RiskRun
+from ..runs.risk import RiskRun, run_risk
+from ..runs.risk_fragility import FragilitySettings
 from . import flags
 from .common import executor_for, print_json, progress_wanted
 from .root import EXIT_OK, PROVENANCE_NOTE
@@ -56,13 +57,38 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("line", nargs="?", type=Path, help="line YAML (default: embedded example-hs-line, illustrative)")
     flags.vehicle(p)
     p.add_argument("--compare", type=Path, metavar="VEHICLE", help="a second vehicle YAML to compare with")
-    flags.wind(p)
+    flags.wind(p, flags.WIND_HELP + "; with --fragility a turbulent wind YAML (default: embedded "
+               "turbulent-reconstructed), the gust-factor result then computed with its Chinese-hat twin")
+    fragility_flags(p)
     p.add_argument("--threshold", type=threshold_arg, metavar="P", help="risk threshold: P per passage (e.g. 1e-7) or "
                    "N/year (expected exceedances per year, each direction); default: the line file's, if any")
     flags.execution(p)
     flags.output(p, DEFAULT_OUT, "output folder")
     p.add_argument("--resume", dest="ignored_resume", nargs=0, action=_IgnoredResume, help=argparse.SUPPRESS)
     p.set_defaults(func=run)
+
+
+def fragility_flags(p: argparse.ArgumentParser) -> None:
+    defaults = FragilitySettings()
+    p.add_argument("--fragility", action="store_true", help="also the risk from fragility curves of a turbulent "
+                   "wind integrated over each sector's Weibull climate, beside the gust-factor result for every "
+                   "section and direction (full curves at a reduced node set of the CWC surface, carried to the "
+                   "other nodes through the ratio of probabilistic to deterministic CWC and the fitted spread)")
+    p.add_argument("--fragility-nodes", type=flags.at_least(1, 400), default=defaults.max_nodes, metavar="N",
+                   help=f"with --fragility: most nodes with full curves (default {defaults.max_nodes})")
+    p.add_argument("--realisations-per-node", type=flags.at_least(32, 100_000),
+                   default=defaults.realisations_per_node, metavar="N",
+                   help=f"with --fragility: turbulent records per node curve (default "
+                        f"{defaults.realisations_per_node})")
+    p.add_argument("--seed", type=flags.at_least(0), default=defaults.seed,
+                   help="with --fragility: base seed of the realisations (default 0)")
+
+
+def fragility_settings(args) -> FragilitySettings | None:
+    if not args.fragility:
+        return None
+    return FragilitySettings(max_nodes=args.fragility_nodes, realisations_per_node=args.realisations_per_node,
+                             seed=args.seed)
 
 
 @dataclass(frozen=True)
@@ -74,21 +100,29 @@ class RiskRequest:
     threshold: Threshold | None
     out: Path
     report: bool
+    fragility: FragilitySettings | None = None
 
 
 def request(args) -> RiskRequest:
     for path, what in ((args.line, "line file"), (args.vehicle, "vehicle file"), (args.compare, "--compare file")):
         if path is not None and not Path(path).is_file():
             raise UsageError(f"{what} {path}: no such file")
-    return RiskRequest(args.line, args.vehicle, args.compare, args.wind, args.threshold, args.out, not args.no_report)
+    return RiskRequest(args.line, args.vehicle, args.compare, args.wind, args.threshold, args.out, not args.no_report,
+                       fragility_settings(args))
 
 
 def run(args) -> int:
     req = request(args)
     with claimed(req.out, command_line()), executor_for(args) as executor:
-        result = api.risk(req.line, req.vehicle, req.compare, req.wind, req.threshold, req.out, executor, req.report,
-                          progress_wanted(args))
+        if req.fragility is None:
+            result = api.risk(req.line, req.vehicle, req.compare, req.wind, req.threshold, req.out, executor,
+                              req.report, progress_wanted(args))
+        else:  # the API's risk() does not take the fragility settings yet
+            result = run_risk(req.line, req.out, req.vehicle, req.compare, req.wind, req.threshold, executor,
+                              progress_wanted(args), req.report, fragility=req.fragility)
     show(result)
+    if result.fragility is not None:
+        show_fragility(result)
     if args.json:
         print_json(result.to_json())
     return EXIT_OK
@@ -123,3 +157,24 @@ def show(r: RiskRun) -> None:
         print(f"  report: {r.report.pdf}")
     elif r.report and r.report.reason:
         print(f"  report: no PDF ({r.report.reason})")
+
+
+def show_fragility(r: RiskRun) -> None:
+    """Both risk figures per section-direction: the gust-factor one and the one from fragility curves."""
+    f, s = r.fragility, r.sections
+    print(f"crosswind risk --fragility — wind '{f.wind.name}' ({f.wind.provenance.status}); gust-factor result "
+          f"with its Chinese-hat twin (same A, I_u, C): {f.with_curves} of {len(f.details)} reduced nodes with full "
+          f"curves ({f.computed} computed now), {f.simulations} turbulent records, {f.wall_s:.1f} s")
+    print(f"  line total: {r.vehicle.risk.line_annual_exceedances:.3g} (gust factor) vs "
+          f"{f.risk.line_annual_exceedances:.3g} (fragility) expected exceedances per year")
+    print(f"  {'km':>13} {'dir.':<5} {'p gust factor':>14} {'p fragility':>12} {'ratio':>8}   "
+          f"{'per year (g.f.)':>15} {'per year (fr.)':>15}")
+    for i in range(len(s)):
+        for d, direction in enumerate(DIRECTIONS):
+            pg, pf = float(r.vehicle.risk.p_per_passage[d, i]), float(f.risk.p_per_passage[d, i])
+            ratio = f"{pf / pg:8.3g}" if pg > 0 else f"{'--':>8}"
+            print(f"  {s.from_km[i]:>6g}-{s.to_km[i]:<6g} {direction:<5} {pg:14.3g} {pf:12.3g} {ratio}   "
+                  f"{float(r.vehicle.risk.exceedances_per_year[d, i]):15.3g} "
+                  f"{float(f.risk.exceedances_per_year[d, i]):15.3g}")
+    print("  fragility: curves at the reduced nodes carried to the others through the ratio of probabilistic to "
+          "deterministic CWC and the fitted spread (interpolated): an approximation; see the report")

@@ -28,9 +28,11 @@ from crosswind.optimise.fragility import FragilityCurve, LevelPlan, point_fragil
 from crosswind.optimise.log import EvaluationLog
 from crosswind.optimise.risk import CwcSurface, Line
 from crosswind.optimise.risk.fragility import (
+    PROBABILITIES,
     FragilityRisk,
     NodeCurves,
     assess_line_fragility,
+    at_probability,
     quantile_ratios,
     reduced_axes,
 )
@@ -97,10 +99,16 @@ class NodeDetail:
         return (self.anc_ms2, self.speed_kmh, self.wind_angle_deg)
 
     def ratio(self, p: float = 0.5) -> float:
-        """U_p × G / û: the probabilistic over the deterministic CWC (NaN without a curve)."""
+        """U_p × G / û: the probabilistic over the deterministic CWC (NaN without a curve), from the curve's
+        quantiles as the risk uses them (any p, the fit extrapolated beyond its levels)."""
         if self.curve is None:
             return float("nan")
-        return self.curve.wind_at(p) * self.curve.gust_factor / self.cwc_deterministic_ms
+        reference = self.cwc_deterministic_ms / self.curve.gust_factor
+        return float(at_probability(quantile_ratios(self.curve.p_exceed, reference), PROBABILITIES, p))
+
+    def spread(self, p_low: float = 1e-3) -> float:
+        """U at P = ``p_low`` over U at P = 0.5: how far below its median the curve's low tail reaches."""
+        return self.ratio(p_low) / self.ratio(0.5)
 
     def lowest_level_ms(self) -> float:
         return float("nan") if self.curve is None else min(lv.mean_wind_ms for lv in self.curve.levels)

@@ -12,6 +12,8 @@ from crosswind.optimise.risk.fragility import (
     NodeCurves,
     assess_line_fragility,
     at_probability,
+    difference_factors,
+    difference_reason,
     quantile_ratios,
     record_scaled,
     reduced_axes,
@@ -138,3 +140,11 @@ def test_reduced_axes_span_the_line_within_the_budget():
     assert list(ancs) == [0.0, 0.8] and list(speeds) == [200.0, 300.0]
     assert len(ancs) * len(speeds) * len(angles) <= 40
     assert 90.0 in angles and angles[0] == 20.0 and angles[-1] == 170.0
+
+
+def test_the_difference_factors_multiply_to_the_ratio_and_the_reason_names_the_largest():
+    f = difference_factors(1e-7, 3e-5, 2e-5, 4e-7)
+    assert f["median"] * f["spread"] * f["record"] == pytest.approx(3e-5 / 1e-7, rel=1e-12)
+    assert "spread" in difference_reason(1e-7, 3e-5, 2e-5, 4e-7, 0.2, 1e-3, 1.02, 1.5)
+    assert "median shift" in difference_reason(1e-7, 1.2e-8, 1e-8, 1e-8, 0.1, 0.2, 1.2, 1.2)
+    assert difference_reason(1e-7, 3e-5, 2e-5, 4e-7, 0.8, 1e-5, 1.02, 1.5).startswith("low-tail extrapolation")

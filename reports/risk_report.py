@@ -180,8 +180,12 @@ def fragility_method(f: FragilityReportData) -> list[str]:
         "reduced nodes' range the nearest nodes' ratios are used (no extrapolation of the ratios).",
         f"Each curve: a Gumbel fit of the record maxima with location and log-scale linear in U, levels reaching "
         f"down to P = {f.low_tail_p:g} or so ({f.realisations_per_node} records per node). Below the lowest simulated "
-        "level the curve is the fit's extrapolation; the share of each result coming from there is in risk.csv "
-        "(fragility_extrapolated_share).",
+        "level the curve is an extrapolation: the location continued linearly in U, the scale falling in proportion "
+        "to U from its value at the lowest level (the turbulence σ_u = I_u·U scales the fluctuation; the fit's "
+        "exponential scale trend, fitted over a narrow range, is not continued), so P vanishes as U does. Where a "
+        "section's probability is far below the curves' lowest levels (p per passage well under 1e-8) its result "
+        "rests mostly on this extrapolation; the share is in risk.csv (fragility_extrapolated_share) and in the "
+        "reasons below. A node whose fitted location does not rise with U is not used.",
         f"Record length: a record covers T·V metres (T = {f.record_s:g} s); a section of length L gets "
         "1 - (1 - P_record(U))^(L/(T·V)) given the wind U (records independent given U, one wind state per "
         "passage), then integrated over the climate. The gust-factor method has no length: one gust per passage.",
@@ -326,9 +330,11 @@ def fragility_data(f) -> FragilityReportData:
                       "cwc_deterministic_ms": n.cwc_deterministic_ms, "ratio_p50": n.ratio(0.5),
                       "spread": None if c is None else n.spread(1e-3),
                       "lowest_level_p": None if c is None else float(c.p_exceed(n.lowest_level_ms())),
+                      "scale_slope": None if c is None else c.params.log_scale_slope_per_ms,
                       "realisations": 0 if c is None else int(c.meta.get("realisations", 0)),
                       "fit": "--" if c is None else ("accepted" if c.goodness_of_fit.accepted else "rejected"),
-                      "status": n.status, "reason": n.reason})
+                      "status": n.status if c is None or n.usable else "not used",
+                      "reason": n.reason or ("" if c is None or n.usable else "location not rising with U")})
     return FragilityReportData(f.wind.name, f.wind.describe().replace("á", "a"), f.wind.provenance.status, f.wind.record_s,
                                f.wind.gust_factor(), nodes, f.risk.line_annual_exceedances,
                                f.settings.realisations_per_node, f.settings.low_tail_p, f.simulations, f.computed,

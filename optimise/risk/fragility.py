@@ -41,6 +41,27 @@ X_MAX = 4.0
 X_POINTS = 4001
 
 
+def low_tail_exceedance(location_at, scale_at, limit: float, lowest_ms: float):
+    """P(U) = P(M > limit | U) of a Gumbel curve, M ~ Gumbel(μ(U), σ(U)), continued below its data.
+
+    Down to ``lowest_ms`` (the lowest simulated level) the curve is the
+    fit's.  Below it the fit's log-scale trend, exponential in U and fitted
+    over a narrow range, is not continued: the scale falls in proportion to
+    U (the turbulence σ_u = I_u·U scales the response's fluctuation) from its
+    value at the lowest level, and the location stays linear.  So P → 0 as
+    U → 0 whatever the sign of the fitted scale slope.
+    """
+    def p_exceed(mean_wind_ms):
+        u = np.asarray(mean_wind_ms, float)
+        below = np.minimum(u, lowest_ms) / lowest_ms
+        scale = np.where(u < lowest_ms, scale_at(lowest_ms) * np.maximum(below, 1e-300), scale_at(u))
+        with np.errstate(over="ignore", divide="ignore"):
+            z = np.clip((limit - location_at(u)) / scale, -30.0, 700.0)
+        return -np.expm1(-np.exp(-z))
+
+    return p_exceed
+
+
 def quantile_ratios(p_exceed, reference_wind_ms: float, probabilities: np.ndarray = PROBABILITIES) -> np.ndarray:
     """ρ(q) = U_q / reference: the inverse of the curve ``p_exceed(U)`` (made non-decreasing) at each q.
 

@@ -33,6 +33,7 @@ from crosswind.optimise.risk.fragility import (
     NodeCurves,
     assess_line_fragility,
     at_probability,
+    low_tail_exceedance,
     quantile_ratios,
     reduced_axes,
 )
@@ -98,13 +99,26 @@ class NodeDetail:
     def key(self) -> tuple[float, float, float]:
         return (self.anc_ms2, self.speed_kmh, self.wind_angle_deg)
 
+    @property
+    def usable(self) -> bool:
+        """A curve whose location rises with U (else its low tail cannot be continued: not used)."""
+        return self.curve is not None and self.curve.params.location_slope_per_ms > 0
+
+    def p_exceed(self):
+        """The curve as the risk uses it: the fit, its low tail continued (``low_tail_exceedance``)."""
+        c = self.curve
+        return low_tail_exceedance(c.params.location_at, c.params.scale_at, c.limit, self.lowest_level_ms())
+
+    def ratios(self) -> np.ndarray:
+        """U_q / (û/G) at the tabulated probabilities (NaN without a usable curve)."""
+        if not self.usable:
+            return np.full(len(PROBABILITIES), np.nan)
+        return quantile_ratios(self.p_exceed(), self.cwc_deterministic_ms / self.curve.gust_factor)
+
     def ratio(self, p: float = 0.5) -> float:
-        """U_p × G / û: the probabilistic over the deterministic CWC (NaN without a curve), from the curve's
-        quantiles as the risk uses them (any p, the fit extrapolated beyond its levels)."""
-        if self.curve is None:
-            return float("nan")
-        reference = self.cwc_deterministic_ms / self.curve.gust_factor
-        return float(at_probability(quantile_ratios(self.curve.p_exceed, reference), PROBABILITIES, p))
+        """U_p × G / û: the probabilistic over the deterministic CWC (NaN without a usable curve), from the
+        curve's quantiles as the risk uses them (any p, the low tail continued)."""
+        return float(at_probability(self.ratios(), PROBABILITIES, p))
 
     def spread(self, p_low: float = 1e-3) -> float:
         """U at P = ``p_low`` over U at P = 0.5: how far below its median the curve's low tail reaches."""
@@ -141,7 +155,8 @@ class FragilityResult:
 
     @property
     def with_curves(self) -> int:
-        return sum(d.curve is not None for d in self.details)
+        """Nodes whose curve the risk uses."""
+        return sum(d.usable for d in self.details)
 
     @property
     def simulations(self) -> int:
@@ -213,10 +228,9 @@ def node_curves(details: list[NodeDetail], axes, gust_factor: float) -> NodeCurv
         for j, s in enumerate(speeds):
             for k, b in enumerate(angles):
                 d = by_key.get((float(a), float(s), float(b)))
-                if d is not None and d.curve is not None:
-                    reference = d.cwc_deterministic_ms / gust_factor
-                    rows[i, j, k] = quantile_ratios(d.curve.p_exceed, reference)
-                    lowest[i, j, k] = d.lowest_level_ms() / reference
+                if d is not None and d.usable:
+                    rows[i, j, k] = d.ratios()
+                    lowest[i, j, k] = d.lowest_level_ms() * gust_factor / d.cwc_deterministic_ms
     q = len(next(iter(rows.values()))) if rows else 1
     ratios = np.full(lowest.shape + (q,), np.nan)
     for index, row in rows.items():

@@ -14,6 +14,7 @@ from crosswind.optimise.risk.fragility import (
     at_probability,
     difference_factors,
     difference_reason,
+    low_tail_exceedance,
     quantile_ratios,
     record_scaled,
     reduced_axes,
@@ -148,3 +149,21 @@ def test_the_difference_factors_multiply_to_the_ratio_and_the_reason_names_the_l
     assert "spread" in difference_reason(1e-7, 3e-5, 2e-5, 4e-7, 0.2, 1e-3, 1.02, 1.5)
     assert "median shift" in difference_reason(1e-7, 1.2e-8, 1e-8, 1e-8, 0.1, 0.2, 1.2, 1.2)
     assert difference_reason(1e-7, 3e-5, 2e-5, 4e-7, 0.8, 1e-5, 1.02, 1.5).startswith("low-tail extrapolation")
+
+
+def test_the_low_tail_is_the_fit_above_the_lowest_level_and_vanishes_with_the_wind_below_it():
+    def location(u):
+        return 0.86 + 0.028 * (np.asarray(u, float) - 40.0)
+
+    def falling_scale(u):  # a fitted scale that grows as U falls: its own trend gives P(0) ≈ 0.07
+        return np.exp(-3.14 - 0.0586 * (np.asarray(u, float) - 40.0))
+
+    fit = -np.expm1(-np.exp(-(0.9 - location(0.0)) / falling_scale(0.0)))
+    assert fit > 0.05
+    p = low_tail_exceedance(location, falling_scale, 0.9, 37.4)
+    u = np.linspace(0.0, 45.0, 451)
+    values = p(u)
+    assert values[0] < 1e-300 and np.all(np.diff(values) >= 0)
+    above = u >= 37.4
+    z = (0.9 - location(u[above])) / falling_scale(u[above])
+    assert np.allclose(values[above], -np.expm1(-np.exp(-z)), rtol=1e-12)

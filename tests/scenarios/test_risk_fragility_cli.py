@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 import shutil
 
@@ -25,16 +27,18 @@ def _rows(path):
 
 @pytest.fixture(scope="module")
 def first(tmp_path_factory):
+    """One run with the report; (line file, output folder, what it printed)."""
     tmp = tmp_path_factory.mktemp("risk-fragility")
     line = _write(tmp / "line.yaml", LINE)
     out = tmp / "out"
-    return line, out
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["risk", str(line), "--out", str(out), *SMALL, "--json"]) == 0
+    return line, out, printed.getvalue()
 
 
-def test_risk_fragility_prints_both_figures_and_writes_the_columns(first, capsys):
-    line, out = first
-    assert main(["risk", str(line), "--out", str(out), *SMALL, "--json"]) == 0
-    text = capsys.readouterr().out
+def test_risk_fragility_prints_both_figures_and_writes_the_columns(first):
+    _, out, text = first
     s = json.loads(text.strip().splitlines()[-1])
     assert "p gust factor" in text and "p fragility" in text
     rows = _rows(s["csv"])
@@ -56,7 +60,7 @@ def test_risk_fragility_prints_both_figures_and_writes_the_columns(first, capsys
 
 
 def test_a_killed_run_resumed_gives_the_same_csv(first, tmp_path, capsys):
-    line, out = first
+    line, out, _ = first
     copy = tmp_path / "resumed"
     shutil.copytree(out, copy)
     (log_path,) = copy.glob("fragility-nodes-*.jsonl")
@@ -75,8 +79,28 @@ def test_a_killed_run_resumed_gives_the_same_csv(first, tmp_path, capsys):
 
 
 def test_a_wind_that_is_not_turbulent_is_refused_in_one_line(first, tmp_path, capsys):
-    line, _ = first
+    line, _, _ = first
     wind = DATA / "wind" / "en14067-6-reconstructed.yaml"
     assert main(["risk", str(line), "--out", str(tmp_path / "o"), *SMALL, "--wind", str(wind)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "turbulent" in err, err
+
+
+def test_the_node_curves_on_a_dask_cluster_give_the_same_csv(first, tmp_path, capsys):
+    from distributed import LocalCluster
+
+    line, out, _ = first
+    dask_out = tmp_path / "dask"
+    dask_out.mkdir()
+    for surface in out.glob("cwc-surface-*.csv"):  # the surface is the gust-factor part (tested on Dask already)
+        shutil.copy2(surface, dask_out / surface.name)
+        shutil.copy2(surface.with_name(f".{surface.name}.records"), dask_out / f".{surface.name}.records")
+    (dask_out / ".crosswind.lock").write_text((out / ".crosswind.lock").read_text())
+    small = [a for a in SMALL if a not in ("--workers", "1")]
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        assert main(["risk", str(line), "--out", str(dask_out), *small, "--dask", cluster.scheduler_address,
+                     "--no-report", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s["fragility"]["nodes_computed"] == 4
+    assert (dask_out / "risk.csv").read_text() == (out / "risk.csv").read_text()

@@ -168,7 +168,9 @@ def fragility_method(f: FragilityReportData) -> list[str]:
         f"Beside the gust-factor result, the risk from fragility curves of the turbulent wind '{f.wind}' "
         f"({f.wind_status}): {f.wind_description}. Per sector the probability per passage is f_s times the integral "
         "of P(max ΔQ/Q0 > limit | U) over the Weibull distribution of the local mean wind U = exposure × barrier × ū "
-        "(no gust factor: the turbulence is in the records). The gust-factor result beside it is computed with the "
+        "(no gust factor: the turbulence is in the records; the line file's exposure, a gust speed-up, is applied "
+        "to the mean wind as well: an assumption; a climate file's own G does not enter this result). The "
+        "gust-factor result beside it is computed with the "
         f"turbulent wind's Chinese-hat twin (the same A, I_u and C; G = {f.gust_factor:.3g}), so the two differ "
         "only by the wind model's randomness, not by its constants.",
         f"APPROXIMATION: full curves only at {with_curves} of {len(f.nodes)} reduced nodes of the CWC surface (a "

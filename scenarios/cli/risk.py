@@ -53,7 +53,9 @@ def register(p: argparse.ArgumentParser) -> None:
         "barriers and a second vehicle to compare. Writes risk.csv, figures and a PDF report. The surface is "
         "computed once per vehicle content (its values, not its name), written node by node, and reused by later "
         "runs into the same folder without any flag: there is no --resume, a killed run simply continues. Without "
-        "arguments: the embedded illustrative example line with the embedded baseline vehicle. " + PROVENANCE_NOTE)
+        "arguments: the embedded illustrative example line with the embedded baseline vehicle. --fragility adds "
+        "the risk from fragility curves of a turbulent wind (default: the embedded turbulent-reconstructed file) "
+        "beside the gust-factor result; its node curves are reused the same way. " + PROVENANCE_NOTE)
     p.add_argument("line", nargs="?", type=Path, help="line YAML (default: embedded example-hs-line, illustrative)")
     flags.vehicle(p)
     p.add_argument("--compare", type=Path, metavar="VEHICLE", help="a second vehicle YAML to compare with")

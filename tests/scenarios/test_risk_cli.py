@@ -250,7 +250,7 @@ def test_the_surface_on_a_dask_cluster_equals_the_serial_one(small, tmp_path, ca
 
     line, _, run = small
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster:
+                      dashboard_address=":0") as cluster:
         assert main(["risk", str(line), "--out", str(tmp_path / "dask"), "--dask", cluster.scheduler_address,
                      "--no-report", "--json"]) == 0
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])

@@ -98,7 +98,7 @@ def test_the_node_curves_on_a_dask_cluster_give_the_same_csv(first, tmp_path, ca
     (dask_out / ".crosswind.lock").write_text((out / ".crosswind.lock").read_text())
     small = [a for a in SMALL if a not in ("--workers", "1")]
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster:
+                      dashboard_address=":0") as cluster:
         assert main(["risk", str(line), "--out", str(dask_out), *small, "--dask", cluster.scheduler_address,
                      "--no-report", "--json"]) == 0
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])

@@ -44,13 +44,14 @@ from .runs.gradient import run_gradient
 from .runs.pipeline import run_all
 from .runs.probabilistic_cwc import DEFAULT_TURBULENT_WIND, ProbabilisticCwcRun
 from .runs.risk import RiskRun
+from .runs.risk_fragility import FragilitySettings
 from .runs.screening import ScreeningRun
 from .runs.simulate import SimulationRun
 from .runs.simulate import simulate as simulate_run
 from .runs.stage1 import run_stage1
 from .runs.stage2 import run_stage2
 
-__all__ = ["ProbabilisticSettings", "calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario",
+__all__ = ["FragilitySettings", "ProbabilisticSettings", "calibrate", "cwc_table", "export_c", "export_fmu", "load_scenario",
            "local_workers", "probabilistic_cwc_table", "reference_check", "risk", "screen", "simulate"]
 
 CALIBRATION_OUT = Path("out/calibration")
@@ -162,9 +163,14 @@ def calibrate(calibration: Path | None = None, method: str = "stages", stage: st
 
 def risk(line: Path | None = None, vehicle: Path | None = None, compare: Path | None = None,
          wind: Path | None = None, threshold: Threshold | None = None, out: Path = Path("out/risk"),
-         executor: Executor | None = None, report: bool = True, progress: bool = False) -> RiskRun:
-    """Line-level risk of a vehicle (and a second one to compare) on a line file (default: the example line)."""
-    return risk_run.run_risk(line, Path(out), vehicle, compare, wind, threshold, executor, progress, report)
+         executor: Executor | None = None, report: bool = True, progress: bool = False,
+         fragility: FragilitySettings | None = None) -> RiskRun:
+    """Line-level risk of a vehicle (and a second one to compare) on a line file (default: the example line).
+
+    ``fragility``: also the risk from fragility curves in a turbulent wind (``wind`` then a turbulent file,
+    the embedded one by default), beside the gust-factor result."""
+    return risk_run.run_risk(line, Path(out), vehicle, compare, wind, threshold, executor, progress, report,
+                             fragility=fragility)
 
 
 def reference_check(line: Path | None = None, reference: Path | None = None, variants: int = 20,

@@ -14,7 +14,7 @@ from crosswind.optimise.risk.assess import DIRECTIONS
 from .. import api
 from ..errors import UsageError
 from ..outputs.outdir import claimed, command_line
-from ..runs.risk import RiskRun, run_risk
+from ..runs.risk import RiskRun
 from ..runs.risk_fragility import FragilitySettings
 from . import flags
 from .common import executor_for, print_json, progress_wanted
@@ -116,12 +116,8 @@ def request(args) -> RiskRequest:
 def run(args) -> int:
     req = request(args)
     with claimed(req.out, command_line()), executor_for(args) as executor:
-        if req.fragility is None:
-            result = api.risk(req.line, req.vehicle, req.compare, req.wind, req.threshold, req.out, executor,
-                              req.report, progress_wanted(args))
-        else:  # the API's risk() does not take the fragility settings yet
-            result = run_risk(req.line, req.out, req.vehicle, req.compare, req.wind, req.threshold, executor,
-                              progress_wanted(args), req.report, fragility=req.fragility)
+        result = api.risk(req.line, req.vehicle, req.compare, req.wind, req.threshold, req.out, executor,
+                          req.report, progress_wanted(args), req.fragility)
     show(result)
     if result.fragility is not None:
         show_fragility(result)

@@ -41,6 +41,8 @@ from crosswind.symbolic.wind.turbulent import TurbulentWind
 from scipy.optimize import brentq, minimize
 from scipy.stats import kstest, norm
 
+from .results import column_tag
+
 EULER_GAMMA = 0.5772156649015329
 #: standardised Gumbel variates are clipped here: beyond it the likelihood is nil and exp() would overflow
 Z_MIN, Z_MAX = -30.0, 700.0
@@ -250,11 +252,6 @@ def bootstrap_cwc(params: GumbelLinear, mean_wind_ms, maxima, censored, limit: f
                          reference_wind_ms=params.reference_wind_ms)
         out[r] = [wind_at_probability(fit, limit, p, lo, hi) for p in probabilities]
     return out
-
-
-def column_tag(p: float) -> str:
-    """The CSV column prefix of probability p: 0.5 -> 'cwc_p50', 0.01 -> 'cwc_p1', 0.025 -> 'cwc_p2_5'."""
-    return f"cwc_p{p * 100:g}".replace(".", "_")
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
@@ -147,8 +147,3 @@ def probabilistic_points(tasks: Iterable[FragilityTask], executor: Executor,
 def plan_for(realisations_per_point: int, low_tail_p: float | None = None) -> LevelPlan:
     """The level plan of a budget: 16-realisation pilots and batches (the tested defaults)."""
     return LevelPlan(budget=int(realisations_per_point), low_tail_p=low_tail_p)
-
-
-def ratio_band(points: Sequence[ProbabilisticPoint], p: float = 0.5) -> tuple[float, float] | None:
-    ratios = [r for r in (q.ratio(p) for q in points) if r is not None]
-    return (min(ratios), max(ratios)) if ratios else None

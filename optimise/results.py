@@ -249,3 +249,8 @@ class Trajectory:
     @classmethod
     def from_json(cls, d: Mapping) -> Trajectory:
         return cls(int(d["index"]), tuple(floats(p) for p in d["x_unit"]), floats(d["y"]), tuple(d["statuses"]))
+
+
+def column_tag(p: float) -> str:
+    """The CSV column prefix of a probabilistic CWC at probability p: 0.5 -> 'cwc_p50', 0.025 -> 'cwc_p2_5'."""
+    return f"cwc_p{p * 100:g}".replace(".", "_")

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from crosswind.optimise.results import column_tag
 from crosswind.symbolic.parameters import Environment, Provenance, Vehicle
 from crosswind.symbolic.wind import WindModel
 
@@ -22,10 +23,6 @@ from .provenance import provenance_rows, provenance_table, run_rows
 RATIO_BAND = (0.85, 1.15)
 #: outside this band the difference is a defect to find, not a setting to explain
 DEFECT_BAND = (0.5, 1.5)
-
-
-def tag(p: float) -> str:
-    return f"cwc_p{p * 100:g}".replace(".", "_")
 
 
 def curve_title(anc_ms2: float, wind_angle_deg: float, speed_kmh: float) -> str:
@@ -54,7 +51,7 @@ class ProbabilisticReportData:
 def band_figure(rows: list[dict], probabilities: Sequence[float], vehicle: str, path: Path) -> Path:
     """Figure 2 layout: the first probability's gust-equivalent CWC with its 95 % band, the deterministic CWC
     (Chinese-hat twin) and the RCWC."""
-    t = tag(probabilities[0])
+    t = column_tag(probabilities[0])
 
     def series(column: str) -> list[dict]:
         return [{**r, "cwc_ms": r[column]} for r in rows]
@@ -75,7 +72,7 @@ def _ratio_text(r) -> str:
 
 
 def cwc_table(rows: list[dict], p: float, caption: str) -> Table:
-    t = tag(p)
+    t = column_tag(p)
     return Table(caption, ["a_nc", "β_w", "speed", "mark", f"U_{p:g} [m/s]", "95 % interval", "gust eq.",
                            "deterministic", "ratio", "RCWC", "fit"],
                  [[f"{r['anc_ms2']:g}", f"{r['wind_angle_deg']:g}", f"{r['speed_kmh']:g}", r["mark"],

@@ -25,17 +25,11 @@ DIRECTIONS = ("up", "down")
 RESTRICTION_STEP_KMH = 10.0
 
 
-@dataclass(frozen=True)
-class LineRisk:
-    """Per direction (axis 0: up, down) and section (axis 1)."""
+class PassageTotals:
+    """The line's totals of ``p_per_passage`` and ``exceedances_per_year`` (direction × section arrays)."""
 
     p_per_passage: np.ndarray
     exceedances_per_year: np.ndarray
-    worst_sector_deg: np.ndarray  # the sector (wind from) contributing most
-    worst_wind_angle_deg: np.ndarray  # its β_w
-    worst_cwc_ms: np.ndarray  # the CWC there (inf: none, NaN: not assessed)
-    worst_anc_ms2: np.ndarray  # the a_nc used there
-    unassessed_sectors: np.ndarray  # sectors with wind whose CWC touches a node not assessed
 
     @property
     def section_exceedances_per_year(self) -> np.ndarray:
@@ -49,6 +43,19 @@ class LineRisk:
         """(direction, section) of the highest probability per passage."""
         d, i = np.unravel_index(int(np.argmax(self.p_per_passage)), self.p_per_passage.shape)
         return int(d), int(i)
+
+
+@dataclass(frozen=True)
+class LineRisk(PassageTotals):
+    """Per direction (axis 0: up, down) and section (axis 1)."""
+
+    p_per_passage: np.ndarray
+    exceedances_per_year: np.ndarray
+    worst_sector_deg: np.ndarray  # the sector (wind from) contributing most
+    worst_wind_angle_deg: np.ndarray  # its β_w
+    worst_cwc_ms: np.ndarray  # the CWC there (inf: none, NaN: not assessed)
+    worst_anc_ms2: np.ndarray  # the a_nc used there
+    unassessed_sectors: np.ndarray  # sectors with wind whose CWC touches a node not assessed
 
     def over(self, threshold: Threshold) -> np.ndarray:
         """(direction, section) mask of the rows above the threshold."""

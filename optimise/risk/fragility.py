@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assess import SectorConditions, sector_conditions
+from .assess import PassageTotals, SectorConditions, sector_conditions
 from .inputs import SectionArrays, WindClimate, climate_arrays
 from .surface import CwcSurface, _bracket
 
@@ -223,7 +223,7 @@ class NodeCurves:
 # -- the line ---------------------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class FragilityRisk:
+class FragilityRisk(PassageTotals):
     """Per direction (axis 0) and section (axis 1), from the fragility curves (arrays as ``LineRisk``'s)."""
 
     p_per_passage: np.ndarray
@@ -239,13 +239,6 @@ class FragilityRisk:
     uncovered_sectors: np.ndarray  # sectors with wind whose curve fell back to the step at û/G
     unassessed_sectors: np.ndarray
 
-    @property
-    def line_annual_exceedances(self) -> float:
-        return float(self.exceedances_per_year.sum())
-
-    def worst(self) -> tuple[int, int]:
-        d, i = np.unravel_index(int(np.argmax(self.p_per_passage)), self.p_per_passage.shape)
-        return int(d), int(i)
 
 
 def node_ratios(nodes: dict[float, NodeCurves], cant_m: np.ndarray, cond: SectorConditions):

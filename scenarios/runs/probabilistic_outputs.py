@@ -14,8 +14,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from crosswind.optimise.fragility import column_tag
 from crosswind.optimise.probabilistic import ProbabilisticPoint
+from crosswind.optimise.results import column_tag
 
 from ..outputs.outdir import atomic_write_text
 from ..outputs.results import records_path

@@ -281,9 +281,12 @@ class TurbulentWind(WindModel):
                           np.asarray(first_step, dtype=np.int64).tobytes(), int(width))
         a = self.innovations(n_points, plan.step.shape[0], rng)
         a *= plan.scale
-        rho = plan.rho
-        for j in range(1, n_points):  # the chain of the phase-shifted amplitudes b_j = a_j·exp(2πi·k·k0_j/N)
-            a[j] += rho[plan.shift[j]] * a[j - 1]
+        # the chain of the phase-shifted amplitudes b_j = a_j·exp(2πi·k·k0_j/N), one row at a time on views
+        # made once (numpy's per-call overhead is most of each step's cost)
+        rows, term = list(a), np.empty(a.shape[1], dtype=a.dtype)
+        for previous, row, factor in zip(rows, rows[1:], plan.factors[1:]):
+            np.multiply(factor, previous, out=term)
+            np.add(row, term, out=row)
         return (a @ plan.step).real * (2.0 / self.n_time())
 
 
@@ -297,8 +300,7 @@ class _BandPlan:
     """
 
     scale: np.ndarray  # c_j·S_j (points × lines)
-    rho: np.ndarray  # ρ·exp(2πi·k·d/N) for d = 0 … max shift (shifts × lines)
-    shift: np.ndarray  # k0_j − k0_{j−1} (points; shift[0] unused)
+    factors: list  # point j's chain factor ρ·exp(2πi·k·(k0_j − k0_{j−1})/N) (views of a few rows; [0] unused)
     step: np.ndarray  # exp(2πi·k·s/N) (lines × width)
 
 
@@ -316,8 +318,8 @@ def _band_plan(constants: tuple, mean_wind_ms: float, wind_angle_deg: float, fir
 
     scale = phase(k0) * np.vstack([first_scale, np.broadcast_to(rest_scale, (len(k0) - 1, lines))])
     shift = np.concatenate([[0], np.diff(k0)])
-    rho_by_shift = rho[None, :] * phase(np.arange(int(shift.max()) + 1))
-    return _BandPlan(scale.astype(np.complex64), rho_by_shift.astype(np.complex64), shift,
+    by_shift = (rho[None, :] * phase(np.arange(int(shift.max()) + 1))).astype(np.complex64)
+    return _BandPlan(scale.astype(np.complex64), [by_shift[d] for d in shift.tolist()],
                      phase(np.arange(width)).T.astype(np.complex64))
 
 

@@ -1,26 +1,26 @@
-"""Calibration files: the design space over a run's baseline vehicle, and the stage settings."""
+"""Calibration files (the design space over a run's baseline vehicle, and the stage settings), and the screening
+result a later stage reads back (``retained.yaml`` written by ``crosswind screen``)."""
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 from crosswind.optimise.bayesopt import BOSettings
 from crosswind.optimise.evaluation import ResponsePoint
 from crosswind.optimise.space import DesignSpace, DesignVariable, nominal_value
 from crosswind.optimise.stage1 import Stage1Settings
 from crosswind.optimise.stage2 import Stage2Settings
+from crosswind.reports.calibration_report import ScreeningSummary
 from crosswind.symbolic.grid import Grid, GridPoint, TargetSet
 from crosswind.symbolic.parameters import Provenance, Vehicle
 from crosswind.symbolic.quantities import QUANTITIES, Quantity
-from pydantic import Field, StrictBool
+from pydantic import ConfigDict, Field, StrictBool
 
 from ..errors import ScenarioError
-from .loader import DATA
-from .runfile import RunSpec, load_run
-from .scenario import Scenario, load_scenario
+from .runfile import RunSpec, load_grid, load_run, load_targets
+from .scenario import DATA, Scenario, load_scenario
 from .schema import Provenance as ProvenanceBlock
-from .schema import Strict, choice, listof, num, text, validate, whole
-from .tables import load_grid, load_targets
-from .yamlio import read_yaml
+from .schema import Strict, choice, file_path, listof, num, read, text, whole
 
 DEFAULT_CALIBRATION = DATA / "calibration" / "interoperable.yaml"
 _SEED = whole(0, 2**32 - 1)
@@ -105,7 +105,7 @@ class Stage2(Strict):
 class CalibrationFile(Strict):
     name: text("a non-empty name") | None = None
     provenance: ProvenanceBlock
-    run: text("the path of a run file (relative to this file)")
+    run: file_path("the path of a run file (relative to this file)", "an existing run file")
     variables: dict[str, Variable]
     frequency_band_hz: listof(num(Quantity("Hz", "positive")), "[lower, upper] in Hz", 2) = [0.75, 1.40]
     screening: Screening = Screening()
@@ -202,11 +202,8 @@ def _stage2(s2: Stage2, space: DesignSpace, limit: float, path: Path) -> Stage2S
 def load_calibration(path=DEFAULT_CALIBRATION, vehicle: Path | None = None) -> CalibrationSpec:
     """The calibration file; ``vehicle`` replaces its run's baseline (with its own coefficient table)."""
     path = Path(path).resolve()
-    c = validate(CalibrationFile, read_yaml(path), path)
-    run_path = (path.parent / c.run).resolve()
-    if not run_path.is_file():
-        raise ScenarioError(path, "run", "an existing run file", f"{c.run} (looked for {run_path})")
-    run = load_run(run_path)
+    c = read(CalibrationFile, path)
+    run = load_run(c.run)
     if vehicle is not None:
         run = replace(run, vehicle=Path(vehicle).resolve(), coefficients=None)
     scenario = load_scenario(run.vehicle, run.wind, run.coefficients)
@@ -218,3 +215,53 @@ def load_calibration(path=DEFAULT_CALIBRATION, vehicle: Path | None = None) -> C
     points = [ResponsePoint(p, targets.target(p)) for p in grid.select("calibration")]
     return CalibrationSpec(c.name or path.stem, path, c.provenance.record(), run, scenario, space, screening,
                            _stage1(c.stage1, limit), _stage2(c.stage2, space, limit, path), grid, targets, points)
+
+
+_ROWS = "the ranked screening rows written by 'crosswind screen'"
+
+
+class Row(Strict):
+    model_config = ConfigDict(extra="allow")  # the Morris statistics beside the ranked ones are kept as written
+    name: str
+    rank: whole(1) | None = None
+    mu_star: num(Quantity("1"))
+    mu: num(Quantity("1"))
+    sigma: num(Quantity("1"))
+
+
+class Retained(Strict):
+    calibration: Any = None
+    retained: listof(str, "a list of distinct design variables")
+    fixed: Any = None
+    ranking: Any = None
+    trajectories: whole(0) = 0
+    levels: whole(0) = 4
+    seed: whole(0) = 0
+    model: Any = None
+    simulations: whole(0) = 0
+    no_equilibrium: whole(0) = 0
+    point: Any = ""
+    rows: listof(Row, _ROWS)
+    figure: str | None = None
+    date: Any = None
+
+
+def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
+    """The screening a later stage uses, from its retained-set file (validated: it is an input file too)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(path, "", "the screening result (run 'crosswind screen' first)", "no such file")
+    r = read(Retained, path)
+    known = [v.name for v in spec.space.variables]
+    if any(n not in known for n in r.retained) or len(set(r.retained)) != len(r.retained):
+        raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", r.retained)
+    if any(row.name not in known for row in r.rows):
+        raise ScenarioError(path, "rows", _ROWS, [row.name for row in r.rows])
+    missing = [n for n in r.retained if n not in {row.name for row in r.rows}]
+    if missing:
+        raise ScenarioError(path, "rows", "a row for every retained variable", f"none for {', '.join(missing)}")
+    if r.figure is not None and Path(r.figure).name != r.figure:
+        raise ScenarioError(path, "figure", "the file name of the figure beside this file", r.figure)
+    rows = [row.model_dump(exclude_none=True) for row in r.rows]
+    return ScreeningSummary(rows, r.retained, r.trajectories, r.levels, r.seed, r.simulations, r.no_equilibrium,
+                            str(r.point), str(path), path.parent / r.figure if r.figure else None)

@@ -4,13 +4,12 @@ import json
 from importlib import resources
 
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS
+from pydantic import TypeAdapter
 
-from .calibration import CalibrationFile
+from .calibration import CalibrationFile, Retained
 from .line_files import Climate, LineFile
-from .loader import Coefficients, Vehicle, wind_file_model
-from .runfile import RunFile
-from .screening_result import Retained
-from .tables import GridFile, TargetsFile
+from .runfile import GridFile, RunFile, TargetsFile
+from .scenario import Coefficients, Vehicle, wind_file_model
 
 MODELS = {"vehicle": Vehicle, "coefficients": Coefficients, "wind": wind_file_model(WIND_MODELS[DEFAULT_MODEL]),
           "grid": GridFile, "targets": TargetsFile, "run": RunFile, "calibration": CalibrationFile, "line": LineFile,
@@ -24,7 +23,7 @@ def schema_text(kind: str) -> str:
     """The JSON Schema of a file kind (one of SCHEMA_KINDS), as the text the package ships."""
     if kind not in MODELS:
         raise KeyError(f"unknown file kind {kind!r} (one of {', '.join(SCHEMA_KINDS)})")
-    body = _wind_schema() if kind == "wind" else MODELS[kind].model_json_schema(mode="validation")
+    body = _wind_schema() if kind == "wind" else TypeAdapter(MODELS[kind]).json_schema(mode="validation")
     schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", **_closed(body)}
     schema["title"] = f"crosswind {kind} file"
     return json.dumps(schema, indent=2, ensure_ascii=False) + "\n"

@@ -2,13 +2,15 @@
 
 import math
 from pathlib import Path
+from typing import Annotated
 
 from crosswind.optimise.risk.inputs import CURVE_SIGN, SECTOR_FROM_DEG, Line, Section, Threshold, WindClimate
 from crosswind.symbolic.wind import WindModel
+from pydantic import AfterValidator
 
 from ..errors import ScenarioError
-from .loader import DATA
-from .schema import Provenance, Strict, choice, file_or, listof, num, text, validate
+from .scenario import DATA
+from .schema import Provenance, Strict, choice, fail, file_or, listof, num, read, text, validate
 from .yamlio import read_yaml
 
 DEFAULT_LINE = DATA / "lines" / "example-hs-line.yaml"
@@ -33,6 +35,27 @@ class Climate(Strict):
     sectors: listof(Sector, "a list of 12 sectors (from_deg 0, 30, ..., 330)")
 
 
+def _climate(c, info) -> WindClimate:
+    if len(c.sectors) != len(SECTOR_FROM_DEG):
+        fail("a list of 12 sectors (from_deg 0, 30, ..., 330)", f"{len(c.sectors)} entries", "sectors")
+    for i, (s, start) in enumerate(zip(c.sectors, SECTOR_FROM_DEG)):
+        if abs(s.from_deg - start) > 1e-9:
+            fail(f"{start:g} (sectors in order, 30° apart from north)", s.from_deg, f"sectors[{i}].from_deg")
+    total = sum(s.frequency for s in c.sectors)
+    if abs(total - 1.0) > FREQUENCY_TOLERANCE:
+        fail("frequencies summing to 1", f"a sum of {total:.4g}", "sectors[*].frequency")
+    prov, wind = c.provenance.record(), info.context["wind"]
+    if c.gust_factor is not None:
+        g, source, status = c.gust_factor, f"climate file '{c.name}'", prov.status
+    else:
+        g, source, status = wind.gust_factor(), f"wind model '{wind.name}' (1 + A·I_u)", wind.provenance.status
+    return WindClimate(c.name, tuple(s.frequency for s in c.sectors), tuple(s.weibull_a_ms for s in c.sectors),
+                       tuple(s.weibull_k for s in c.sectors), g, source, prov, status)
+
+
+CLIMATE = Annotated[Climate, AfterValidator(_climate)]
+
+
 class SectionEntry(Strict):
     from_km: num("section.from_km")
     to_km: num("section.to_km")
@@ -55,54 +78,15 @@ class ThresholdEntry(Strict):
 class LineFile(Strict):
     name: text("a non-empty name")
     provenance: Provenance
-    climates: dict[str, file_or(Climate, "a climate file path or an inline climate")]
+    climates: dict[str, file_or(CLIMATE, "a climate file path or an inline climate",
+                                "the path of a climate file (relative to this file)")]
     sections: listof(SectionEntry, "a non-empty list of sections")
     restriction_floor_kmh: num("speed_kmh") = DEFAULT_FLOOR_KMH
     threshold: ThresholdEntry | None = None
 
 
-def climate_from_mapping(data, file, wind: WindModel, prefix: str = "") -> WindClimate:
-    c = validate(Climate, data, file, prefix)
-    if len(c.sectors) != len(SECTOR_FROM_DEG):
-        raise ScenarioError(file, prefix + "sectors", "a list of 12 sectors (from_deg 0, 30, ..., 330)",
-                            f"{len(c.sectors)} entries")
-    for i, (s, start) in enumerate(zip(c.sectors, SECTOR_FROM_DEG)):
-        if abs(s.from_deg - start) > 1e-9:
-            raise ScenarioError(file, f"{prefix}sectors[{i}].from_deg", f"{start:g} (sectors in order, 30° apart from "
-                                "north)", s.from_deg)
-    total = sum(s.frequency for s in c.sectors)
-    if abs(total - 1.0) > FREQUENCY_TOLERANCE:
-        raise ScenarioError(file, prefix + "sectors[*].frequency", "frequencies summing to 1", f"a sum of {total:.4g}")
-    prov = c.provenance.record()
-    if c.gust_factor is not None:
-        g, source, status = c.gust_factor, f"climate file '{c.name}'", prov.status
-    else:
-        g, source, status = wind.gust_factor(), f"wind model '{wind.name}' (1 + A·I_u)", wind.provenance.status
-    return WindClimate(c.name, tuple(s.frequency for s in c.sectors), tuple(s.weibull_a_ms for s in c.sectors),
-                       tuple(s.weibull_k for s in c.sectors), g, source, prov, status)
-
-
 def load_climate(path, wind: WindModel) -> WindClimate:
-    path = Path(path)
-    return climate_from_mapping(read_yaml(path), path, wind)
-
-
-def _climates(line: LineFile, data: dict, path: Path, wind: WindModel) -> tuple[dict, dict]:
-    if not line.climates:
-        raise ScenarioError(path, "climates", "a mapping name -> climate file (relative to this file) or inline "
-                            "climate", {})
-    climates, files = {}, {}
-    for key, value in line.climates.items():
-        if isinstance(value, str):
-            file = (path.parent / value).resolve()
-            if not file.is_file():
-                raise ScenarioError(path, f"climates.{key}", "the path of a climate file (relative to this file)",
-                                    value)
-            climates[key], files[key] = load_climate(file, wind), str(file)
-        else:
-            climates[key] = climate_from_mapping(data["climates"][key], path, wind, f"climates.{key}.")
-            files[key] = f"{path} (inline)"
-    return climates, files
+    return read(CLIMATE, Path(path), wind=wind)
 
 
 def _section(s: SectionEntry, i: int, path: Path, climates: dict, default_cant_m: float) -> Section:
@@ -122,9 +106,13 @@ def load_line(path, wind: WindModel, default_cant_m: float) -> Line:
     """A line with its climates; ``wind`` gives the default gust factor, ``default_cant_m`` the default cant."""
     path = Path(path)
     data = read_yaml(path)
-    line = validate(LineFile, data, path)
-    climates, files = _climates(line, data, path, wind)
-    sections = [_section(s, i, path, climates, default_cant_m) for i, s in enumerate(line.sections)]
+    line, climates = validate(LineFile, data, path, wind=wind), data["climates"]
+    if not climates:
+        raise ScenarioError(path, "climates", "a mapping name -> climate file (relative to this file) or inline "
+                            "climate", {})
+    files = {k: str((path.parent / v).resolve()) if isinstance(v, str) else f"{path} (inline)"
+             for k, v in climates.items()}
+    sections = [_section(s, i, path, line.climates, default_cant_m) for i, s in enumerate(line.sections)]
     for i, (a, b) in enumerate(zip(sections, sections[1:]), start=1):
         if not math.isclose(b.from_km, a.to_km, abs_tol=CHAINAGE_TOLERANCE_KM):
             what = "overlapping" if b.from_km < a.to_km else "a gap"
@@ -135,5 +123,5 @@ def load_line(path, wind: WindModel, default_cant_m: float) -> Line:
         raise ScenarioError(path, "threshold", "one of per_passage or per_year", ", ".join(t.model_fields_set))
     threshold = None if t is None else Threshold(t.per_passage, "passage") if t.per_year is None else Threshold(
         t.per_year, "year")
-    return Line(line.name, tuple(sections), climates, line.provenance.record(), line.restriction_floor_kmh,
+    return Line(line.name, tuple(sections), line.climates, line.provenance.record(), line.restriction_floor_kmh,
                 threshold, str(path), files)

@@ -1,16 +1,77 @@
-"""Run files: which vehicle, wind model, grid and targets an assessment uses, and where it writes."""
+"""Run files (which vehicle, wind model, grid and targets an assessment uses, and where it writes), and the
+operating-point grid and target set (Reference CWCs) they name (method.md §5–6)."""
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
-from pydantic import StrictBool
+from crosswind.symbolic.grid import MARKS, Grid, GridPoint, TargetSet
+from pydantic import AfterValidator, StrictBool
 
-from ..errors import ScenarioError
-from .loader import DATA
-from .schema import Strict, listof, num, renamed, text, validate, whole
+from .scenario import DATA
+from .schema import Provenance, Strict, choice, fail, file_path, listof, num, read, renamed, text, validate, whole
 from .yamlio import read_yaml
 
 DEFAULT_RUN = DATA / "runs" / "cwc-baseline.yaml"
+_speed = num("speed_kmh", key=True)
+
+
+class Condition(Strict):
+    anc_ms2: num("anc_ms2")
+    wind_angle_deg: num("wind_angle_deg")
+    marks: dict[_speed, choice(*MARKS, what=f"a mark {', '.join(MARKS)}")]
+
+
+def _grid(g) -> Grid:
+    points, seen = [], set()
+    for i, c in enumerate(g.conditions):
+        if (c.anc_ms2, c.wind_angle_deg) in seen:
+            fail("each condition once", f"a_nc {c.anc_ms2:g}, wind angle {c.wind_angle_deg:g} again",
+                 f"conditions[{i}]")
+        seen.add((c.anc_ms2, c.wind_angle_deg))
+        points += [GridPoint(c.anc_ms2, c.wind_angle_deg, s, m) for s, m in sorted(c.marks.items())]
+    return Grid(g.name, tuple(points), g.provenance.record())
+
+
+class GridFile(Strict):
+    name: text("a non-empty name")
+    provenance: Provenance
+    conditions: listof(Condition, "a list of conditions")
+
+
+class Curve(Strict):
+    anc_ms2: num("anc_ms2")
+    wind_angle_deg: num("wind_angle_deg")
+    rcwc_ms: dict[_speed, num("targets.rcwc_ms")]
+
+
+def _targets(t, info) -> TargetSet:
+    values = {(c.anc_ms2, c.wind_angle_deg, s): v for c in t.curves for s, v in sorted(c.rcwc_ms.items())}
+    grid = info.context["grid"]
+    for p in grid.points:
+        if p.key not in values:
+            fail(f"a target for every grid point of '{grid.name}'", f"none for a_nc {p.anc_ms2:g} m/s2, wind angle "
+                 f"{p.wind_angle_deg:g} deg, {p.speed_kmh:g} km/h", "curves")
+    return TargetSet(t.name, values, t.provenance.record())
+
+
+class TargetsFile(Strict):
+    name: text("a non-empty name")
+    provenance: Provenance
+    curves: listof(Curve, "a list of curves")
+
+
+def load_grid(path) -> Grid:
+    return read(Annotated[GridFile, AfterValidator(_grid)], Path(path))
+
+
+def load_targets(path, grid: Grid) -> TargetSet:
+    path = Path(path)
+    data = read_yaml(path)
+    if isinstance(data.get("curves"), list):  # rcwc_ms was gust_ms
+        data["curves"] = [renamed(c, {"gust_ms": "rcwc_ms"}, path, f"curves[{i}].")
+                          for i, c in enumerate(data["curves"])]
+    return validate(Annotated[TargetsFile, AfterValidator(_targets)], data, path, grid=grid)
 
 
 @dataclass(frozen=True)
@@ -45,7 +106,8 @@ class Search(Strict):
 
 
 class Probabilistic(Strict):
-    probabilities: listof(num("probabilistic.probability"), "a non-empty list of probabilities strictly between 0 and 1") = [0.5]
+    probabilities: listof(num("probabilistic.probability"),
+                          "a non-empty list of probabilities strictly between 0 and 1") = [0.5]
     realisations_per_point: whole(32, 100_000) = 160
     seed: whole(0) = 0
     bootstrap_replicates: whole(0, 100_000) = 200
@@ -56,7 +118,7 @@ class Outputs(Strict):
     report: StrictBool = True
 
 
-_file = text("a file path (relative to the run file)")
+_file = file_path("a file path (relative to the run file)")
 
 
 class RunFile(Strict):
@@ -71,13 +133,6 @@ class RunFile(Strict):
     probabilistic: Probabilistic = Probabilistic()
 
 
-def _path(value: str, key: str, base: Path, file) -> Path:
-    path = (base / value).resolve()
-    if not path.is_file():
-        raise ScenarioError(file, key, "an existing file", f"{value} (looked for {path})")
-    return path
-
-
 def load_run(path=DEFAULT_RUN) -> RunSpec:
     path = Path(path).resolve()
     data = read_yaml(path)
@@ -85,10 +140,8 @@ def load_run(path=DEFAULT_RUN) -> RunSpec:
         data[block] = {} if data.get(block) is None else data[block]
     data["search"] = renamed(data["search"], {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path, "search.")
     r = validate(RunFile, data, path)
-    files = {k: _path(getattr(r, k), k, path.parent, path) for k in ("vehicle", "wind", "grid", "targets")}
-    return RunSpec(name=r.name, file=path, **files, coefficients=None if r.coefficients is None else _path(
-        r.coefficients, "coefficients", path.parent, path), tolerance_ms=r.search.tolerance_ms,
-        bracket_top_ms=r.search.bracket_top_ms, output_dir=Path(r.outputs.directory or f"out/{r.name}"),
-        report=r.outputs.report, probabilistic=ProbabilisticSettings(
-            tuple(r.probabilistic.probabilities), r.probabilistic.realisations_per_point, r.probabilistic.seed,
-            r.probabilistic.bootstrap_replicates))
+    p = r.probabilistic
+    return RunSpec(r.name, path, r.vehicle, r.wind, r.grid, r.targets, r.coefficients, r.search.tolerance_ms,
+                   r.search.bracket_top_ms, Path(r.outputs.directory or f"out/{r.name}"), r.outputs.report,
+                   ProbabilisticSettings(tuple(p.probabilities), p.realisations_per_point, p.seed,
+                                         p.bootstrap_replicates))

@@ -3,7 +3,10 @@
 Numbers are described by the quantity table (``symbolic.quantities``): the
 same rule checks a file, builds its JSON Schema and, for the operating point,
 checks a command-line flag.  Validators raise their own message (what was
-expected, what was found), so an error reads as it always has.
+expected, what was found), so an error reads as it always has.  A file kind is
+a model whose validation returns the physics or method layer's object: its
+cross-field checks fail at a field path below the model (``at``), and a file
+path it names is resolved against the file being read (the context's ``reading``).
 """
 
 from __future__ import annotations
@@ -11,27 +14,42 @@ from __future__ import annotations
 import dataclasses
 import sys
 import typing
+from functools import cache
+from pathlib import Path
 from typing import Annotated, Any
 
 import pydantic
 from crosswind.symbolic.parameters import Provenance as Record
 from crosswind.symbolic.quantities import QUANTITIES, QUANTITY, Quantity
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Discriminator, PlainValidator, Tag, WithJsonSchema
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    PlainValidator,
+    Tag,
+    TypeAdapter,
+    WithJsonSchema,
+)
 from pydantic_core import PydanticCustomError
 
 from ..errors import ScenarioError
+from .yamlio import read_yaml
 
 STRICT = ConfigDict(extra="forbid")
 #: how a number written as a mapping key (a speed in km/h) looks once the file is JSON
 NUMBER_KEY = r"^[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][-+]?[0-9]+)?$"
+_STATUS = ("published", "assumed", "illustrative", "reconstructed")
 
 
 class Strict(BaseModel):
     model_config = STRICT
 
 
-def fail(expected: str, found) -> typing.NoReturn:
-    raise PydanticCustomError("crosswind", "expected {expected}", {"expected": expected, "found": found})
+def fail(expected: str, found, at: str = "") -> typing.NoReturn:
+    """Refuse a value; ``at``: the field path below the one being validated (for cross-field checks)."""
+    raise PydanticCustomError("crosswind", "expected {expected}", {"expected": expected, "found": found, "at": at})
 
 
 def _kind(q: Quantity) -> str:
@@ -66,34 +84,30 @@ def num(q: Quantity | str, key: bool = False):
     return Annotated[float, PlainValidator(check), WithJsonSchema(schema)]
 
 
-def whole(low: int = 0, high: int | None = None):
-    expected = f"a whole number >= {low}" + (f" and <= {high}" if high is not None else "")
-
+def _rule(kind: type, expected: str, ok, schema: dict):
+    """``kind`` values for which ``ok`` holds, taken as written; anything else is refused as ``expected``."""
     def check(value):
-        if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+        if not ok(value):
             fail(expected, value)
         return value
 
-    return Annotated[int, PlainValidator(check), WithJsonSchema(
-        {"type": "integer", "minimum": low, **({"maximum": high} if high is not None else {})})]
+    return Annotated[kind, PlainValidator(check), WithJsonSchema(schema)]
+
+
+def whole(low: int = 0, high: int | None = None):
+    top = {} if high is None else {"maximum": high}
+    return _rule(int, f"a whole number >= {low}" + (f" and <= {high}" if top else ""),
+                 lambda v: type(v) is int and low <= v and (not top or v <= high),
+                 {"type": "integer", "minimum": low, **top})
 
 
 def choice(*values: str, what: str = ""):
-    def check(value):
-        if not isinstance(value, str) or value not in values:
-            fail(what or f"one of {', '.join(values)}", value)
-        return value
-
-    return Annotated[str, PlainValidator(check), WithJsonSchema({"enum": list(values)})]
+    return _rule(str, what or f"one of {', '.join(values)}", lambda v: isinstance(v, str) and v in values,
+                 {"enum": list(values)})
 
 
 def text(what: str = "a non-empty text"):
-    def check(value):
-        if not isinstance(value, str) or not value.strip():
-            fail(what, value)
-        return value
-
-    return Annotated[str, PlainValidator(check), WithJsonSchema({"type": "string", "minLength": 1})]
+    return _rule(str, what, lambda v: isinstance(v, str) and bool(v.strip()), {"type": "string", "minLength": 1})
 
 
 def listof(item, what: str, min_length: int = 1):
@@ -106,48 +120,56 @@ def listof(item, what: str, min_length: int = 1):
     return Annotated[list[item], BeforeValidator(check), pydantic.Field(min_length=min_length)]
 
 
-def file_or(model, what: str):
-    """A file path (relative to the file naming it) or the same content inline."""
+def _resolve(value: str, info, missing: str, looked: bool) -> Path:
+    path = (Path(info.context["reading"]).parent / value).resolve()
+    if not path.is_file():
+        fail(missing, f"{value} (looked for {path})" if looked else value)
+    return path
+
+
+def file_path(what: str, missing: str = "an existing file"):
+    """The path of an existing file, written relative to the file naming it."""
+    return Annotated[text(what), AfterValidator(lambda value, info: _resolve(value, info, missing, True))]
+
+
+def file_or(kind, what: str, missing: str):
+    """A file of ``kind`` (its path, relative to the file naming it) or the same content inline."""
     def tag(value):
         return "(file)" if isinstance(value, str) else "(inline)" if isinstance(value, (dict, BaseModel)) else None
 
-    return Annotated[Annotated[str, Tag("(file)")] | Annotated[model, Tag("(inline)")], Discriminator(
-        tag, custom_error_type="crosswind", custom_error_message="expected {expected}",
-        custom_error_context={"expected": what})]
+    def read(value, info):
+        path = _resolve(value, info, missing, False)
+        return validate(kind, read_yaml(path), path, **info.context)
+
+    return Annotated[Annotated[str, AfterValidator(read), Tag("(file)")] | Annotated[kind, Tag("(inline)")],
+                     Discriminator(tag, custom_error_type="crosswind", custom_error_message="expected {expected}",
+                                   custom_error_context={"expected": what})]
 
 
 class Provenance(Strict):
     source: text("a text saying where the numbers come from")
-    status: choice("published", "assumed", "illustrative", "reconstructed")
-    field_status: dict[str, choice("published", "assumed", "illustrative", "reconstructed")] = {}
+    status: choice(*_STATUS)
+    field_status: dict[str, choice(*_STATUS)] = {}
 
     def record(self) -> Record:
         return Record(self.source.strip(), self.status, dict(self.field_status))
 
 
-def model_of(cls, skip: tuple = ()) -> type[BaseModel]:
-    """The strict pydantic model of a physics dataclass: its fields with the quantities their metadata names."""
-    hints = typing.get_type_hints(cls)
-    fields = {}
+def model_of(cls) -> type[BaseModel]:
+    """The strict pydantic model of a physics dataclass (its fields with the quantities their metadata names),
+    validated into ``cls`` itself."""
+    hints, fields = typing.get_type_hints(cls), {}
     for f in dataclasses.fields(cls):
-        if f.name in skip:
-            continue
         kind = hints[f.name]
         if dataclasses.is_dataclass(kind):
             kind = model_of(kind)
         elif typing.get_origin(kind) is tuple:
-            kind = listof(num(f.metadata[QUANTITY]), "a non-empty list of numbers")
+            kind = Annotated[listof(num(f.metadata[QUANTITY]), "a non-empty list of numbers"), AfterValidator(tuple)]
         else:
             kind = num(f.metadata[QUANTITY])
         fields[f.name] = (kind, ... if f.default is dataclasses.MISSING else f.default)
-    return pydantic.create_model(cls.__name__, __config__=STRICT, **fields)
-
-
-def build(cls, data: dict):
-    """The dataclass ``cls`` from a validated model's dump (nested groups too, lists as tuples)."""
-    hints = typing.get_type_hints(cls)
-    return cls(**{k: build(hints[k], v) if dataclasses.is_dataclass(hints[k]) else tuple(v) if isinstance(v, list)
-                  else v for k, v in data.items()})
+    model = pydantic.create_model(cls.__name__, __config__=STRICT, **fields)
+    return Annotated[model, AfterValidator(lambda m: cls(**dict(m)))]
 
 
 def renamed(data, names: dict[str, str], file, where: str = ""):
@@ -181,15 +203,22 @@ def _model_at(model, loc):
     return model
 
 
-def validate(model: type[BaseModel], data, file, prefix: str = "") -> BaseModel:
-    """``data`` as ``model``, or a ScenarioError naming the first problem: file, field path, expected, found."""
+@cache
+def _adapter(kind) -> TypeAdapter:
+    return TypeAdapter(kind)
+
+
+def validate(kind, data, file, **context):
+    """``data`` as ``kind`` (a model, or a model validated into an object), or a ScenarioError naming the first
+    problem: file, field path, expected, found.  ``context`` reaches the validators, with the file's path."""
     try:
-        return model.model_validate(data)
+        return _adapter(kind).validate_python(data, context={**context, "reading": Path(file)})
     except pydantic.ValidationError as exc:
         err = exc.errors(include_url=False)[0]
+    model = next(_models(kind))
     loc = [k for k in err["loc"] if not (isinstance(k, str) and k.startswith(("(", "[key]")))]
-    path = prefix + _path(data, loc)
     kind, ctx, found = err["type"], err.get("ctx") or {}, err.get("input")
+    path = ".".join(p for p in (_path(data, loc), ctx.get("at")) if p)
     if kind == "crosswind":
         expected, found = ctx["expected"], ctx.get("found", found)
     elif kind == "extra_forbidden":
@@ -214,3 +243,8 @@ def _path(data, loc) -> str:
         except (LookupError, TypeError):
             data = None
     return out.lstrip(".")
+
+
+def read(kind, path, **context):
+    """The file at ``path`` read as ``kind``."""
+    return validate(kind, read_yaml(path), path, **context)

@@ -133,7 +133,8 @@ def _variable(name: str, spec: Variable, vehicle: Vehicle, path: Path) -> Design
                             spec.field) from None
     lo, hi, rule = _bounds(name, spec, nominal, path)
     if hi <= lo:
-        raise ScenarioError(path, where, "bounds with some width (the fleet values all equal the nominal)", [lo, hi])
+        raise ScenarioError(path, where, "bounds with some width (the fleet values all equal the nominal)",
+                            [lo, hi])
     q = QUANTITIES["aero_scale.factor" if spec.field.startswith("aero_scale.") else spec.field]
     if q.problem(lo) or q.problem(hi):  # a fleet value in grams is a typo
         raise ScenarioError(path, where, f"bounds within {q.low:g}-{q.high:g} {q.unit} ({q.why or 'plausible'})",
@@ -254,7 +255,8 @@ def read_screening(path: Path, spec: CalibrationSpec) -> ScreeningSummary:
     r = read(Retained, path)
     known = [v.name for v in spec.space.variables]
     if any(n not in known for n in r.retained) or len(set(r.retained)) != len(r.retained):
-        raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})", r.retained)
+        raise ScenarioError(path, "retained", f"a list of distinct design variables ({', '.join(known)})",
+                            r.retained)
     if any(row.name not in known for row in r.rows):
         raise ScenarioError(path, "rows", _ROWS, [row.name for row in r.rows])
     missing = [n for n in r.retained if n not in {row.name for row in r.rows}]

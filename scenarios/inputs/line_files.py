@@ -10,7 +10,7 @@ from pydantic import AfterValidator
 
 from ..errors import ScenarioError
 from .scenario import DATA
-from .schema import Provenance, Strict, choice, fail, file_or, listof, num, read, text, validate
+from .schema import DataFile, Strict, choice, fail, file_or, listof, num, read, validate
 from .yamlio import read_yaml
 
 DEFAULT_LINE = DATA / "lines" / "example-hs-line.yaml"
@@ -28,9 +28,7 @@ class Sector(Strict):
     weibull_k: num("sector.weibull_k")
 
 
-class Climate(Strict):
-    name: text("a non-empty name")
-    provenance: Provenance
+class Climate(DataFile):
     gust_factor: num("climate.gust_factor") | None = None
     sectors: listof(Sector, "a list of 12 sectors (from_deg 0, 30, ..., 330)")
 
@@ -75,9 +73,7 @@ class ThresholdEntry(Strict):
     per_year: num("threshold.per_year") | None = None
 
 
-class LineFile(Strict):
-    name: text("a non-empty name")
-    provenance: Provenance
+class LineFile(DataFile):
     climates: dict[str, file_or(CLIMATE, "a climate file path or an inline climate",
                                 "the path of a climate file (relative to this file)")]
     sections: listof(SectionEntry, "a non-empty list of sections")
@@ -96,7 +92,8 @@ def _section(s: SectionEntry, i: int, path: Path, climates: dict, default_cant_m
     if s.curve == "straight" and s.anc_ms2 > 0:
         raise ScenarioError(path, f"{field}.anc_ms2", "0 on straight track (or a curve: left or right)", s.anc_ms2)
     if s.climate not in climates:
-        raise ScenarioError(path, f"{field}.climate", f"one of the line's climates ({', '.join(climates)})", s.climate)
+        raise ScenarioError(path, f"{field}.climate", f"one of the line's climates ({', '.join(climates)})",
+                            s.climate)
     cant_m = default_cant_m if s.cant_mm is None else s.cant_mm / 1000
     return Section(s.from_km, s.to_km, s.speed_kmh, s.anc_ms2, s.curve, s.bearing_deg, s.exposure, s.climate,
                    s.trains_per_year, round(cant_m, 6), s.barrier)
@@ -116,8 +113,9 @@ def load_line(path, wind: WindModel, default_cant_m: float) -> Line:
     for i, (a, b) in enumerate(zip(sections, sections[1:]), start=1):
         if not math.isclose(b.from_km, a.to_km, abs_tol=CHAINAGE_TOLERANCE_KM):
             what = "overlapping" if b.from_km < a.to_km else "a gap"
-            raise ScenarioError(path, f"sections[{i}].from_km", f"{a.to_km:g} (sections contiguous and increasing: "
-                                "the previous to_km)", f"{b.from_km:g} ({what})")
+            raise ScenarioError(path, f"sections[{i}].from_km",
+                                f"{a.to_km:g} (sections contiguous and increasing: the previous to_km)",
+                                f"{b.from_km:g} ({what})")
     t = line.threshold if line.threshold is not None and line.threshold.model_fields_set else None
     if t is not None and (t.per_passage is None) == (t.per_year is None):
         raise ScenarioError(path, "threshold", "one of per_passage or per_year", ", ".join(t.model_fields_set))

@@ -9,7 +9,7 @@ from crosswind.symbolic.grid import MARKS, Grid, GridPoint, TargetSet
 from pydantic import AfterValidator, StrictBool
 
 from .scenario import DATA
-from .schema import Provenance, Strict, choice, fail, file_path, listof, num, read, renamed, text, validate, whole
+from .schema import DataFile, Strict, choice, fail, file_path, listof, num, read, renamed, text, validate, whole
 from .yamlio import read_yaml
 
 DEFAULT_RUN = DATA / "runs" / "cwc-baseline.yaml"
@@ -33,9 +33,7 @@ def _grid(g) -> Grid:
     return Grid(g.name, tuple(points), g.provenance.record())
 
 
-class GridFile(Strict):
-    name: text("a non-empty name")
-    provenance: Provenance
+class GridFile(DataFile):
     conditions: listof(Condition, "a list of conditions")
 
 
@@ -50,14 +48,12 @@ def _targets(t, info) -> TargetSet:
     grid = info.context["grid"]
     for p in grid.points:
         if p.key not in values:
-            fail(f"a target for every grid point of '{grid.name}'", f"none for a_nc {p.anc_ms2:g} m/s2, wind angle "
-                 f"{p.wind_angle_deg:g} deg, {p.speed_kmh:g} km/h", "curves")
+            fail(f"a target for every grid point of '{grid.name}'", f"none for a_nc {p.anc_ms2:g} m/s2, "
+                 f"wind angle {p.wind_angle_deg:g} deg, {p.speed_kmh:g} km/h", "curves")
     return TargetSet(t.name, values, t.provenance.record())
 
 
-class TargetsFile(Strict):
-    name: text("a non-empty name")
-    provenance: Provenance
+class TargetsFile(DataFile):
     curves: listof(Curve, "a list of curves")
 
 
@@ -138,7 +134,8 @@ def load_run(path=DEFAULT_RUN) -> RunSpec:
     data = read_yaml(path)
     for block in ("search", "outputs", "probabilistic"):  # an empty block (null) means the defaults
         data[block] = {} if data.get(block) is None else data[block]
-    data["search"] = renamed(data["search"], {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path, "search.")
+    data["search"] = renamed(data["search"], {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path,
+                             "search.")
     r = validate(RunFile, data, path)
     p = r.probabilistic
     return RunSpec(r.name, path, r.vehicle, r.wind, r.grid, r.targets, r.coefficients, r.search.tolerance_ms,

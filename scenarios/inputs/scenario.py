@@ -24,22 +24,7 @@ from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 from pydantic import AfterValidator, BeforeValidator, create_model
 
 from ..errors import ScenarioError
-from .schema import (
-    STRICT,
-    Provenance,
-    Strict,
-    choice,
-    fail,
-    file_or,
-    listof,
-    model_of,
-    num,
-    read,
-    renamed,
-    text,
-    validate,
-    whole,
-)
+from .schema import DataFile, Strict, choice, fail, file_or, listof, model_of, num, read, renamed, validate, whole
 from .yamlio import read_yaml
 
 DATA = Path(str(resources.files("crosswind.scenarios") / "data"))
@@ -67,8 +52,8 @@ def _coefficients(c) -> prm.AeroCoefficients:
 
 _curve = listof(num("aero.coefficient"), "a list of values on beta_deg")
 Coefficients = Annotated[create_model(
-    "Coefficients", __config__=STRICT, name=(text("a non-empty name"), ...), provenance=(Provenance, ...),
-    reference_area_m2=(num("aero.reference_area_m2"), 10.0), reference_length_m=(num("aero.reference_length_m"), 3.0),
+    "Coefficients", __base__=DataFile, reference_area_m2=(num("aero.reference_area_m2"), 10.0),
+    reference_length_m=(num("aero.reference_length_m"), 3.0),
     beta_deg=(listof(num("aero.beta_deg"), "a non-empty list of numbers"), ...),
     **{c: (_curve, ...) for c in COEFFICIENTS}), AfterValidator(_coefficients)]
 
@@ -94,10 +79,10 @@ def _vehicle(v) -> prm.Vehicle:
                        **{g: getattr(v, g) for g in prm.VEHICLE_GROUP_NAMES})
 
 
+_aero = file_or(Coefficients, "a coefficient file path or an inline table",
+                "the path of a coefficient file (relative to this file)")
 Vehicle = Annotated[create_model(
-    "Vehicle", __config__=STRICT, name=(text("a non-empty name"), ...), provenance=(Provenance, ...),
-    aerodynamics=(file_or(Coefficients, "a coefficient file path or an inline table",
-                          "the path of a coefficient file (relative to this file)"), ...),
+    "Vehicle", __base__=DataFile, aerodynamics=(_aero, ...),
     aero_scale=(dict[choice(*COEFFICIENTS), num("aero_scale.factor")], {}),
     calibration_factors=(dict[str, Any], {}), **{g: (model_of(cls), ...) for g, cls in prm.VEHICLE_GROUPS}),
     AfterValidator(_vehicle)]
@@ -131,9 +116,9 @@ def wind_file_model(cls: type[WindModel]):
     """The wind file of one wind model: its constants (optional, the model's defaults) and the settings."""
     constants = {f.name: (num(QUANTITIES[f"wind.{f.name}"]) | None, None) for f in dataclasses.fields(cls)
                  if f.name not in ("name", "provenance")}
-    env = {f.name: (num(f"env.{f.name}"), f.default) for f in dataclasses.fields(prm.Environment) if f.name in _ENV}
-    return create_model(f"Wind_{cls.__name__}", __config__=STRICT, name=(text("a non-empty name"), ...),
-                        provenance=(Provenance, ...), model=(choice(*WIND_MODELS), DEFAULT_MODEL),
+    env = {f.name: (num(f"env.{f.name}"), f.default) for f in dataclasses.fields(prm.Environment)
+           if f.name in _ENV}
+    return create_model(f"Wind_{cls.__name__}", __base__=DataFile, model=(choice(*WIND_MODELS), DEFAULT_MODEL),
                         wind_points=(whole(1, 101), 1), filter=(_filter, Filter()), **env, **constants)
 
 

@@ -9,8 +9,6 @@ cross-field checks fail at a field path below the model (``at``), and a file
 path it names is resolved against the file being read (the context's ``reading``).
 """
 
-from __future__ import annotations
-
 import dataclasses
 import sys
 import typing
@@ -21,17 +19,7 @@ from typing import Annotated, Any
 import pydantic
 from crosswind.symbolic.parameters import Provenance as Record
 from crosswind.symbolic.quantities import QUANTITIES, QUANTITY, Quantity
-from pydantic import (
-    AfterValidator,
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
-    Discriminator,
-    PlainValidator,
-    Tag,
-    TypeAdapter,
-    WithJsonSchema,
-)
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, PlainValidator, Tag, WithJsonSchema
 from pydantic_core import PydanticCustomError
 
 from ..errors import ScenarioError
@@ -117,7 +105,7 @@ def listof(item, what: str, min_length: int = 1):
             fail(what, value)
         return value
 
-    return Annotated[list[item], BeforeValidator(check), pydantic.Field(min_length=min_length)]
+    return Annotated[list[item], pydantic.BeforeValidator(check), pydantic.Field(min_length=min_length)]
 
 
 def _resolve(value: str, info, missing: str, looked: bool) -> Path:
@@ -155,6 +143,13 @@ class Provenance(Strict):
         return Record(self.source.strip(), self.status, dict(self.field_status))
 
 
+class DataFile(Strict):
+    """A data set: its name and where its numbers come from."""
+
+    name: text("a non-empty name")
+    provenance: Provenance
+
+
 def model_of(cls) -> type[BaseModel]:
     """The strict pydantic model of a physics dataclass (its fields with the quantities their metadata names),
     validated into ``cls`` itself."""
@@ -164,7 +159,8 @@ def model_of(cls) -> type[BaseModel]:
         if dataclasses.is_dataclass(kind):
             kind = model_of(kind)
         elif typing.get_origin(kind) is tuple:
-            kind = Annotated[listof(num(f.metadata[QUANTITY]), "a non-empty list of numbers"), AfterValidator(tuple)]
+            values = listof(num(f.metadata[QUANTITY]), "a non-empty list of numbers")
+            kind = Annotated[values, AfterValidator(tuple)]
         else:
             kind = num(f.metadata[QUANTITY])
         fields[f.name] = (kind, ... if f.default is dataclasses.MISSING else f.default)
@@ -204,8 +200,8 @@ def _model_at(model, loc):
 
 
 @cache
-def _adapter(kind) -> TypeAdapter:
-    return TypeAdapter(kind)
+def _adapter(kind) -> pydantic.TypeAdapter:
+    return pydantic.TypeAdapter(kind)
 
 
 def validate(kind, data, file, **context):

@@ -3,8 +3,6 @@
 Every problem is a ScenarioError naming the file, so the user sees one line.
 """
 
-from __future__ import annotations
-
 import math
 import re
 from pathlib import Path
@@ -43,8 +41,11 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
         return super().construct_mapping(node, deep)
 
 
-_Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
-                              list("-+0123456789."))
+#: 5.0e6 and 1e-3 (YAML 1.1 wants a dot and a signed exponent)
+_EXPONENT = re.compile(r"^[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$")
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT, list("-+0123456789."))
+#: what a document nested deeper than the parser (or Python) takes is refused as
+_DEEP = ("YAML nested at most a few hundred levels deep", "deeper nesting")
 
 
 def _expanded_size(node, memo: dict) -> float:
@@ -68,7 +69,8 @@ def _text(path: Path) -> str:
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
-            raise ScenarioError(path, "", f"a YAML file of at most {MAX_FILE_BYTES // 1_000_000} MB", f"{size} bytes")
+            raise ScenarioError(path, "", f"a YAML file of at most {MAX_FILE_BYTES // 1_000_000} MB",
+                                f"{size} bytes")
         data = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(path, "", "a readable file", exc.strerror or str(exc)) from None
@@ -101,11 +103,11 @@ def read_yaml(path: Path) -> dict:
         if problem.startswith("duplicate key"):
             raise ScenarioError(path, "", "each key once in a mapping", problem) from None
         if "nesting depth" in problem:  # libyaml's own limit
-            raise ScenarioError(path, "", "YAML nested at most a few hundred levels deep", "deeper nesting") from None
-        raise ScenarioError(path, "", "valid YAML", f"a syntax error at {where}" + (f" ({problem})" if problem else "")
-                            ) from None
+            raise ScenarioError(path, "", *_DEEP) from None
+        found = f"a syntax error at {where}" + (f" ({problem})" if problem else "")
+        raise ScenarioError(path, "", "valid YAML", found) from None
     except RecursionError:
-        raise ScenarioError(path, "", "YAML nested at most a few hundred levels deep", "deeper nesting") from None
+        raise ScenarioError(path, "", *_DEEP) from None
     finally:
         if loader is not None:
             loader.dispose()

@@ -125,11 +125,11 @@ def file_or(kind, what: str, missing: str):
     def tag(value):
         return "(file)" if isinstance(value, str) else "(inline)" if isinstance(value, (dict, BaseModel)) else None
 
-    def read(value, info):
+    def load(value, info):
         path = _resolve(value, info, missing, False)
         return validate(kind, read_yaml(path), path, **info.context)
 
-    return Annotated[Annotated[str, AfterValidator(read), Tag("(file)")] | Annotated[kind, Tag("(inline)")],
+    return Annotated[Annotated[str, AfterValidator(load), Tag("(file)")] | Annotated[kind, Tag("(inline)")],
                      Discriminator(tag, custom_error_type="crosswind", custom_error_message="expected {expected}",
                                    custom_error_context={"expected": what})]
 
@@ -150,7 +150,7 @@ class DataFile(Strict):
     provenance: Provenance
 
 
-def model_of(cls) -> type[BaseModel]:
+def model_of(cls):
     """The strict pydantic model of a physics dataclass (its fields with the quantities their metadata names),
     validated into ``cls`` itself."""
     hints, fields = typing.get_type_hints(cls), {}
@@ -213,19 +213,19 @@ def validate(kind, data, file, **context):
         err = exc.errors(include_url=False)[0]
     model = next(_models(kind))
     loc = [k for k in err["loc"] if not (isinstance(k, str) and k.startswith(("(", "[key]")))]
-    kind, ctx, found = err["type"], err.get("ctx") or {}, err.get("input")
+    problem, ctx, found = err["type"], err.get("ctx") or {}, err.get("input")
     path = ".".join(p for p in (_path(data, loc), ctx.get("at")) if p)
-    if kind == "crosswind":
+    if problem == "crosswind":
         expected, found = ctx["expected"], ctx.get("found", found)
-    elif kind == "extra_forbidden":
+    elif problem == "extra_forbidden":
         expected = f"one of the known fields ({', '.join(sorted(_fields(_model_at(model, loc[:-1]))))})"
         found = f"unknown key {loc[-1]!r}"
-    elif kind == "missing":
+    elif problem == "missing":
         block = next(_models(_fields(_model_at(model, loc[:-1]))[loc[-1]].annotation), None) if loc else None
         expected, found = (f"a '{loc[-1]}' block" if block else "this field") + " (required)", "nothing"
     else:
         expected = {"model_type": "a mapping of fields", "dict_type": "a mapping of fields", "list_type": "a list",
-                    "bool_type": "true or false", "string_type": "a text"}.get(kind, err["msg"])
+                    "bool_type": "true or false", "string_type": "a text"}.get(problem, err["msg"])
     raise ScenarioError(file, path, expected, found) from None
 
 

@@ -35,9 +35,12 @@ class Strict(BaseModel):
     model_config = STRICT
 
 
-def fail(expected: str, found, at: str = "") -> typing.NoReturn:
-    """Refuse a value; ``at``: the field path below the one being validated (for cross-field checks)."""
-    raise PydanticCustomError("crosswind", "expected {expected}", {"expected": expected, "found": found, "at": at})
+def fail(expected: str, found, at: str | None = None, error: ScenarioError | None = None) -> typing.NoReturn:
+    """Refuse a value.  A check of a file as a whole (fields together, a file it names) gives ``at``, the field
+    path below the one validated, and is reported only when no single value is wrong: a file's values are
+    checked before the file as a whole.  ``error``: the problem of a file it names."""
+    raise PydanticCustomError("crosswind", "expected {expected}",
+                              {"expected": expected, "found": found, "at": at, "error": error})
 
 
 def _kind(q: Quantity) -> str:
@@ -111,7 +114,7 @@ def listof(item, what: str, min_length: int = 1):
 def _resolve(value: str, info, missing: str, looked: bool) -> Path:
     path = (Path(info.context["reading"]).parent / value).resolve()
     if not path.is_file():
-        fail(missing, f"{value} (looked for {path})" if looked else value)
+        fail(missing, f"{value} (looked for {path})" if looked else value, "")
     return path
 
 
@@ -127,7 +130,10 @@ def file_or(kind, what: str, missing: str):
 
     def load(value, info):
         path = _resolve(value, info, missing, False)
-        return validate(kind, read_yaml(path), path, **info.context)
+        try:
+            return validate(kind, read_yaml(path), path, **info.context)
+        except ScenarioError as exc:
+            fail("", "", "", exc)
 
     return Annotated[Annotated[str, AfterValidator(load), Tag("(file)")] | Annotated[kind, Tag("(inline)")],
                      Discriminator(tag, custom_error_type="crosswind", custom_error_message="expected {expected}",
@@ -210,11 +216,14 @@ def validate(kind, data, file, **context):
     try:
         return _adapter(kind).validate_python(data, context={**context, "reading": Path(file)})
     except pydantic.ValidationError as exc:
-        err = exc.errors(include_url=False)[0]
+        errors = exc.errors(include_url=False)
+    err = min(errors, key=lambda e: (e.get("ctx") or {}).get("at") is not None)  # single values first
     model = next(_models(kind))
     loc = [k for k in err["loc"] if not (isinstance(k, str) and k.startswith(("(", "[key]")))]
     problem, ctx, found = err["type"], err.get("ctx") or {}, err.get("input")
     path = ".".join(p for p in (_path(data, loc), ctx.get("at")) if p)
+    if ctx.get("error") is not None:
+        raise ctx["error"] from None
     if problem == "crosswind":
         expected, found = ctx["expected"], ctx.get("found", found)
     elif problem == "extra_forbidden":

@@ -37,7 +37,7 @@ import numpy as np
 from crosswind.symbolic.parameters import OperatingPoint
 from crosswind.symbolic.simulate import Simulator
 from crosswind.symbolic.turbulent_run import level_maxima, record_keys, run_records
-from crosswind.symbolic.wind.turbulent import TurbulentWind
+from crosswind.symbolic.wind.turbulent import TurbulentWind, point_key
 from scipy.optimize import brentq, minimize
 from scipy.stats import kstest, norm
 
@@ -48,6 +48,10 @@ EULER_GAMMA = 0.5772156649015329
 Z_MIN, Z_MAX = -30.0, 700.0
 #: |log σ| is held below this in the likelihood (σ between 1e-13 and 1e13: far beyond any fit of ΔQ/Q0)
 LOG_SCALE_BOUND = 30.0
+
+
+class FitError(ValueError):
+    """Realisations a fragility curve cannot be fitted to (one level only, or every record censored)."""
 
 
 @dataclass(frozen=True)
@@ -133,9 +137,9 @@ def fit_gumbel(mean_wind_ms: np.ndarray, maxima: np.ndarray, censored: np.ndarra
     u = np.asarray(mean_wind_ms, float)
     m, cens = np.asarray(maxima, float), np.asarray(censored, bool)
     if len(np.unique(u)) < 2:
-        raise ValueError("a fragility fit needs realisations at two mean-wind levels at least")
+        raise FitError("a fragility fit needs realisations at two mean-wind levels at least")
     if cens.all():
-        raise ValueError("a fragility fit needs one realisation with a maximum at least (all are censored)")
+        raise FitError("a fragility fit needs one realisation with a maximum at least (all are censored)")
     u_ref = float(np.mean(u)) if reference_wind_ms is None else reference_wind_ms
     du = u - u_ref
     theta0 = _initial_theta(du, m, cens) if start is None else np.asarray(start, float)
@@ -250,8 +254,26 @@ def bootstrap_cwc(params: GumbelLinear, mean_wind_ms, maxima, censored, limit: f
         idx = np.concatenate([rng.choice(g, size=len(g), replace=True) for g in groups])
         fit = fit_gumbel(u[idx], m[idx], cens[idx], limit, start=params.theta,
                          reference_wind_ms=params.reference_wind_ms)
-        out[r] = [wind_at_probability(fit, limit, p, lo, hi) for p in probabilities]
+        out[r] = [_crossing_or_side(fit, limit, p, lo, hi) for p in probabilities]
     return out
+
+
+def _crossing_or_side(params: GumbelLinear, limit: float, p: float, low_ms: float, high_ms: float) -> float:
+    """U_p of one replicate; without a crossing in reach, −inf or +inf for the side it lies on (a replicate
+    dropped would narrow the interval by exactly the replicates that widen it)."""
+    up = wind_at_probability(params, limit, p, low_ms, high_ms)
+    if math.isfinite(up):
+        return up
+    above = float(params.p_exceed(limit, 0.5 * (low_ms + high_ms))) > p  # P > p everywhere: U_p lies lower
+    return -math.inf if above else math.inf
+
+
+def percentile_interval(replicates: np.ndarray, confidence: float = 0.95) -> tuple[float, float]:
+    """The percentile interval of bootstrap values, ±inf among them: a bound in an infinite tail is infinite."""
+    tail = 50.0 * (1.0 - confidence)
+    big = np.where(np.isposinf(replicates), 1e300, np.where(np.isneginf(replicates), -1e300, replicates))
+    lo, hi = np.nanpercentile(big, [tail, 100.0 - tail])
+    return tuple(float(v) if abs(v) < 1e299 else math.copysign(math.inf, v) for v in (lo, hi))
 
 
 @dataclass(frozen=True)
@@ -342,8 +364,7 @@ def fit_fragility(mean_wind_ms, maxima, censored, limit: float, gust_factor: flo
     cwcs = []
     for j, p in enumerate(probabilities):
         up = wind_at_probability(params, limit, p, float(u.min()), float(u.max()))
-        lo, hi = (np.nanpercentile(boot[:, j], [2.5, 97.5]) if boot is not None and np.isfinite(boot[:, j]).any()
-                  else (math.nan, math.nan))
+        lo, hi = percentile_interval(boot[:, j]) if boot is not None else (math.nan, math.nan)
         cwcs.append(ProbabilisticCwc(float(p), up, float(lo), float(hi), up * gust_factor, int(replicates)))
     return FragilityCurve(params, limit, gust_factor, level_summaries(u, m, cens, limit), tuple(cwcs), gof,
                           failures, meta=dict(meta or {}))
@@ -476,7 +497,7 @@ def point_fragility(sim: Simulator, wind: TurbulentWind, op: OperatingPoint, cwc
         results = run_records(sim, op, mean_wind_ms, record_keys(base_seed, op, mean_wind_ms, range(n)), wind)
         maxima, censored, failed = level_maxima(results)
         failures += failed
-        simulated += sum(not r.censored for r in results)
+        simulated += sum(r.integrated for r in results)
         return maxima, censored
 
     runs = adaptive_levels(simulate, cwc_deterministic_ms / wind.gust_factor(), sim.env.unloading_limit,
@@ -484,5 +505,9 @@ def point_fragility(sim: Simulator, wind: TurbulentWind, op: OperatingPoint, cwc
     meta = {"speed_kmh": op.speed_kmh, "wind_angle_deg": op.wind_angle_deg, "anc_ms2": op.anc_ms2,
             "cwc_deterministic_ms": cwc_deterministic_ms, "realisations": int(len(runs.maxima) + failures),
             "simulations": simulated, "base_seed": base_seed, "wind": wind.name}
+    # the bootstrap's and the goodness-of-fit's own draws are keyed by the point too: intervals of different
+    # points are independent
+    fit_seed = int(np.random.SeedSequence([int(base_seed), *point_key(op.speed_ms, op.wind_angle_deg, op.anc_ms2)])
+                   .generate_state(1)[0])
     return fit_fragility(runs.mean_wind_ms, runs.maxima, runs.censored, sim.env.unloading_limit, wind.gust_factor(),
-                         probabilities, replicates, base_seed, failures, meta)
+                         probabilities, replicates, fit_seed, failures, meta)

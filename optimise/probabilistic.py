@@ -21,7 +21,7 @@ from crosswind.symbolic.parameters import Environment, Vehicle
 from crosswind.symbolic.simulate import BeyondTable, SimulationSettings, cached_simulator
 from crosswind.symbolic.wind.turbulent import TurbulentWind
 
-from .fragility import FragilityCurve, LevelPlan, point_fragility
+from .fragility import FitError, FragilityCurve, LevelPlan, point_fragility
 
 #: status of a point with a fragility curve; the others say why it has none
 OK = "ok"
@@ -124,11 +124,17 @@ def solve_fragility(task: FragilityTask) -> ProbabilisticPoint:
                                 job.plan, job.bootstrap_replicates)
     except BeyondTable as exc:
         return without(BEYOND_TABLE, str(exc))
-    except ValueError as exc:  # a fit without any maximum (every record censored) or without a crossing
+    except FitError as exc:  # one level only, or every record censored
         return without(NO_FIT, str(exc))
     curve.meta["mark"] = p.mark
+    missing = [c.probability for c in curve.cwcs if not math.isfinite(c.mean_wind_ms)]
+    status, reason = OK, ""
+    if missing:  # the levels never bracketed p (the budget ran out first): the curve stays, without that U_p
+        levels = ", ".join(f"{lv.mean_wind_ms:.2f}" for lv in curve.levels)
+        status, reason = NO_FIT, (f"the fit crosses no p = {', '.join(f'{q:g}' for q in missing)} near the levels "
+                                  f"simulated ({levels} m/s); more realisations per point bracket it")
     return ProbabilisticPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, task.rcwc_ms,
-                              task.cwc_deterministic_ms, curve, OK, "", time.perf_counter() - t0)
+                              task.cwc_deterministic_ms, curve, status, reason, time.perf_counter() - t0)
 
 
 def probabilistic_points(tasks: Iterable[FragilityTask], executor: Executor,

@@ -251,6 +251,12 @@ class Trajectory:
         return cls(int(d["index"]), tuple(floats(p) for p in d["x_unit"]), floats(d["y"]), tuple(d["statuses"]))
 
 
+def headline_probability(probabilities) -> float:
+    """The probability a table is summarised at: 0.5 when requested (the one the 0.85-1.15 band of
+    stochastic-wind.md §5 is about), else the first requested."""
+    return next((float(p) for p in probabilities if abs(p - 0.5) < 1e-12), float(probabilities[0]))
+
+
 def column_tag(p: float) -> str:
     """The CSV column prefix of a probabilistic CWC at probability p: 0.5 -> 'cwc_p50', 0.025 -> 'cwc_p2_5'."""
     return f"cwc_p{p * 100:g}".replace(".", "_")

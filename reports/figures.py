@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -71,7 +72,8 @@ def _required_bands(rows: list[dict]) -> list[tuple[float, float]]:
 def _band(ax, rows: list[dict], cond: tuple, color: str) -> None:
     """A shaded interval (rows with ``low_ms``, ``high_ms``) over the speeds of one condition."""
     pts = sorted((r for r in rows if (r["anc_ms2"], r["wind_angle_deg"]) == cond and r["low_ms"] is not None
-                  and r["high_ms"] is not None), key=lambda r: r["speed_kmh"])
+                  and r["high_ms"] is not None and math.isfinite(r["low_ms"]) and math.isfinite(r["high_ms"])),
+                 key=lambda r: r["speed_kmh"])
     if len(pts) == 1:  # one speed: an error bar, not a band of zero width
         ax.errorbar([pts[0]["speed_kmh"]], [0.5 * (pts[0]["low_ms"] + pts[0]["high_ms"])],
                     yerr=[[0.5 * (pts[0]["high_ms"] - pts[0]["low_ms"])]], color=color, capsize=4, lw=1.0)

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from crosswind.optimise.results import column_tag
+from crosswind.optimise.results import column_tag, headline_probability
 from crosswind.symbolic.parameters import Environment, Provenance, Vehicle
 from crosswind.symbolic.wind import WindModel
 
@@ -49,9 +49,10 @@ class ProbabilisticReportData:
 
 
 def band_figure(rows: list[dict], probabilities: Sequence[float], vehicle: str, path: Path) -> Path:
-    """Figure 2 layout: the first probability's gust-equivalent CWC with its 95 % band, the deterministic CWC
-    (Chinese-hat twin) and the RCWC."""
-    t = column_tag(probabilities[0])
+    """Figure 2 layout: the gust-equivalent CWC at p = 0.5 (or the first p when 0.5 is not requested) with its
+    95 % band, the deterministic CWC (Chinese-hat twin) and the RCWC."""
+    p = headline_probability(probabilities)
+    t = column_tag(p)
 
     def series(column: str) -> list[dict]:
         return [{**r, "cwc_ms": r[column]} for r in rows]
@@ -60,7 +61,7 @@ def band_figure(rows: list[dict], probabilities: Sequence[float], vehicle: str, 
         mean, gust = r[f"{t}_mean_ms"], r[f"{t}_gust_equivalent_ms"]
         return None if None in (mean, gust, r[f"{t}_{bound}_ms"]) or mean == 0 else r[f"{t}_{bound}_ms"] * gust / mean
 
-    label = f"p = {probabilities[0]:g}, gust equivalent (95 % band)"
+    label = f"p = {p:g}, gust equivalent (95 % band)"
     band = [{**r, "low_ms": scaled(r, "low"), "high_ms": scaled(r, "high")} for r in rows]
     return figures.cwc_panels({label: series(f"{t}_gust_equivalent_ms"),
                                "deterministic CWC (Chinese-hat twin)": series("cwc_deterministic_ms")}, path,
@@ -103,14 +104,19 @@ def drivers(wind: WindModel, env: Environment) -> list[str]:
         f"Evaluation points and admittance (admittance length {g('admittance_length_m', math.nan):g} m; 0 = "
         "off): averaging over the car or an admittance filter removes short gusts and raises the CWC.",
         f"The unloading limit {env.unloading_limit:g} and the {env.filter_hz:g} Hz filter are shared with the "
-        "deterministic assessment and do not move the ratio by themselves.",
+        "deterministic assessment, but the filter removes more of a turbulent record's short gusts than of the "
+        "smooth Chinese hat, so a higher cut-off lowers the probabilistic CWC more than the deterministic one.",
     ]
 
 
-def ratio_paragraph(rows: list[dict]) -> str:
+def ratio_paragraph(rows: list[dict], p: float = 0.5) -> str:
     ratios = [r["ratio_to_deterministic"] for r in rows if r["ratio_to_deterministic"] is not None]
     if not ratios:
         return "No point has both a probabilistic and a deterministic CWC."
+    if p != 0.5:  # the band of stochastic-wind.md §5 is about the median
+        return (f"Ratio of the gust-equivalent CWC at p = {p:g} to the deterministic CWC: {min(ratios):.3f} to "
+                f"{max(ratios):.3f} over {len(ratios)} points (the 0.85-1.15 band of stochastic-wind.md §5 is "
+                "about p = 0.5, which this run did not request).")
     outside = [r for r in rows if not _inside(r["ratio_to_deterministic"], RATIO_BAND)]
     defect = [r for r in rows if not _inside(r["ratio_to_deterministic"], DEFECT_BAND)]
     text = (f"Ratio of the gust-equivalent probabilistic CWC to the deterministic CWC: {min(ratios):.3f} to "
@@ -121,7 +127,8 @@ def ratio_paragraph(rows: list[dict]) -> str:
                  "to explain but a defect to look for (a fit REJECTED, a level plan that did not bracket p). ")
     if outside:
         where = "; ".join(curve_title(r["anc_ms2"], r["wind_angle_deg"], r["speed_kmh"]) for r in outside)
-        return text + f"Outside the band at {len(outside)} points ({where}); the settings below drive the difference."
+        return text + (f"Outside the band at {len(outside)} points ({where}); the settings of the next section, "
+                       "with this run's values, are what drives the difference.")
     return text + "Every point lies inside the band; the settings below would move it."
 
 
@@ -142,7 +149,7 @@ def settings_rows(d: ProbabilisticReportData) -> list[list[str]]:
 
 def probabilistic_report(d: ProbabilisticReportData) -> Report:
     s = d.summary
-    p = d.settings.probabilities[0]
+    p = headline_probability(d.settings.probabilities)
     calibration = [r for r in d.rows if str(r["mark"]).startswith("C")] or d.rows
     prov, warnings = provenance_rows(d.data)
     run = run_rows({"executor": d.executor, "wall time": f"{s['wall_s']:.1f} s ({s['computed']} points computed "
@@ -158,7 +165,7 @@ def probabilistic_report(d: ProbabilisticReportData) -> Report:
         subtitle=f"run '{d.run_name}' in the turbulent wind '{d.wind.name}' against '{d.targets[0]}' "
                  f"({d.targets[1]})", warnings=warnings,
         sections=[
-            ("Summary", [verdict, ratio_paragraph(d.rows),
+            ("Summary", [verdict, ratio_paragraph(d.rows, p),
                          cwc_table(calibration, p, "Probabilistic CWC at the calibration points")]),
             ("What drives the difference", ["\n\n".join(drivers(d.wind, d.env))]),
             ("Characteristic wind curves", [(d.figures["cwc"], "Gust-equivalent probabilistic CWC with its 95 % "

@@ -138,17 +138,20 @@ def worker_start(parent_pid: int, preload: tuple[ModelStructure, ...] = ()) -> N
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C for the whole run
     warnings.formatwarning = one_line_warnings  # a cache fallback says so in one line, as in the parent
     _watch_parent(parent_pid)
-    preload_models(preload)
+    preload_models(preload, parent_pid)
 
 
-def preload_models(structures: tuple[ModelStructure, ...] = (ModelStructure(),)) -> int:
+def preload_models(structures: tuple[ModelStructure, ...] = (ModelStructure(),), parent_pid: int | None = None
+                   ) -> int:
     """Load the compiled models of ``structures`` in this process (a worker before its first task).
 
-    It also limits BLAS to one thread for the worker's life: every core already runs a worker, and
-    OpenBLAS's own threads then fight them (the turbulent field's small matrix products took 0.5 to
+    In a worker process (not ``parent_pid``'s own: an in-process Dask cluster's workers are threads of the
+    caller) it also limits BLAS to one thread for the worker's life: every core already runs a worker,
+    and OpenBLAS's own threads then fight them (the turbulent field's small matrix products took 0.5 to
     12 ms each with the default threads on the 2-core machine, 0.7 ms with one).
     """
-    threadpool_limits(limits=1, user_api="blas")
+    if os.getpid() != parent_pid:
+        threadpool_limits(limits=1, user_api="blas")
     for structure in structures:
         try:
             get_model(structure, "compiled")  # the key Simulator asks with (lru_cache tells them apart)

@@ -44,6 +44,7 @@ class RecordResult:
     censored: bool
     key: RealisationKey
     reason: str = ""
+    integrated: bool = False  # the record was simulated (not decided before: no equilibrium, or beyond the limit)
 
 
 def record_keys(base_seed: int, op: OperatingPoint, mean_wind_ms: float, indices: Sequence[int]) -> list[RealisationKey]:
@@ -132,9 +133,10 @@ def run_records(sim: Simulator, op: OperatingPoint, mean_wind_ms: float, keys: S
         found = assess(sim, wheel, t, wind.run_in_s)
         if found is None:
             out.append(RecordResult(math.nan, 0, math.nan, mean_wind_ms, SimulationStatus.FAILED, False, key,
-                                    "the integration blew up (non-finite wheel loads)"))
+                                    "the integration blew up (non-finite wheel loads)", integrated=True))
         else:
-            out.append(RecordResult(found[0], found[1], found[2], mean_wind_ms, SimulationStatus.OK, False, key))
+            out.append(RecordResult(found[0], found[1], found[2], mean_wind_ms, SimulationStatus.OK, False, key,
+                                    integrated=True))
     return out
 
 

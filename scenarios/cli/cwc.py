@@ -7,6 +7,8 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
+from crosswind.optimise.results import column_tag, headline_probability
+
 from .. import api
 from ..errors import UsageError
 from ..execution.executors import executor_name
@@ -72,6 +74,9 @@ def probabilistic_settings(args, spec: RunSpec) -> ProbabilisticSettings:
                          f"{wind_file} is deterministic (give a turbulent one with --wind)")
     if "probability" in given:
         given["probabilities"] = tuple(dict.fromkeys(given.pop("probability")))  # repeated values once
+        if len({column_tag(p) for p in given["probabilities"]}) < len(given["probabilities"]):
+            raise UsageError("--probability values must differ in their first 6 significant digits (each has its "
+                             "own CSV columns)")
     return dataclasses.replace(spec.probabilistic, **given)
 
 
@@ -124,15 +129,16 @@ def _files(r) -> None:
 
 
 def show_probabilistic(r: ProbabilisticCwcRun, name: str, where: str) -> None:
-    n, p = len(r.points), r.probabilities[0]
+    n, p = len(r.points), headline_probability(r.probabilities)
     print(f"crosswind cwc — run '{name}', turbulent wind '{r.wind}': {n} probabilistic CWCs ({r.computed} computed, "
           f"{n - r.computed} resumed), {r.failed} without one, {r.simulations} records simulated "
           f"(budget {r.settings.realisations_per_point} per point), {r.wall_s:.1f} s on {where}")
+    band = " (expected about 0.85-1.15 at p = 0.5)" if p == 0.5 else ""
     print(f"  U_{p:g} [m/s] with its 95 % bootstrap interval, its gust equivalent and the ratio to the deterministic "
-          "CWC of the same A, I_u, C (expected about 0.85-1.15):")
+          f"CWC of the same A, I_u, C{band}:")
     for q in r.points:
         at = f"a_nc {q.anc_ms2:g}, β_w {q.wind_angle_deg:g}°, {q.speed_kmh:g} km/h"
-        if q.curve is None:
+        if q.status != "ok":
             print(f"  {at}: no probabilistic CWC ({q.status}: {q.reason})")
             continue
         c = q.curve.cwc(p)

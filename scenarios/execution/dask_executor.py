@@ -11,6 +11,7 @@ reached at the start, or goes away, gives the same one-line error.
 from __future__ import annotations
 
 import logging
+import os
 import socket
 import sys
 import threading
@@ -65,7 +66,7 @@ def _handshake(address: str, timeout_s: float) -> None:
 
 def _preload(client) -> None:
     try:
-        client.run(preload_models)
+        client.run(preload_models, parent_pid=os.getpid())
     except Exception:  # noqa: BLE001 - a worker that did not preload loads the model with its first task
         pass
 

@@ -5,8 +5,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
 
+from crosswind.optimise.results import column_tag
 from crosswind.symbolic.grid import MARKS, Grid, GridPoint, TargetSet
-from pydantic import AfterValidator, StrictBool
+from pydantic import AfterValidator, StrictBool, field_validator
 
 from .scenario import DATA
 from .schema import DataFile, Strict, choice, fail, file_path, listof, num, read, renamed, text, validate, whole
@@ -107,6 +108,17 @@ class Probabilistic(Strict):
     realisations_per_point: whole(32, 100_000) = 160
     seed: whole(0) = 0
     bootstrap_replicates: whole(0, 100_000) = 200
+
+    @field_validator("probabilities")
+    @classmethod
+    def _distinct_columns(cls, values: list[float]) -> list[float]:
+        """Each probability once, and each with its own CSV columns (cwc_p50_…: 6 significant digits)."""
+        values = list(dict.fromkeys(values))
+        tags = [column_tag(p) for p in values]
+        if len(set(tags)) < len(tags):
+            fail("probabilities that differ in their first 6 significant digits (each has its own CSV columns)",
+                 values)
+        return values
 
 
 class Outputs(Strict):

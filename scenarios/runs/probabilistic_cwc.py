@@ -24,6 +24,7 @@ from crosswind.optimise.probabilistic import (
     plan_for,
     probabilistic_points,
 )
+from crosswind.optimise.results import headline_probability
 from crosswind.reports.cwc_report import input_provenance
 from crosswind.reports.fragility_figures import fragility_figure
 from crosswind.reports.latex import ReportFiles, build
@@ -104,7 +105,8 @@ class ProbabilisticCwcRun:
         return fragility_figure([d for _, d in curves], [t for t, _ in curves], Path(path))
 
     def to_json(self) -> dict:
-        ratios = [r for r in (p.ratio(self.probabilities[0]) for p in self.points) if r is not None]
+        ratios = [r for r in (p.ratio(headline_probability(self.probabilities)) for p in self.points)
+                  if r is not None]
         return {"points": len(self.points), "failed": self.failed, "simulations": self.simulations,
                 "deterministic_simulations": self.deterministic_simulations,
                 "realisations": sum(p.realisations for p in self.points),
@@ -138,8 +140,9 @@ def _known(log: EvaluationLog | None, resume: bool) -> dict[tuple, Probabilistic
         log.reset([])
         return {}
     entries = log.read()
-    if not log.path.exists():  # never written, or set aside as damaged: start it again with what was verified
-        log.reset(entries)
+    # always rewritten with what was verified: a kill may have left half a line, or a record without its line,
+    # and the next append must not land after it
+    log.reset(entries)
     points = [ProbabilisticPoint.from_json(e["point"]) for e in entries]
     return {p.key: p for p in points}
 

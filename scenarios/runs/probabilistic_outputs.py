@@ -15,14 +15,14 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from crosswind.optimise.probabilistic import ProbabilisticPoint
-from crosswind.optimise.results import column_tag
+from crosswind.optimise.results import column_tag, headline_probability
 
 from ..outputs.outdir import atomic_write_text
 from ..outputs.results import records_path
 
 POINT_COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark")
-#: after the per-probability columns: the first probability's gust equivalent against the deterministic CWC
-#: and the RCWC, then the Monte Carlo's own numbers
+#: after the per-probability columns: the gust equivalent at p = 0.5 (or the first p when 0.5 is not requested)
+#: against the RCWC and the deterministic CWC, then the Monte Carlo's own numbers
 TAIL_COLUMNS = ("cwc_deterministic_ms", "rcwc_ms", "margin_ms", "ratio_to_deterministic", "realisations",
                 "simulations", "levels", "fit_accepted", "fit_p_value", "failures", "status", "reason")
 FRAGILITY_COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mean_wind_ms", "realisations", "exceedances",
@@ -40,8 +40,11 @@ def columns(probabilities: Sequence[float]) -> tuple[str, ...]:
 
 
 def _num(x, digits: int = 4) -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+    """A number as written; empty for none (NaN), ``inf``/``-inf`` for an interval unbounded on that side."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
         return ""
+    if isinstance(x, float) and math.isinf(x):
+        return "inf" if x > 0 else "-inf"
     return f"{x:.{digits}f}"
 
 
@@ -51,9 +54,10 @@ def point_row(p: ProbabilisticPoint, probabilities: Sequence[float]) -> dict:
            "mark": p.mark}
     values = {} if p.curve is None else p.curve.cwc_columns()
     row.update({c: _num(values.get(c)) for c in probability_columns(probabilities)})
-    first = p.gust_equivalent_ms(probabilities[0])
+    head = headline_probability(probabilities)
+    first = p.gust_equivalent_ms(head)
     margin = None if first is None or p.rcwc_ms is None else first - p.rcwc_ms
-    ratio = p.ratio(probabilities[0])
+    ratio = p.ratio(head)
     gof = None if p.curve is None else p.curve.goodness_of_fit
     row.update({"cwc_deterministic_ms": _num(p.cwc_deterministic_ms), "rcwc_ms": _num(p.rcwc_ms),
                 "margin_ms": _num(margin), "ratio_to_deterministic": _num(ratio), "realisations": str(p.realisations),

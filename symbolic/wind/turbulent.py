@@ -140,12 +140,13 @@ class TurbulentWind(WindModel):
                 f"gust factor {self.gust_factor():g} (A {self.peak_factor:g})")
 
     def deterministic_twin(self) -> ChineseHatGust:
-        """The Chinese-hat gust of the same A, I_u and C (its other constants the embedded file's): the
-        deterministic CWC "of the same settings" a probabilistic one is set beside (stochastic-wind.md §1)."""
+        """The Chinese-hat gust of the same A, I_u and C, its other constants (n̄, start fraction, tail) the
+        model's defaults: the deterministic CWC "of the same settings" a probabilistic one is set beside
+        (stochastic-wind.md §1).  A test holds those defaults equal to the embedded gust file's."""
         return ChineseHatGust(name=f"chinese-hat twin of {self.name}", peak_factor=self.peak_factor,
                               turbulence_intensity=self.turbulence_intensity, decay_constant=self.decay_constant,
                               provenance=Provenance(f"Chinese hat sharing A, I_u and C with {self.name}; n̄, "
-                                                    "start fraction and tail of the embedded gust file",
+                                                    "start fraction and tail the Chinese hat's defaults",
                                                     "reconstructed"))
 
     def constants(self) -> dict[str, float]:
@@ -356,7 +357,7 @@ class TurbulentHistory(WindHistory):
     @property
     def field_t_s(self) -> np.ndarray:
         """Times of the field's columns [s]."""
-        return np.arange(self.field_ms.shape[1]) * self.model.time_step_s
+        return np.arange(self.n_steps) * self.model.time_step_s
 
     @property
     def field_x_m(self) -> np.ndarray:
@@ -385,10 +386,11 @@ class TurbulentHistory(WindHistory):
         """
         dt, reach_m = self.model.time_step_s, self.model.point_spacing_m + 0.5 * self.car_length_m
         n_steps = self.n_steps
-        width = n_steps if self.speed_ms <= 0.0 else int(math.ceil(2.0 * reach_m / (self.speed_ms * dt))) + 3
-        if width >= n_steps // 2:
+        # one step of slack either side: a point at exactly half the car's length reads the band's edge
+        width = n_steps if self.speed_ms <= 0.0 else int(math.ceil(2.0 * reach_m / (self.speed_ms * dt))) + 4
+        if width >= n_steps // 2 or self.mean_wind_ms <= 0.0:
             return np.zeros(self.n_points, dtype=np.int64), self.field_ms
-        first = np.clip(np.floor((self.field_x_m - reach_m) / (self.speed_ms * dt)).astype(np.int64), 0,
+        first = np.clip(np.floor((self.field_x_m - reach_m) / (self.speed_ms * dt)).astype(np.int64) - 1, 0,
                         n_steps - width)
         rng = np.random.default_rng(self.key.seed_sequence())
         return first, self.model.band_field(self.mean_wind_ms, self.wind_angle_deg, self.n_points, rng, first, width)
@@ -398,14 +400,17 @@ class TurbulentHistory(WindHistory):
         t = np.asarray(t_s, dtype=float)[:, None]
         if self.mean_wind_ms <= 0.0:  # no wind, no turbulence
             return np.zeros(t.shape[0])
-        x = self.speed_ms * t + np.asarray(offsets_m, dtype=float)[None, :]
-        first, u = self.band
+        offsets = np.asarray(offsets_m, dtype=float)
+        x = self.speed_ms * t + offsets[None, :]
+        # the band covers the car's own points; points beyond its half length read the whole series
+        first, u = self.band if np.all(np.abs(offsets) <= 0.5 * self.car_length_m + 1e-9) else (
+            np.zeros(self.n_points, dtype=np.int64), self.field_ms)
         fx = np.clip((x - self.first_point_m) / self.model.point_spacing_m, 0.0, self.n_points - 1.000001)
         ft = np.clip(np.broadcast_to(t, x.shape) / self.model.time_step_s, 0.0, self.n_steps - 1.000001)
         i, k = fx.astype(int), ft.astype(int)
         wx, wt = fx - i, ft - k
         # column of step k in each point's band (both points of a cell are read within their bands)
-        here, ahead = k - first[i], k - first[np.minimum(i + 1, self.n_points - 1)]
+        here, ahead = k - first[i], k - first[i + 1]
         value = ((1 - wx) * ((1 - wt) * u[i, here] + wt * u[i, here + 1])
                  + wx * ((1 - wt) * u[i + 1, ahead] + wt * u[i + 1, ahead + 1]))
         return self.mean_wind_ms + value.mean(axis=1)

@@ -20,6 +20,7 @@ from crosswind.optimise.fragility import (
     fit_fragility,
     fit_gumbel,
     goodness_of_fit,
+    percentile_interval,
     wilson_interval,
     wind_at_probability,
 )
@@ -184,3 +185,16 @@ def test_adaptive_levels_reach_down_the_low_tail_for_line_risk():
     low = min(runs.levels)
     assert float(TRUE.p_exceed(LIMIT, low)) < 1e-2
     assert len(set(runs.levels)) == len(runs.levels)
+
+
+def test_bootstrap_replicates_without_a_crossing_stay_in_the_interval_as_infinite_bounds():
+    assert percentile_interval(np.array([1.0, 2.0, 3.0] * 10)) == pytest.approx((1.0, 3.0))
+    with_low_tail = np.array([-math.inf] * 10 + list(np.linspace(20.0, 21.0, 90)))
+    low, high = percentile_interval(with_low_tail)
+    assert low == -math.inf and high == pytest.approx(np.percentile(np.linspace(20.0, 21.0, 90), 97.5), abs=0.05)
+    # levels far below the crossing: the fit finds no U_0.5 within reach, nor do its replicates
+    u = np.repeat([10.0, 10.5], 20)
+    m = np.random.default_rng(4).normal(0.3, 0.02, len(u))
+    curve = fit_fragility(u, m, np.zeros(len(u), bool), LIMIT, 1.3, (0.5,), replicates=20, seed=1)
+    c = curve.cwc(0.5)
+    assert math.isnan(c.mean_wind_ms) and c.high_ms == math.inf  # the crossing lies above: unbounded above

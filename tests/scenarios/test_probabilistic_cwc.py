@@ -14,8 +14,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
+from crosswind.optimise import probabilistic
+from crosswind.optimise.fragility import fit_fragility
+from crosswind.optimise.probabilistic import FragilityTask, solve_fragility
 from crosswind.scenarios import api
 from crosswind.scenarios.execution.dask_executor import DaskExecutor
 from crosswind.scenarios.inputs import (
@@ -27,7 +31,7 @@ from crosswind.scenarios.inputs import (
     load_targets,
 )
 from crosswind.scenarios.runs import cwc as cwc_run
-from crosswind.scenarios.runs.probabilistic_cwc import DEFAULT_TURBULENT_WIND, LOG_NAME, probabilistic_table
+from crosswind.scenarios.runs.probabilistic_cwc import DEFAULT_TURBULENT_WIND, LOG_NAME, job_of, probabilistic_table
 from crosswind.symbolic.grid import Grid
 
 SMALL = ProbabilisticSettings(probabilities=(0.5,), realisations_per_point=32, seed=3, bootstrap_replicates=20)
@@ -186,3 +190,35 @@ def test_the_run_files_probabilistic_block_is_validated(tmp_path):
     done = _cli("cwc", str(run), "--no-report")
     assert done.returncode == 2
     assert "probabilistic.probabilities" in done.stderr and "1.0" in done.stderr
+
+
+@pytest.mark.parametrize("kill", ["half a line", "a record without its line"])
+def test_a_kill_in_mid_write_costs_only_the_point_in_flight_over_two_resumes(table, inputs, tmp_path, capsys, kill):
+    run, out = table
+    scenario, grid, targets = inputs
+    for name in (LOG_NAME, f".{LOG_NAME}.records", ".crosswind.lock"):
+        (tmp_path / name).write_text((out / name).read_text())
+    log, records = tmp_path / LOG_NAME, tmp_path / f".{LOG_NAME}.records"
+    lines = log.read_text().splitlines(keepends=True)
+    if kill == "half a line":  # the second curve's line cut in the middle (its record was written first)
+        log.write_text("".join(lines[:2]) + lines[2][: len(lines[2]) // 2])
+    else:  # the record of the second curve written, the line not
+        log.write_text("".join(lines[:2]))
+    first = probabilistic_table(scenario, grid, targets, "all", tmp_path, resume=True, report=False, settings=SMALL)
+    second = probabilistic_table(scenario, grid, targets, "all", tmp_path, resume=True, report=False, settings=SMALL)
+    assert (first.computed, second.computed) == (1, 0)
+    assert "fails its checksum" not in capsys.readouterr().err
+    assert len(records.read_text().splitlines()) == len(log.read_text().splitlines()) == 3
+    assert (tmp_path / "cwc.csv").read_bytes() == (out / "cwc.csv").read_bytes()
+
+
+def test_a_curve_without_a_crossing_is_no_fit_not_ok(inputs, monkeypatch):
+    scenario, grid, targets = inputs
+    u = np.repeat([10.0, 10.5], 20)  # levels far below the crossing: the fit reaches no p = 0.5
+    curve = fit_fragility(u, np.full(len(u), 0.3) + 0.01 * np.sin(np.arange(len(u))), np.zeros(len(u), bool),
+                          0.9, 1.3, (0.5,), replicates=10, meta={"realisations": 40, "simulations": 40})
+    monkeypatch.setattr(probabilistic, "point_fragility", lambda *args, **kwargs: curve)
+    job = job_of(scenario, SMALL)
+    point = solve_fragility(FragilityTask(job, grid.points[0], 32.7, 32.1))
+    assert point.status == "no-fit" and "crosses no p = 0.5" in point.reason
+    assert point.curve is curve and point.gust_equivalent_ms() is None and point.ratio() is None

@@ -151,6 +151,27 @@ def test_a_moving_car_reads_the_field_at_its_positions_averaged_over_the_car():
     assert history.field_x_m[-1] >= speed * history.duration_s + 13.0  # the field covers the whole run
 
 
+def test_points_beyond_the_cars_half_length_read_the_whole_series():
+    speed = 300.0 / 3.6
+    history = WIND.realisation(25.0, speed, 90.0, 26.0, RealisationKey(2))
+    between = np.linspace(0.0, history.duration_s - 0.5, 701)
+    full = RegularGridInterpolator((history.field_x_m, history.field_t_s), history.field_ms)
+    for offsets in (np.array([-13.0, 13.0]), np.array([-20.0, 0.0, 40.0])):  # at the ends, and beyond them
+        xs = speed * between[:, None] + offsets[None, :]
+        want = 25.0 + full(np.stack([xs, np.broadcast_to(between[:, None], xs.shape)], axis=-1)).mean(axis=1)
+        np.testing.assert_allclose(history.wind_ms(between, offsets), want, atol=1e-5)
+
+
+def test_the_deterministic_twin_is_the_embedded_gust_with_the_turbulent_files_shared_constants():
+    turbulent = load_wind(FILE)[0]
+    embedded = load_wind(DEFAULT_WIND)[0]
+    twin = turbulent.deterministic_twin()
+    for name in ("peak_factor", "turbulence_intensity", "decay_constant"):
+        assert getattr(twin, name) == getattr(turbulent, name) == getattr(embedded, name)
+    for name in ("frequency_hz", "start_fraction", "tail_s"):  # the twin's defaults are the embedded file's
+        assert getattr(twin, name) == getattr(embedded, name)
+
+
 def test_realisations_depend_on_the_key_only():
     t = np.arange(0.0, 35.0, 0.01)
     key = RealisationKey(11, (83333, 90000, 0), 24000, 3)

@@ -56,13 +56,23 @@ class FitError(ValueError):
 
 @dataclass(frozen=True)
 class GumbelLinear:
-    """Gumbel parameters linear in the mean wind U [m/s]: μ = a + b·(U − U_ref), log σ = c + d·(U − U_ref)."""
+    """Gumbel parameters linear in the mean wind U [m/s]: μ = a + b·(U − U_ref), log σ = c + d·(U − U_ref).
+
+    ``scale_range_ms``: the mean winds the fit saw (fits set it).  Beyond them the scale is held at its value
+    at the nearer end: continued exponentially, a scale growing towards low winds would make P(U) rise
+    again as U falls (a curve that is not a fragility curve), while μ alone, rising with U, keeps P monotone.
+    """
 
     location: float
     location_slope_per_ms: float
     log_scale: float
     log_scale_slope_per_ms: float
     reference_wind_ms: float
+    scale_range_ms: tuple[float, float] | None = None
+
+    def __post_init__(self):
+        if self.scale_range_ms is not None:  # JSON gives a list
+            object.__setattr__(self, "scale_range_ms", tuple(float(v) for v in self.scale_range_ms))
 
     @property
     def theta(self) -> np.ndarray:
@@ -72,7 +82,10 @@ class GumbelLinear:
         return self.location + self.location_slope_per_ms * (np.asarray(mean_wind_ms, float) - self.reference_wind_ms)
 
     def scale_at(self, mean_wind_ms) -> np.ndarray:
-        du = np.asarray(mean_wind_ms, float) - self.reference_wind_ms
+        u = np.asarray(mean_wind_ms, float)
+        if self.scale_range_ms is not None:
+            u = np.clip(u, *self.scale_range_ms)
+        du = u - self.reference_wind_ms
         return np.exp(self.log_scale + self.log_scale_slope_per_ms * du)
 
     def cdf(self, maximum, mean_wind_ms) -> np.ndarray:
@@ -145,7 +158,7 @@ def fit_gumbel(mean_wind_ms: np.ndarray, maxima: np.ndarray, censored: np.ndarra
     theta0 = _initial_theta(du, m, cens) if start is None else np.asarray(start, float)
     res = minimize(negative_log_likelihood, theta0, args=(du, m, cens, limit), jac=True, method="BFGS",
                    options={"gtol": 1e-6, "maxiter": 500})
-    return GumbelLinear(*(float(v) for v in res.x), u_ref)
+    return GumbelLinear(*(float(v) for v in res.x), u_ref, (float(u.min()), float(u.max())))
 
 
 def wilson_interval(exceedances, realisations, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
@@ -298,8 +311,19 @@ class FragilityCurve:
 
     def wind_at(self, p: float) -> float:
         """U_p [m/s] of the fit (no interval; ``cwcs`` carries the requested ones with theirs)."""
+        if not 0.0 < p < 1.0:
+            raise ValueError(f"a probability strictly between 0 and 1, found {p!r}")
         winds = [lv.mean_wind_ms for lv in self.levels]
         return wind_at_probability(self.params, self.limit, p, min(winds), max(winds))
+
+    def increasing(self, points: int = 201) -> bool:
+        """Whether P(U) rises with U: the location rises, and P does not fall anywhere over the levels (beyond
+        them the scale is held, so a rising location keeps it monotone)."""
+        if self.params.location_slope_per_ms <= 0.0:
+            return False
+        winds = [lv.mean_wind_ms for lv in self.levels]
+        p = self.p_exceed(np.linspace(min(winds), max(winds), points))
+        return bool(np.all(np.diff(p) >= -1e-9))
 
     def cwc(self, p: float) -> ProbabilisticCwc:
         for c in self.cwcs:

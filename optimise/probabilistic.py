@@ -129,7 +129,10 @@ def solve_fragility(task: FragilityTask) -> ProbabilisticPoint:
     curve.meta["mark"] = p.mark
     missing = [c.probability for c in curve.cwcs if not math.isfinite(c.mean_wind_ms)]
     status, reason = OK, ""
-    if missing:  # the levels never bracketed p (the budget ran out first): the curve stays, without that U_p
+    if not curve.increasing():  # few levels, or too few realisations at them: not a fragility curve
+        status, reason = NO_FIT, ("the fitted P(U) does not rise with the mean wind over the levels simulated; "
+                                  "more realisations per point give a curve that does")
+    elif missing:  # the levels never bracketed p (the budget ran out first): the curve stays, without that U_p
         levels = ", ".join(f"{lv.mean_wind_ms:.2f}" for lv in curve.levels)
         status, reason = NO_FIT, (f"the fit crosses no p = {', '.join(f'{q:g}' for q in missing)} near the levels "
                                   f"simulated ({levels} m/s); more realisations per point bracket it")
@@ -151,5 +154,11 @@ def probabilistic_points(tasks: Iterable[FragilityTask], executor: Executor,
 
 
 def plan_for(realisations_per_point: int, low_tail_p: float | None = None) -> LevelPlan:
-    """The level plan of a budget: 16-realisation pilots and batches (the tested defaults)."""
-    return LevelPlan(budget=int(realisations_per_point), low_tail_p=low_tail_p)
+    """The level plan of a budget: 16-realisation pilots, batches of 16 per 160 of budget.
+
+    Batches grow with the budget so that it is spent on about ten levels near the crossing: with batches
+    of 16 a large budget would need ever more levels (none is simulated twice), further and further from
+    it, where a fit linear in U no longer holds (1 600 realisations spread over 7-43 m/s did).
+    """
+    return LevelPlan(budget=int(realisations_per_point), batch=16 * max(1, int(realisations_per_point) // 160),
+                     low_tail_p=low_tail_p)

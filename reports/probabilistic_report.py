@@ -77,10 +77,11 @@ def cwc_table(rows: list[dict], p: float, caption: str) -> Table:
     return Table(caption, ["a_nc", "β_w", "speed", "mark", f"U_{p:g} [m/s]", "95 % interval", "gust eq.",
                            "deterministic", "ratio", "RCWC", "fit"],
                  [[f"{r['anc_ms2']:g}", f"{r['wind_angle_deg']:g}", f"{r['speed_kmh']:g}", r["mark"],
-                   fmt(r[f"{t}_mean_ms"]), f"{fmt(r[f'{t}_low_ms'])}-{fmt(r[f'{t}_high_ms'])}",
+                   fmt(r[f"{t}_mean_ms"]), f"{fmt(r[f'{t}_low_ms'])} to {fmt(r[f'{t}_high_ms'])}",
                    fmt(r[f"{t}_gust_equivalent_ms"]), fmt(r["cwc_deterministic_ms"]),
                    _ratio_text(r["ratio_to_deterministic"]), fmt(r["rcwc_ms"]),
-                   {True: "accepted", False: "REJECTED", None: r["status"]}[r["fit_accepted"]]] for r in rows],
+                   r["status"] if r["status"] != "ok" else "accepted" if r["fit_accepted"] else "REJECTED"]
+                  for r in rows],
                  "rrrlrlrrrrl", [not _inside(r["ratio_to_deterministic"], RATIO_BAND) for r in rows])
 
 

@@ -128,6 +128,8 @@ def cwc_file(run_file: Path | None = None, out: Path | None = None, points: str 
     out = run.output_dir if out is None else out
     if load_scenario(run.vehicle, run.wind, run.coefficients).wind.stochastic:
         return probabilistic_run.run_probabilistic(run, out, points, executor, resume, progress, report, settings)
+    if settings is not None:
+        raise ValueError(f"probabilistic settings apply to a turbulent wind only; {run.wind} is deterministic")
     return cwc_run.run_cwc(run, out, points, executor, resume, progress, report)
 
 

@@ -140,8 +140,8 @@ QUANTITIES: dict[str, Quantity] = _table(
     targets=dict(rcwc_ms=_q("m/s", "positive", 0.0, 100.0, noun="target gust")),
     search=dict(tolerance_ms=_q("m/s", "positive", 1e-4, 2.0), bracket_top_ms=_q("m/s", "positive", 5.0, 150.0)),
     # a probabilistic CWC's (stochastic-wind.md §2): 0 and 1 themselves have no crossing
-    probabilistic=dict(probability=_q("1", "positive", 0.0, 1.0, "strictly between 0 and 1", noun="probability",
-                                      high_open=True)),
+    probabilistic=dict(probability=_q("1", "any", 1e-6, 1.0 - 1e-6, "strictly between 0 and 1, at most 6 "
+                                      "significant digits from either end", noun="probability")),
     section=dict(from_km=_q("km"), to_km=_q("km"), exposure=_q("1", "non-negative", 0.0, 5.0),
                  bearing_deg=_q("deg", "any", 0.0, 360.0, "clockwise from north", noun="bearing", high_open=True),
                  barrier=_q("1", "positive", 0.0, 1.0, noun="sheltering factor"),

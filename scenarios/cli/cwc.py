@@ -58,20 +58,23 @@ class CwcRequest:
     resume: bool
     report: bool | None  # None: the run file's choice
     wind: Path | None
-    settings: ProbabilisticSettings
+    settings: ProbabilisticSettings | None  # None: a deterministic wind
 
 
 PROBABILISTIC_FLAGS = {"probability": "--probability", "realisations_per_point": "--realisations-per-point",
                        "seed": "--seed", "bootstrap_replicates": "--bootstrap-replicates"}
 
 
-def probabilistic_settings(args, spec: RunSpec) -> ProbabilisticSettings:
-    """The run file's probabilistic block with the flags given; a flag with a deterministic wind is an error."""
+def probabilistic_settings(args, spec: RunSpec) -> ProbabilisticSettings | None:
+    """The run file's probabilistic block with the flags given (None for a deterministic wind, where a flag is
+    an error)."""
     given = {name: getattr(args, name) for name in PROBABILISTIC_FLAGS if getattr(args, name) is not None}
     wind_file = args.wind or spec.wind
-    if given and not load_wind(wind_file)[0].stochastic:
-        raise UsageError(f"{', '.join(PROBABILISTIC_FLAGS[n] for n in given)} only apply to a turbulent wind; "
-                         f"{wind_file} is deterministic (give a turbulent one with --wind)")
+    if not load_wind(wind_file)[0].stochastic:
+        if given:
+            raise UsageError(f"{', '.join(PROBABILISTIC_FLAGS[n] for n in given)} only apply to a turbulent wind; "
+                             f"{wind_file} is deterministic (give a turbulent one with --wind)")
+        return None
     if "probability" in given:
         given["probabilities"] = tuple(dict.fromkeys(given.pop("probability")))  # repeated values once
         if len({column_tag(p) for p in given["probabilities"]}) < len(given["probabilities"]):

@@ -11,6 +11,9 @@ import math
 import sys
 from pathlib import Path
 
+#: fewest bootstrap replicates of a 95 % interval: scenarios.inputs.runfile.MIN_REPLICATES (this module imports
+#: only the standard library, so that --help stays fast)
+MIN_REPLICATES = 20
 VEHICLE_HELP = "vehicle YAML (default: embedded hs-baseline)"
 WIND_HELP = "wind-model YAML (default: embedded en14067-6-reconstructed)"
 
@@ -76,8 +79,17 @@ def wind(p: argparse.ArgumentParser, what: str = WIND_HELP) -> None:
 def probability(text: str) -> float:
     """argparse type: a probability strictly between 0 and 1 (0 and 1 have no crossing on a fragility curve)."""
     value = finite_float(text)
-    if not 0.0 < value < 1.0:
-        raise argparse.ArgumentTypeError(f"expected a probability strictly between 0 and 1, found {text!r}")
+    if not 1e-6 <= value <= 1.0 - 1e-6:
+        raise argparse.ArgumentTypeError(f"expected a probability strictly between 0 and 1 (1e-6 to 0.999999), "
+                                         f"found {text!r}")
+    return value
+
+
+def replicates(text: str) -> int:
+    """argparse type of --bootstrap-replicates: 0 (no intervals) or at least 20 (a percentile interval needs them)."""
+    value = at_least(0, 100_000)(text)
+    if 0 < value < MIN_REPLICATES:
+        raise argparse.ArgumentTypeError(f"expected 0 (no intervals) or at least {MIN_REPLICATES}, found {value}")
     return value
 
 
@@ -87,11 +99,13 @@ def probabilistic(p: argparse.ArgumentParser) -> None:
     g.add_argument("--probability", type=probability, action="append", metavar="P",
                    help="exceedance probability of the CWC, repeatable (default 0.5): U_p with P(U_p) = p")
     g.add_argument("--realisations-per-point", type=at_least(32, 100_000), metavar="N",
-                   help="turbulent records per operating point (default 160: ±0.5 m/s intervals at p = 0.5)")
+                   help="turbulent records per operating point, spent in whole levels of 16 (more per level above "
+                        "160) (default 160: ±0.5 m/s intervals at p = 0.5)")
     g.add_argument("--seed", type=at_least(0), metavar="N",
                    help="base seed; realisation (seed, point, level, index) is the same on any executor (default 0)")
-    g.add_argument("--bootstrap-replicates", type=at_least(0, 100_000), metavar="N",
-                   help="bootstrap replicates of the 95 %% intervals (default 200; 0: no intervals)")
+    g.add_argument("--bootstrap-replicates", type=replicates, metavar="N",
+                   help=f"bootstrap replicates of the 95 %% intervals (default 200; 0: no intervals; else at least "
+                        f"{MIN_REPLICATES})")
 
 
 def operating_point(p: argparse.ArgumentParser, required: bool = True) -> None:

@@ -76,21 +76,34 @@ def fragility_flags(p: argparse.ArgumentParser) -> None:
                    "wind integrated over each sector's Weibull climate, beside the gust-factor result for every "
                    "section and direction (full curves at a reduced node set of the CWC surface, carried to the "
                    "other nodes through the ratio of probabilistic to deterministic CWC and the fitted spread)")
-    p.add_argument("--fragility-nodes", type=flags.at_least(1, 400), default=defaults.max_nodes, metavar="N",
-                   help=f"with --fragility: most nodes with full curves (default {defaults.max_nodes})")
-    p.add_argument("--realisations-per-node", type=flags.at_least(32, 100_000),
-                   default=defaults.realisations_per_node, metavar="N",
+    # defaults None: given without --fragility they are an error, not silently ignored
+    p.add_argument("--fragility-nodes", type=flags.at_least(MIN_NODES, 400), default=None, metavar="N",
+                   help=f"with --fragility: most nodes with full curves, at least {MIN_NODES} (two speeds by two "
+                        f"a_nc by the wind angles) (default {defaults.max_nodes})")
+    p.add_argument("--realisations-per-node", type=flags.at_least(32, 100_000), default=None, metavar="N",
                    help=f"with --fragility: turbulent records per node curve (default "
                         f"{defaults.realisations_per_node})")
-    p.add_argument("--seed", type=flags.at_least(0), default=defaults.seed,
+    p.add_argument("--seed", type=flags.at_least(0), default=None,
                    help="with --fragility: base seed of the realisations (default 0)")
 
 
+#: fewest reduced nodes: two speeds by two a_nc (the node set spans both; fewer is not honoured)
+MIN_NODES = 4
+FRAGILITY_FLAGS = {"fragility_nodes": "--fragility-nodes", "realisations_per_node": "--realisations-per-node",
+                   "seed": "--seed"}
+
+
 def fragility_settings(args) -> FragilitySettings | None:
+    given = {k: getattr(args, k) for k in FRAGILITY_FLAGS if getattr(args, k) is not None}
     if not args.fragility:
+        if given:
+            raise UsageError(f"{', '.join(FRAGILITY_FLAGS[k] for k in given)} only apply with --fragility")
         return None
-    return FragilitySettings(max_nodes=args.fragility_nodes, realisations_per_node=args.realisations_per_node,
-                             seed=args.seed)
+    defaults = FragilitySettings()
+    return FragilitySettings(max_nodes=given.get("fragility_nodes", defaults.max_nodes),
+                             realisations_per_node=given.get("realisations_per_node",
+                                                             defaults.realisations_per_node),
+                             seed=given.get("seed", defaults.seed))
 
 
 @dataclass(frozen=True)

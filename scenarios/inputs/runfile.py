@@ -13,6 +13,8 @@ from .scenario import DATA
 from .schema import DataFile, Strict, choice, fail, file_path, listof, num, read, renamed, text, validate, whole
 from .yamlio import read_yaml
 
+#: fewest bootstrap replicates a 95 % percentile interval is taken from (fewer can miss its own estimate)
+MIN_REPLICATES = 20
 DEFAULT_RUN = DATA / "runs" / "cwc-baseline.yaml"
 _speed = num("speed_kmh", key=True)
 
@@ -80,6 +82,24 @@ class ProbabilisticSettings:
     seed: int = 0
     bootstrap_replicates: int = 200
 
+    def __post_init__(self):
+        """The checks a run file gets, for settings made in Python."""
+        def whole(name: str, value, low: int) -> None:
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"ProbabilisticSettings.{name}: expected a whole number >= {low}, found {value!r}")
+
+        if not isinstance(self.probabilities, (tuple, list)) or not self.probabilities or not all(
+                isinstance(p, (int, float)) and 1e-6 <= p <= 1.0 - 1e-6 for p in self.probabilities):
+            raise ValueError("ProbabilisticSettings.probabilities: expected a non-empty sequence of probabilities "
+                             f"strictly between 0 and 1 (1e-6 to 0.999999), found {self.probabilities!r}")
+        object.__setattr__(self, "probabilities", tuple(float(p) for p in dict.fromkeys(self.probabilities)))
+        whole("realisations_per_point", self.realisations_per_point, 32)
+        whole("seed", self.seed, 0)
+        whole("bootstrap_replicates", self.bootstrap_replicates, 0)
+        if 0 < self.bootstrap_replicates < MIN_REPLICATES:
+            raise ValueError(f"ProbabilisticSettings.bootstrap_replicates: expected 0 or at least {MIN_REPLICATES}, "
+                             f"found {self.bootstrap_replicates}")
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -108,6 +128,13 @@ class Probabilistic(Strict):
     realisations_per_point: whole(32, 100_000) = 160
     seed: whole(0) = 0
     bootstrap_replicates: whole(0, 100_000) = 200
+
+    @field_validator("bootstrap_replicates")
+    @classmethod
+    def _enough_replicates(cls, value: int) -> int:
+        if 0 < value < MIN_REPLICATES:
+            fail(f"0 (no intervals) or at least {MIN_REPLICATES} (a percentile interval needs them)", value)
+        return value
 
     @field_validator("probabilities")
     @classmethod

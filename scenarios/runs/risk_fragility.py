@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.fragility import FragilityCurve, LevelPlan, point_fragility
 from crosswind.optimise.log import EvaluationLog
+from crosswind.optimise.probabilistic import plan_for
 from crosswind.optimise.risk import CwcSurface, Line
 from crosswind.optimise.risk.fragility import (
     PROBABILITIES,
@@ -64,7 +65,7 @@ class FragilitySettings:
     seed: int = 0
 
     def plan(self) -> LevelPlan:
-        return LevelPlan(budget=int(self.realisations_per_node), low_tail_p=self.low_tail_p)
+        return plan_for(self.realisations_per_node, self.low_tail_p)
 
 
 @dataclass(frozen=True)

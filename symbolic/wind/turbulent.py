@@ -41,6 +41,8 @@ from .chinese_hat import ChineseHatGust
 
 #: von Kármán constant of the along-wind spectrum n·S/σ² = 4f/(1 + 70.8 f²)^(5/6), f = n·L_u/U
 VON_KARMAN_B = 70.8
+#: shortest assessed record [s] a wind file may ask for (L_u/U is a few seconds)
+MIN_RECORD_S = 10.0
 #: E|w|² of one innovation: real and imaginary parts uniform on the 256 values −127.5 … 127.5
 INNOVATION_VARIANCE = 2.0 * (256**2 - 1) / 12.0
 #: points per block of the inverse FFT (bounds the memory of one field to a few MB)
@@ -157,6 +159,10 @@ class TurbulentWind(WindModel):
                for k, top in self.UPPER.items() if getattr(self, k) > top]
         if self.period_s < 600.0:
             out.append(("period_s", "at least 600 s (the spectrum's low frequencies)", self.period_s))
+        if self.record_s < MIN_RECORD_S:
+            out.append(("record_s", f"at least {MIN_RECORD_S:g} s (line risk treats records as independent, which "
+                                    "needs them much longer than the wind's integral time scale L_u/U)",
+                        self.record_s))
         if self.period_s < self.run_in_s + self.record_s:
             out.append(("period_s", "at least run_in_s + record_s", self.period_s))
         if self.cutoff_hz > 0.5 / self.time_step_s:

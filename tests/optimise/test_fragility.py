@@ -24,6 +24,7 @@ from crosswind.optimise.fragility import (
     wilson_interval,
     wind_at_probability,
 )
+from crosswind.optimise.probabilistic import plan_for
 from crosswind.reports.fragility_figures import fragility_figure
 
 TRUE = GumbelLinear(0.90, 0.040, math.log(0.05), 0.02, 24.0)
@@ -198,3 +199,30 @@ def test_bootstrap_replicates_without_a_crossing_stay_in_the_interval_as_infinit
     curve = fit_fragility(u, m, np.zeros(len(u), bool), LIMIT, 1.3, (0.5,), replicates=20, seed=1)
     c = curve.cwc(0.5)
     assert math.isnan(c.mean_wind_ms) and c.high_ms == math.inf  # the crossing lies above: unbounded above
+
+
+def test_beyond_its_levels_a_curve_holds_its_scale_so_it_rises_to_one_and_never_falls():
+    # a scale shrinking fast with U (d < 0): continued exponentially it would make P rise again at low winds
+    params = GumbelLinear(0.90, 0.040, math.log(0.05), -0.15, 24.0)
+    rng = np.random.default_rng(6)
+    u = np.repeat([22.0, 23.0, 24.0, 25.0, 26.0], 40)
+    m = params.sample(u, rng)
+    curve = fit_fragility(u, m, np.zeros(len(u), bool), LIMIT, 1.3, (0.5,), replicates=20)
+    assert curve.params.scale_range_ms == (22.0, 26.0)
+    assert curve.increasing()
+    winds = np.linspace(0.5, 80.0, 400)
+    p = curve(winds)
+    assert np.all(np.diff(p) >= -1e-12) and p[0] < 1e-4 and p[-1] > 1 - 1e-9
+    assert FragilityCurve.from_json(curve.to_json()) == curve  # the range survives JSON (a list there)
+    with pytest.raises(ValueError, match="strictly between 0 and 1"):
+        curve.wind_at(1.0)
+
+
+def test_large_budgets_go_to_bigger_batches_not_to_far_levels():
+    assert plan_for(160).batch == 16 and plan_for(159).batch == 16  # the tested default is unchanged
+    assert plan_for(1600).batch == 160
+    calls = []
+    runs = adaptive_levels(_synthetic_simulator(calls), 24.0, LIMIT, (0.5,), plan_for(1600))
+    winds = np.unique(runs.mean_wind_ms)
+    assert len(winds) <= 14 and winds.max() - winds.min() < 0.5 * 24.0  # near the crossing, not 7-43 m/s
+    assert len(runs.maxima) >= 1600 - 160

@@ -21,6 +21,7 @@ from crosswind.optimise import probabilistic
 from crosswind.optimise.fragility import fit_fragility
 from crosswind.optimise.probabilistic import FragilityTask, solve_fragility
 from crosswind.scenarios import api
+from crosswind.scenarios.cli import flags
 from crosswind.scenarios.execution.dask_executor import DaskExecutor
 from crosswind.scenarios.inputs import (
     DEFAULT_RUN,
@@ -29,6 +30,7 @@ from crosswind.scenarios.inputs import (
     load_run,
     load_scenario,
     load_targets,
+    runfile,
 )
 from crosswind.scenarios.runs import cwc as cwc_run
 from crosswind.scenarios.runs.probabilistic_cwc import DEFAULT_TURBULENT_WIND, LOG_NAME, job_of, probabilistic_table
@@ -162,7 +164,7 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_a_run_file_with_a_turbulent_wind_gives_the_probabilistic_table_and_its_report(tmp_path):
-    run = _tiny_run(tmp_path, {"realisations_per_point": 32, "bootstrap_replicates": 10, "seed": 1})
+    run = _tiny_run(tmp_path, {"realisations_per_point": 32, "bootstrap_replicates": 20, "seed": 1})
     done = _cli("cwc", str(run), "--workers", "1", "--json")
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout.strip().splitlines()[-1])
@@ -222,3 +224,26 @@ def test_a_curve_without_a_crossing_is_no_fit_not_ok(inputs, monkeypatch):
     point = solve_fragility(FragilityTask(job, grid.points[0], 32.7, 32.1))
     assert point.status == "no-fit" and "crosses no p = 0.5" in point.reason
     assert point.curve is curve and point.gust_equivalent_ms() is None and point.ratio() is None
+
+
+def test_too_few_bootstrap_replicates_and_fragility_flags_without_fragility_are_refused(tmp_path):
+    run = _tiny_run(tmp_path)
+    done = _cli("cwc", str(run), "--bootstrap-replicates", "5")
+    assert done.returncode == 2 and "at least 20" in done.stderr
+    assert flags.MIN_REPLICATES == runfile.MIN_REPLICATES
+    done = _cli("risk", "--fragility-nodes", "8", "--out", str(tmp_path / "risk"))
+    assert done.returncode == 2 and "--fragility-nodes only apply with --fragility" in done.stderr
+    with pytest.raises(ValueError, match="bootstrap_replicates"):
+        ProbabilisticSettings(bootstrap_replicates=5)
+    with pytest.raises(ValueError, match="probabilities"):
+        ProbabilisticSettings(probabilities=(1.5,))
+    with pytest.raises(ValueError, match="seed"):
+        ProbabilisticSettings(seed=1.5)
+
+
+def test_a_turbulent_file_with_records_too_short_for_line_risk_is_refused(tmp_path):
+    text = DEFAULT_TURBULENT_WIND.read_text().replace("record_s: 30.0", "record_s: 1.0")
+    wind = tmp_path / "short.yaml"
+    wind.write_text(text)
+    done = _cli("cwc", "--wind", str(wind), "--points", "required", "--out", str(tmp_path / "o"))
+    assert done.returncode == 2 and "record_s" in done.stderr and "at least 10 s" in done.stderr

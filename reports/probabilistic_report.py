@@ -37,7 +37,6 @@ class ProbabilisticReportData:
     twin: WindModel  # its Chinese-hat twin (the deterministic column)
     env: Environment
     rows: list[dict]  # cwc.csv's rows as values
-    curves: list[tuple[str, dict]]  # (title, FragilityCurve.plot_data()) of the points shown
     figures: dict[str, Path]
     settings: object  # ProbabilisticSettings: probabilities, realisations_per_point, seed, bootstrap_replicates
     which: str

@@ -212,7 +212,7 @@ def probabilistic_table(scenario: Scenario, grid: Grid, targets: TargetSet, whic
     run = dataclasses.replace(run, figures=draw_figures(run, Path(out_dir)))
     if report:
         data = ProbabilisticReportData(name, scenario.vehicle, scenario.wind, det_job.wind, scenario.env,
-                                       run.rows(), curve_data(run), run.figures, settings, which,
+                                       run.rows(), run.figures, settings, which,
                                        files or [("vehicle file", scenario.vehicle_file),
                                                  ("wind-model file", scenario.wind_file)],
                                        input_provenance(scenario.vehicle, scenario.wind, grid, targets)
@@ -225,12 +225,16 @@ def probabilistic_table(scenario: Scenario, grid: Grid, targets: TargetSet, whic
 
 def curve_data(run: ProbabilisticCwcRun) -> list[tuple[str, dict]]:
     """(title, plot data) of the calibration points' curves (all points' when none is a calibration point)."""
-    shown = [p for p in (run.calibration() or run.points) if p.curve is not None]
-    return [(curve_title(p.anc_ms2, p.wind_angle_deg, p.speed_kmh), p.curve.plot_data()) for p in shown]
+    return [(curve_title(p.anc_ms2, p.wind_angle_deg, p.speed_kmh), p.curve.plot_data()) for p in shown_points(run)]
+
+
+def shown_points(run: ProbabilisticCwcRun) -> list[ProbabilisticPoint]:
+    """The points whose curves the figure shows: the calibration points' (all points' when none is one)."""
+    return [p for p in (run.calibration() or run.points) if p.curve is not None]
 
 
 def draw_figures(run: ProbabilisticCwcRun, out_dir: Path) -> dict[str, Path]:
     figs = {"cwc": run.plot(out_dir / "cwc.png")}
-    if curve_data(run):
+    if shown_points(run):
         figs["fragility"] = run.plot_curves(out_dir / "fragility.png")
     return figs

@@ -20,6 +20,18 @@ MIN_SPEED_KMH = MIN_SPEED_MS * 3.6
 QUANTITY = "quantity"
 
 
+class Invalid(ValueError):
+    """An object refusing to be built: the field (a path below the object), what was expected and what was found.
+
+    The objects check their fields together in ``__post_init__``, so an object made in Python is held to the
+    same rules as one read from a file; the input layer reports the error against the file's field path.
+    """
+
+    def __init__(self, field: str, expected: str, found):
+        self.field, self.expected, self.found = field, expected, found
+        super().__init__(f"{field}: expected {expected}, found {found!r}")
+
+
 @dataclass(frozen=True)
 class Quantity:
     """``sign``: 'positive' (> 0), 'non-negative' or 'any'; ``low``/``high``: the range (None: open)."""

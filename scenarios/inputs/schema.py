@@ -18,7 +18,7 @@ from typing import Annotated, Any
 
 import pydantic
 from crosswind.symbolic.parameters import Provenance as Record
-from crosswind.symbolic.quantities import QUANTITIES, QUANTITY, Quantity
+from crosswind.symbolic.quantities import QUANTITIES, QUANTITY, Invalid, Quantity
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, PlainValidator, Tag, WithJsonSchema
 from pydantic_core import PydanticCustomError
 
@@ -217,12 +217,15 @@ def validate(kind, data, file, **context):
         return _adapter(kind).validate_python(data, context={**context, "reading": Path(file)})
     except pydantic.ValidationError as exc:
         errors = exc.errors(include_url=False)
-    err = min(errors, key=lambda e: (e.get("ctx") or {}).get("at") is not None)  # single values first
+    err = min(errors, key=_whole_file)  # single values first
     model = next(_models(kind))
     loc = [k for k in err["loc"] if not (isinstance(k, str) and k.startswith(("(", "[key]")))]
     problem, ctx, found = err["type"], err.get("ctx") or {}, err.get("input")
+    if isinstance(ctx.get("error"), Invalid):  # an object refusing its fields together
+        problem, ctx = "crosswind", {"expected": ctx["error"].expected, "found": ctx["error"].found,
+                                     "at": ctx["error"].field}
     path = ".".join(p for p in (_path(data, loc), ctx.get("at")) if p)
-    if ctx.get("error") is not None:
+    if isinstance(ctx.get("error"), ScenarioError):
         raise ctx["error"] from None
     if problem == "crosswind":
         expected, found = ctx["expected"], ctx.get("found", found)
@@ -236,6 +239,11 @@ def validate(kind, data, file, **context):
         expected = {"model_type": "a mapping of fields", "dict_type": "a mapping of fields", "list_type": "a list",
                     "bool_type": "true or false", "string_type": "a text"}.get(problem, err["msg"])
     raise ScenarioError(file, path, expected, found) from None
+
+
+def _whole_file(err) -> bool:
+    ctx = err.get("ctx") or {}
+    return ctx.get("at") is not None or isinstance(ctx.get("error"), Invalid)
 
 
 def _path(data, loc) -> str:

@@ -18,16 +18,56 @@ from dataclasses import dataclass
 from crosswind.symbolic.batch import Completions
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.parameters import Environment, Vehicle
+from crosswind.symbolic.quantities import QUANTITIES, Invalid
 from crosswind.symbolic.simulate import BeyondTable, SimulationSettings, cached_simulator
 from crosswind.symbolic.wind.turbulent import TurbulentWind
 
 from .fragility import FitError, FragilityCurve, LevelPlan, point_fragility
+from .results import column_tag
 
+#: fewest bootstrap replicates a 95 % percentile interval is taken from (fewer can miss its own estimate)
+MIN_REPLICATES = 20
+#: fewest and most records per point (two whole levels of 16 at least)
+REALISATIONS = (32, 100_000)
 #: status of a point with a fragility curve; the others say why it has none
 OK = "ok"
 NO_DETERMINISTIC = "no-deterministic-cwc"
 BEYOND_TABLE = "beyond-table"
 NO_FIT = "no-fit"
+
+
+def _whole(name: str, value, low: int, high: int | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+        raise Invalid(name, f"a whole number >= {low}" + ("" if high is None else f" and <= {high}"), value)
+
+
+@dataclass(frozen=True)
+class ProbabilisticSettings:
+    """How a probabilistic CWC spends its realisations (used when the run's wind is turbulent)."""
+
+    probabilities: tuple[float, ...] = (0.5,)
+    realisations_per_point: int = 160
+    seed: int = 0
+    bootstrap_replicates: int = 200
+
+    def __post_init__(self):
+        """Each probability once (in the order given) and with its own CSV columns (cwc_p50_…)."""
+        q, ps = QUANTITIES["probabilistic.probability"], self.probabilities
+        if not isinstance(ps, (tuple, list)) or not ps or not all(
+                isinstance(p, (int, float)) and not isinstance(p, bool) and q.problem(p) is None for p in ps):
+            raise Invalid("probabilities", "a non-empty list of probabilities strictly between 0 and 1 "
+                          "(1e-6 to 0.999999)", ps)
+        ps = tuple(float(p) for p in dict.fromkeys(ps))
+        if len({column_tag(p) for p in ps}) < len(ps):
+            raise Invalid("probabilities", "probabilities that differ in their first 6 significant digits (each "
+                          "has its own CSV columns)", list(ps))
+        object.__setattr__(self, "probabilities", ps)
+        _whole("realisations_per_point", self.realisations_per_point, *REALISATIONS)
+        _whole("seed", self.seed, 0)
+        _whole("bootstrap_replicates", self.bootstrap_replicates, 0, 100_000)
+        if 0 < self.bootstrap_replicates < MIN_REPLICATES:
+            raise Invalid("bootstrap_replicates", f"0 (no intervals) or at least {MIN_REPLICATES} (a percentile "
+                          "interval needs them)", self.bootstrap_replicates)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ import math
 import sys
 from pathlib import Path
 
-#: fewest bootstrap replicates of a 95 % interval: scenarios.inputs.runfile.MIN_REPLICATES (this module imports
+#: fewest bootstrap replicates of a 95 % interval: optimise.probabilistic.MIN_REPLICATES (this module imports
 #: only the standard library, so that --help stays fast)
 MIN_REPLICATES = 20
 VEHICLE_HELP = "vehicle YAML (default: embedded hs-baseline)"

@@ -5,16 +5,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
 
-from crosswind.optimise.results import column_tag
+from crosswind.optimise.probabilistic import REALISATIONS, ProbabilisticSettings
 from crosswind.symbolic.grid import MARKS, Grid, GridPoint, TargetSet
-from pydantic import AfterValidator, StrictBool, field_validator
+from pydantic import AfterValidator, StrictBool
 
 from .scenario import DATA
 from .schema import DataFile, Strict, choice, fail, file_path, listof, num, read, renamed, text, validate, whole
 from .yamlio import read_yaml
 
-#: fewest bootstrap replicates a 95 % percentile interval is taken from (fewer can miss its own estimate)
-MIN_REPLICATES = 20
 DEFAULT_RUN = DATA / "runs" / "cwc-baseline.yaml"
 _speed = num("speed_kmh", key=True)
 
@@ -74,34 +72,6 @@ def load_targets(path, grid: Grid) -> TargetSet:
 
 
 @dataclass(frozen=True)
-class ProbabilisticSettings:
-    """How a probabilistic CWC spends its realisations (used when the run's wind is turbulent)."""
-
-    probabilities: tuple[float, ...] = (0.5,)
-    realisations_per_point: int = 160
-    seed: int = 0
-    bootstrap_replicates: int = 200
-
-    def __post_init__(self):
-        """The checks a run file gets, for settings made in Python."""
-        def whole(name: str, value, low: int) -> None:
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"ProbabilisticSettings.{name}: expected a whole number >= {low}, found {value!r}")
-
-        if not isinstance(self.probabilities, (tuple, list)) or not self.probabilities or not all(
-                isinstance(p, (int, float)) and 1e-6 <= p <= 1.0 - 1e-6 for p in self.probabilities):
-            raise ValueError("ProbabilisticSettings.probabilities: expected a non-empty sequence of probabilities "
-                             f"strictly between 0 and 1 (1e-6 to 0.999999), found {self.probabilities!r}")
-        object.__setattr__(self, "probabilities", tuple(float(p) for p in dict.fromkeys(self.probabilities)))
-        whole("realisations_per_point", self.realisations_per_point, 32)
-        whole("seed", self.seed, 0)
-        whole("bootstrap_replicates", self.bootstrap_replicates, 0)
-        if 0 < self.bootstrap_replicates < MIN_REPLICATES:
-            raise ValueError(f"ProbabilisticSettings.bootstrap_replicates: expected 0 or at least {MIN_REPLICATES}, "
-                             f"found {self.bootstrap_replicates}")
-
-
-@dataclass(frozen=True)
 class RunSpec:
     name: str
     file: Path
@@ -125,27 +95,9 @@ class Search(Strict):
 class Probabilistic(Strict):
     probabilities: listof(num("probabilistic.probability"),
                           "a non-empty list of probabilities strictly between 0 and 1") = [0.5]
-    realisations_per_point: whole(32, 100_000) = 160
+    realisations_per_point: whole(*REALISATIONS) = 160
     seed: whole(0) = 0
     bootstrap_replicates: whole(0, 100_000) = 200
-
-    @field_validator("bootstrap_replicates")
-    @classmethod
-    def _enough_replicates(cls, value: int) -> int:
-        if 0 < value < MIN_REPLICATES:
-            fail(f"0 (no intervals) or at least {MIN_REPLICATES} (a percentile interval needs them)", value)
-        return value
-
-    @field_validator("probabilities")
-    @classmethod
-    def _distinct_columns(cls, values: list[float]) -> list[float]:
-        """Each probability once, and each with its own CSV columns (cwc_p50_…: 6 significant digits)."""
-        values = list(dict.fromkeys(values))
-        tags = [column_tag(p) for p in values]
-        if len(set(tags)) < len(tags):
-            fail("probabilities that differ in their first 6 significant digits (each has its own CSV columns)",
-                 values)
-        return values
 
 
 class Outputs(Strict):
@@ -165,7 +117,8 @@ class RunFile(Strict):
     coefficients: _file | None = None
     search: Search = Search()
     outputs: Outputs = Outputs()
-    probabilistic: Probabilistic = Probabilistic()
+    probabilistic: Annotated[Probabilistic, AfterValidator(lambda p: ProbabilisticSettings(**dict(p)))] = \
+        Probabilistic()  # load_run always hands a block, so the object is always made
 
 
 def load_run(path=DEFAULT_RUN) -> RunSpec:
@@ -176,8 +129,6 @@ def load_run(path=DEFAULT_RUN) -> RunSpec:
     data["search"] = renamed(data["search"], {"tol_ms": "tolerance_ms", "top_ms": "bracket_top_ms"}, path,
                              "search.")
     r = validate(RunFile, data, path)
-    p = r.probabilistic
     return RunSpec(r.name, path, r.vehicle, r.wind, r.grid, r.targets, r.coefficients, r.search.tolerance_ms,
                    r.search.bracket_top_ms, Path(r.outputs.directory or f"out/{r.name}"), r.outputs.report,
-                   ProbabilisticSettings(tuple(p.probabilities), p.realisations_per_point, p.seed,
-                                         p.bootstrap_replicates))
+                   r.probabilistic)

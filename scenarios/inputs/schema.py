@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import pydantic
+from crosswind.symbolic.parameters import PROVENANCE_STATUSES
 from crosswind.symbolic.parameters import Provenance as Record
 from crosswind.symbolic.quantities import QUANTITIES, QUANTITY, Invalid, Quantity
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, PlainValidator, Tag, WithJsonSchema
@@ -28,7 +29,6 @@ from .yamlio import read_yaml
 STRICT = ConfigDict(extra="forbid")
 #: how a number written as a mapping key (a speed in km/h) looks once the file is JSON
 NUMBER_KEY = r"^[-+]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][-+]?[0-9]+)?$"
-_STATUS = ("published", "assumed", "illustrative", "reconstructed")
 
 
 class Strict(BaseModel):
@@ -142,8 +142,8 @@ def file_or(kind, what: str, missing: str):
 
 class Provenance(Strict):
     source: text("a text saying where the numbers come from")
-    status: choice(*_STATUS)
-    field_status: dict[str, choice(*_STATUS)] = {}
+    status: choice(*PROVENANCE_STATUSES)
+    field_status: dict[str, choice(*PROVENANCE_STATUSES)] = {}
 
     def record(self) -> Record:
         return Record(self.source.strip(), self.status, dict(self.field_status))

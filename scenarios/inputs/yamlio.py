@@ -5,6 +5,7 @@ Every problem is a ScenarioError naming the file, so the user sees one line.
 
 import math
 import re
+from collections.abc import Hashable
 from pathlib import Path
 
 import yaml
@@ -29,14 +30,11 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
             if key_node.tag == "tag:yaml.org,2002:merge":  # '<<: *block' merges; its keys may be overridden here
                 continue
             key = self.construct_object(key_node, deep=True)
-            try:
-                duplicate = key in seen
-            except TypeError:  # an unhashable key: let the base class complain
+            if not isinstance(key, Hashable):  # the base class complains
                 break
-            if duplicate:
-                line = key_node.start_mark.line + 1
-                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r} at line {line}",
-                                                        key_node.start_mark)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} at line {key_node.start_mark.line + 1}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep)
 

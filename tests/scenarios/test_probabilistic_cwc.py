@@ -30,7 +30,6 @@ from crosswind.scenarios.inputs import (
     load_run,
     load_scenario,
     load_targets,
-    runfile,
 )
 from crosswind.scenarios.runs import cwc as cwc_run
 from crosswind.scenarios.runs.probabilistic_cwc import DEFAULT_TURBULENT_WIND, LOG_NAME, job_of, probabilistic_table
@@ -230,7 +229,7 @@ def test_too_few_bootstrap_replicates_and_fragility_flags_without_fragility_are_
     run = _tiny_run(tmp_path)
     done = _cli("cwc", str(run), "--bootstrap-replicates", "5")
     assert done.returncode == 2 and "at least 20" in done.stderr
-    assert flags.MIN_REPLICATES == runfile.MIN_REPLICATES
+    assert flags.MIN_REPLICATES == probabilistic.MIN_REPLICATES
     done = _cli("risk", "--fragility-nodes", "8", "--out", str(tmp_path / "risk"))
     assert done.returncode == 2 and "--fragility-nodes only apply with --fragility" in done.stderr
     with pytest.raises(ValueError, match="bootstrap_replicates"):

@@ -6,16 +6,21 @@ them into arrays once (``Line.arrays``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 from crosswind.symbolic.conventions import GRAVITY_MS2
 from crosswind.symbolic.parameters import Provenance
+from crosswind.symbolic.quantities import Invalid
 
 #: the directions the wind comes from: centres of the 12 sectors, 30° wide, clockwise from north
 SECTOR_FROM_DEG = tuple(float(30 * i) for i in range(12))
 #: curve turning -> sign used by the method: +1 right, -1 left, 0 straight (for the "up" direction)
 CURVE_SIGN = {"right": 1.0, "left": -1.0, "straight": 0.0}
+#: how far the sector frequencies may sum from 1 (data rounded to a few digits), and sections be from touching
+FREQUENCY_TOLERANCE = 0.005
+CHAINAGE_TOLERANCE_KM = 1e-6
 
 
 @dataclass(frozen=True)
@@ -30,6 +35,20 @@ class WindClimate:
     gust_factor_source: str  # where G comes from (the wind model's constants, or the climate file)
     provenance: Provenance
     gust_factor_status: str = "reconstructed"
+    #: the directions the data gives its sectors (a climate file does): refused unless those of SECTOR_FROM_DEG
+    from_deg: InitVar[tuple[float, ...]] = SECTOR_FROM_DEG
+
+    def __post_init__(self, from_deg: tuple[float, ...]) -> None:
+        counts = {len(self.frequency), len(self.weibull_a_ms), len(self.weibull_k), len(from_deg)}
+        if counts != {len(SECTOR_FROM_DEG)}:
+            raise Invalid("sectors", "a list of 12 sectors (from_deg 0, 30, ..., 330)",
+                          " or ".join(f"{n} entries" for n in sorted(counts - {len(SECTOR_FROM_DEG)})))
+        for i, (deg, start) in enumerate(zip(from_deg, SECTOR_FROM_DEG)):
+            if abs(deg - start) > 1e-9:
+                raise Invalid(f"sectors[{i}].from_deg", f"{start:g} (sectors in order, 30° apart from north)", deg)
+        total = sum(self.frequency)
+        if abs(total - 1.0) > FREQUENCY_TOLERANCE:
+            raise Invalid("sectors[*].frequency", "frequencies summing to 1", f"a sum of {total:.4g}")
 
 
 @dataclass(frozen=True)
@@ -45,6 +64,12 @@ class Section:
     trains_per_year: float  # in each direction
     cant_m: float
     barrier: float = 1.0  # sheltering factor on the local wind, (0, 1]
+
+    def __post_init__(self) -> None:
+        if self.to_km <= self.from_km:
+            raise Invalid("to_km", f"a chainage beyond from_km ({self.from_km:g} km)", self.to_km)
+        if self.curve == "straight" and self.anc_ms2 > 0:
+            raise Invalid("anc_ms2", "0 on straight track (or a curve: left or right)", self.anc_ms2)
 
 
 @dataclass(frozen=True)
@@ -68,6 +93,16 @@ class Line:
     threshold: Threshold | None = None
     file: str = ""
     climate_files: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for i, s in enumerate(self.sections):
+            if s.climate not in self.climates:
+                raise Invalid(f"sections[{i}].climate", f"one of the line's climates ({', '.join(self.climates)})",
+                              s.climate)
+        for i, (a, b) in enumerate(zip(self.sections, self.sections[1:]), start=1):
+            if not math.isclose(b.from_km, a.to_km, abs_tol=CHAINAGE_TOLERANCE_KM):
+                raise Invalid(f"sections[{i}].from_km", f"{a.to_km:g} (sections contiguous and increasing: the "
+                              "previous to_km)", f"{b.from_km:g} ({'overlapping' if b.from_km < a.to_km else 'a gap'})")
 
     @property
     def climate_names(self) -> list[str]:

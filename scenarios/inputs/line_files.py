@@ -68,13 +68,11 @@ def _threshold(t: ThresholdEntry) -> Threshold | None:  # an empty block: no thr
         Threshold(t.per_year, "year") if t.per_year is not None else None
 
 
-def _some(climates: dict) -> dict:
-    return climates or fail("a mapping name -> climate file (relative to this file) or inline climate", {}, "")
-
-
 class LineFile(DataFile):
     climates: Annotated[dict[str, file_or(CLIMATE, "a climate file path or an inline climate",
-                                          "the path of a climate file (relative to this file)")], AfterValidator(_some)]
+                                          "the path of a climate file (relative to this file)")],
+                        AfterValidator(lambda c: c or fail("a mapping name -> climate file (relative to this file) or "
+                                                           "inline climate", {}, ""))]
     sections: listof(Annotated[SectionEntry, AfterValidator(_section)], "a non-empty list of sections")
     restriction_floor_kmh: num("speed_kmh") = 120.0  # the lowest speed a restriction goes down to
     threshold: Annotated[ThresholdEntry, AfterValidator(_threshold)] | None = None
@@ -88,13 +86,10 @@ def _line(data, handler, info) -> Line:
                 str(path), files)
 
 
-LINE = Annotated[LineFile, WrapValidator(_line)]
-
-
 def load_climate(path, wind: WindModel) -> WindClimate:
     return read(CLIMATE, Path(path), wind=wind)
 
 
 def load_line(path, wind: WindModel, default_cant_m: float) -> Line:
     """A line with its climates; ``wind`` gives the default gust factor, ``default_cant_m`` the default cant."""
-    return read(LINE, Path(path), wind=wind, default_cant_m=default_cant_m)
+    return read(Annotated[LineFile, WrapValidator(_line)], Path(path), wind=wind, default_cant_m=default_cant_m)

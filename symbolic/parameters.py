@@ -14,7 +14,7 @@ import numpy as np
 
 from . import splines
 from .conventions import COEFFICIENTS, GRAVITY_MS2
-from .quantities import MIN_SPEED_KMH, MIN_SPEED_MS, quantity  # noqa: F401 - the speed range lives there, named here too
+from .quantities import MIN_SPEED_KMH, MIN_SPEED_MS, Invalid, quantity  # noqa: F401 - the speed range lives there
 
 PROVENANCE_STATUSES = ("published", "assumed", "illustrative", "reconstructed")
 
@@ -137,6 +137,20 @@ class AeroCoefficients:
     reference_length_m: float = quantity("aero.reference_length_m", 3.0)
     provenance: Provenance = Provenance("unspecified", "assumed")
 
+    def __post_init__(self):
+        # the model's spline needs the yaw angles in order and the table the whole 0-90° quadrant
+        beta = self.beta_deg
+        bad = next((i for i, (b1, b2) in enumerate(zip(beta, beta[1:]), start=1) if b2 <= b1), None)
+        if bad is not None:
+            raise Invalid(f"beta_deg[{bad}]", "strictly increasing yaw angles", beta[bad])
+        if not beta or beta[0] > 0 or beta[-1] < 90:
+            raise Invalid("beta_deg", "a grid covering 0 to 90 degrees", f"{beta[0]:g} to {beta[-1]:g}" if beta
+                          else "no angles")
+        for name in COEFFICIENTS:
+            if len(self.curves.get(name, ())) != len(beta):
+                raise Invalid(name, f"{len(beta)} values (one per table point)",
+                              f"{len(self.curves.get(name, ()))} values")
+
     def curve(self, name: str) -> np.ndarray:
         return np.asarray(self.curves[name], dtype=float)
 
@@ -204,6 +218,24 @@ class Vehicle:
     #: factors that were already folded into ``aerodynamics`` when this vehicle was written (for the record)
     calibration_factors: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        """The bump stop must be a curve that starts at rest and the bogies must fit under the car body."""
+        xs, fs = self.bump_stop.deflection_m, self.bump_stop.force_n
+        if len(fs) != len(xs):
+            raise Invalid("bump_stop.force_n", f"{len(xs)} values (one per deflection)", f"{len(fs)} values")
+        if len(xs) < 2 or xs[0] != 0 or any(b <= a for a, b in zip(xs, xs[1:])):
+            raise Invalid("bump_stop.deflection_m", "at least two strictly increasing deflections starting at 0",
+                          list(xs))
+        if any(b < a for a, b in zip(fs, fs[1:])) or fs[0] != 0:
+            raise Invalid("bump_stop.force_n", "non-decreasing forces starting at 0", list(fs))
+        b, length_m = self.bogie, self.car_body.length_m
+        if b.centre_spacing_m < b.wheelbase_m:
+            raise Invalid("bogie.centre_spacing_m", f"a bogie spacing of at least the wheelbase "
+                          f"({b.wheelbase_m:g} m): the wheelsets of the two bogies would overlap", b.centre_spacing_m)
+        if b.centre_spacing_m + b.wheelbase_m > 1.5 * length_m:
+            raise Invalid("bogie.centre_spacing_m", f"bogies within the car body ({length_m:g} m long)",
+                          b.centre_spacing_m)
+
     @property
     def total_mass_kg(self) -> float:
         return self.car_body.mass_kg + 2 * self.bogie.mass_kg + 4 * self.wheelset.mass_kg
@@ -263,7 +295,14 @@ class Environment:
     filter_hz: float | None = quantity("env.filter_hz", 2.0)  # None: no filter
     filter_order: int = quantity("env.filter_order", 2)
 
-
+    def problems(self, sample_interval_s: float) -> list[tuple[str, str, object]]:
+        """(field, expected, found) of each setting that wind and loads sampled every ``sample_interval_s``
+        cannot have; empty when usable (the simulation's integration sets the interval, so it is not a field)."""
+        nyquist_hz = 0.5 / sample_interval_s
+        if self.filter_hz is not None and self.filter_hz >= nyquist_hz:
+            return [("filter_hz", f"a cutoff below the Nyquist frequency of the {1 / sample_interval_s:g} Hz "
+                     f"samples ({nyquist_hz:g} Hz)", self.filter_hz)]
+        return []
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,20 @@ use this interface.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..parameters import Provenance
+from ..quantities import MIN_SPEED_KMH, MIN_SPEED_MS
+from ..structure import Integration
+
+#: a wind history longer than this many samples is refused (it would need gigabytes)
+MAX_HISTORY_SAMPLES = 2_000_000
+#: the highest gust peak a CWC search may try [m/s]; long gusts are checked against it
+GUST_CHECK_MS = 80.0
 
 
 class WindHistory(ABC):
@@ -66,8 +74,17 @@ class WindModel(ABC):
         """The model's named constants (for reports and exports)."""
 
     def problems(self) -> list[tuple[str, str, object]]:
-        """(field, expected, found) of each inconsistent constant; empty when the model is usable."""
-        return []
+        """(field, expected, found) of each inconsistent constant; empty when the model is usable.
+
+        A model adds its own checks and, when they pass, returns these: a history of the highest gust a
+        search tries, at the lowest speed, must fit in memory at the default integration's samples.
+        """
+        samples = self.history(GUST_CHECK_MS, MIN_SPEED_MS, 30.0).duration_s / Integration().macro_dt_s
+        if math.isfinite(samples) and samples <= MAX_HISTORY_SAMPLES:
+            return []
+        return [(", ".join(self.constants()), f"constants whose gust history stays below "
+                 f"{MAX_HISTORY_SAMPLES:.0e} samples (at {GUST_CHECK_MS:g} m/s and {MIN_SPEED_KMH:.0f} km/h)",
+                 f"{samples:.3g} samples")]
 
 
 @dataclass(frozen=True)

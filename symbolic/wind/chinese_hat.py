@@ -82,7 +82,7 @@ class ChineseHatGust(WindModel):
         if not 0 < self.start_fraction < 1:
             return [("start_fraction", "a fraction between 0 and 1", self.start_fraction)]
         return [(k, f"a value of at most {top:g} (plausible for a gust model)", getattr(self, k))
-                for k, top in self.UPPER.items() if getattr(self, k) > top]
+                for k, top in self.UPPER.items() if getattr(self, k) > top] or super().problems()
 
 
 @dataclass(frozen=True)

@@ -168,7 +168,7 @@ class TurbulentWind(WindModel):
         if self.cutoff_hz > 0.5 / self.time_step_s:
             out.append(("cutoff_hz", f"at most the Nyquist frequency {0.5 / self.time_step_s:g} Hz",
                         self.cutoff_hz))
-        return out
+        return out or super().problems()
 
     # -- the field ------------------------------------------------------
     @property

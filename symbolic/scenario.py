@@ -1,0 +1,42 @@
+"""A scenario: a complete vehicle with its wind model and assessment settings, ready to simulate."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from .parameters import Environment, Vehicle
+from .simulate import SimulationSettings, Simulator
+from .wind import WindModel
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete vehicle with its wind model and assessment settings.
+
+    ``vehicle_file`` and ``wind_file`` name the files it was read from, for the record of a run
+    (empty when it was made in Python).
+    """
+
+    vehicle: Vehicle
+    wind: WindModel
+    env: Environment
+    wind_points: int = 1
+    vehicle_file: str = ""
+    wind_file: str = ""
+
+    def provenance(self) -> dict[str, str]:
+        """Name -> provenance status summary of every data set used."""
+        return {
+            f"vehicle {self.vehicle.name}": self.vehicle.provenance.summary(),
+            f"coefficients {self.vehicle.aerodynamics.name}": self.vehicle.aerodynamics.provenance.summary(),
+            f"wind model {self.wind.name}": self.wind.provenance.summary(),
+        }
+
+    @property
+    def settings(self) -> SimulationSettings:
+        """The simulation settings of this scenario (the default integration)."""
+        return SimulationSettings(wind_points=self.wind_points)
+
+    def simulator(self, backend: str = "compiled") -> Simulator:
+        return Simulator(self.vehicle, self.env, self.wind, dataclasses.replace(self.settings, backend=backend))

@@ -15,6 +15,7 @@ import numpy as np
 from . import splines
 from .conventions import COEFFICIENTS, GRAVITY_MS2
 from .quantities import MIN_SPEED_KMH, MIN_SPEED_MS, Invalid, quantity  # noqa: F401 - the speed range lives there
+from .structure import Integration
 
 PROVENANCE_STATUSES = ("published", "assumed", "illustrative", "reconstructed")
 
@@ -295,9 +296,10 @@ class Environment:
     filter_hz: float | None = quantity("env.filter_hz", 2.0)  # None: no filter
     filter_order: int = quantity("env.filter_order", 2)
 
-    def problems(self, sample_interval_s: float) -> list[tuple[str, str, object]]:
+    def problems(self, sample_interval_s: float = Integration().macro_dt_s) -> list[tuple[str, str, object]]:
         """(field, expected, found) of each setting that wind and loads sampled every ``sample_interval_s``
-        cannot have; empty when usable (the simulation's integration sets the interval, so it is not a field)."""
+        (the default integration's) cannot have; empty when usable.  The interval is the simulation's, not
+        a field: an input file's settings are for the default integration, as its wind model's are."""
         nyquist_hz = 0.5 / sample_interval_s
         if self.filter_hz is not None and self.filter_hz >= nyquist_hz:
             return [("filter_hz", f"a cutoff below the Nyquist frequency of the {1 / sample_interval_s:g} Hz "

@@ -11,7 +11,6 @@ from typing import Annotated, Any
 from crosswind.symbolic import parameters as prm
 from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.scenario import Scenario
-from crosswind.symbolic.structure import Integration
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 from pydantic import AfterValidator, BeforeValidator, create_model
 
@@ -32,10 +31,10 @@ Coefficients = Annotated[create_model(
     AfterValidator(lambda c: prm.AeroCoefficients(
         c.name, tuple(c.beta_deg), {k: tuple(getattr(c, k)) for k in COEFFICIENTS}, c.reference_area_m2,
         c.reference_length_m, c.provenance.record()))]
+_aero = file_or(Coefficients, "a coefficient file path or an inline table",
+                "the path of a coefficient file (relative to this file)")
 Vehicle = Annotated[create_model(
-    "Vehicle", __base__=DataFile, aerodynamics=(file_or(
-        Coefficients, "a coefficient file path or an inline table",
-        "the path of a coefficient file (relative to this file)"), ...),
+    "Vehicle", __base__=DataFile, aerodynamics=(_aero, ...),
     aero_scale=(dict[choice(*COEFFICIENTS), num("aero_scale.factor")], {}),
     calibration_factors=(dict[str, Any], {}), **{g: (model_of(cls), ...) for g, cls in prm.VEHICLE_GROUPS}),
     AfterValidator(lambda v: prm.Vehicle(**{**dict(v), "provenance": v.provenance.record(),
@@ -81,8 +80,7 @@ def load_wind(path=DEFAULT_WIND) -> tuple[WindModel, prm.Environment, int]:
                 **{k: getattr(w, k) for k in cls().constants() if getattr(w, k) is not None})
     env = prm.Environment(filter_hz=w.filter.cutoff_hz, filter_order=w.filter.order,
                           **{k: getattr(w, k) for k in _ENV})
-    # a file's settings are for the default integration (its samples are what the filter must fit)
-    for field, expected, found in model.problems() + env.problems(Integration().macro_dt_s):
+    for field, expected, found in model.problems() + env.problems():
         raise ScenarioError(path, "filter.cutoff_hz" if field == "filter_hz" else field, expected, found)
     return model, env, w.wind_points
 

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from crosswind.symbolic.grid import GridPoint
 from SALib.analyze import morris as morris_analyze
 from SALib.sample import morris as morris_sample
 
@@ -19,6 +20,19 @@ from .evaluation import Evaluator
 from .log import EvaluationLog
 from .results import Trajectory, floats
 from .space import DesignSpace
+
+
+@dataclass(frozen=True)
+class ScreeningSpec:
+    """A screening's settings: the condition screened at its target gust, the Morris design, and which variables
+    the later stages leave at nominal (the ``fix_smallest`` of lowest μ* and those in ``force_fix``)."""
+
+    point: GridPoint
+    trajectories: int = 10
+    levels: int = 4
+    seed: int = 1
+    fix_smallest: int = 6
+    force_fix: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

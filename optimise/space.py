@@ -28,6 +28,7 @@ from crosswind.symbolic.parameters import (
     flatten,
     with_values,
 )
+from crosswind.symbolic.quantities import QUANTITIES, Invalid
 
 _KNOT = re.compile(r"^aero_knots\.(C_[FM][xyz])\[(\d+)\]$")
 
@@ -40,6 +41,27 @@ class DesignVariable:
     lower: float
     upper: float
     rule: str  # how the bounds were set: "fleet", "±15 %", ...
+
+    def __post_init__(self):
+        if self.upper <= self.lower:
+            raise Invalid("", "bounds with some width (the fleet values all equal the nominal)",
+                          [self.lower, self.upper])
+        # scale and knot factors share the factor's range; a fleet value in grams is a typo
+        q = QUANTITIES.get("aero_scale.factor" if self.field.startswith(("aero_scale.", "aero_knots.")) else self.field)
+        if q is not None and (q.problem(self.lower) or q.problem(self.upper)):
+            raise Invalid("", f"bounds within {q.low:g}-{q.high:g} {q.unit} ({q.why or 'plausible'})",
+                          f"{self.lower:g} to {self.upper:g}")
+
+    @classmethod
+    def around(cls, name: str, field: str, nominal: float, relative: float | None = None,
+               fleet=()) -> DesignVariable:
+        """Bounds nominal·(1 ± ``relative``) or, without it, the span of the nominal and the other ``fleet``
+        trains' values (calibration.md §1)."""
+        if relative is None:
+            return cls(name, field, nominal, min([nominal, *fleet]), max([nominal, *fleet]), "fleet min-max")
+        if relative >= 1:
+            raise Invalid("relative", "a fraction below 1", relative)
+        return cls(name, field, nominal, nominal * (1 - relative), nominal * (1 + relative), f"±{relative * 100:g} %")
 
     @property
     def span(self) -> float:
@@ -112,6 +134,14 @@ class DesignSpace:
     variables: tuple[DesignVariable, ...]  # all candidates
     active: tuple[str, ...]  # names of the variables the optimiser moves
     frequency_band_hz: tuple[float, float] = (0.75, 1.40)
+
+    def __post_init__(self):
+        band = list(self.frequency_band_hz)
+        if len(band) != 2 or band[0] >= band[1]:
+            raise Invalid("frequency_band_hz", "[lower, upper] in Hz, lower < upper", band)
+        if not band[0] <= self.frequencies_hz(self.nominal_unit())[0] <= band[1]:
+            raise Invalid("frequency_band_hz", "a band containing the baseline's frequency",
+                          f"{self.frequency_hz(self.nominal_unit()):.3f} Hz outside {band}")
 
     @property
     def dim(self) -> int:

@@ -24,6 +24,7 @@ from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from crosswind.symbolic.quantities import Invalid
 from scipy.stats import qmc
 
 from ..evaluation import Evaluation, Evaluator
@@ -52,6 +53,13 @@ class Stage2Settings:
     seed: int = 11
     limit: float = 0.9
     max_change: float = 0.40  # cumulative change against the original curves
+
+    def __post_init__(self):
+        if len(set(self.coefficients)) != len(self.coefficients):
+            raise Invalid("coefficients", "a list of distinct coefficient names", list(self.coefficients))
+        k = self.knots_deg
+        if len(k) < 2 or any(b <= a for a, b in zip(k, k[1:])) or k[0] < 0 or k[-1] > 90:
+            raise Invalid("knots_deg", "at least two increasing yaw angles within 0-90 deg", list(k))
 
     def n_initial(self, dim: int) -> int:
         return self.initial_points or 2 * dim + 1

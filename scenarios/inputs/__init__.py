@@ -4,9 +4,10 @@ Everything outside this package imports input handling from here only.
 """
 
 from ..errors import ScenarioError
-from .calibration import DEFAULT_CALIBRATION, CalibrationSpec, ScreeningSpec, load_calibration, read_screening
+from .calibration import DEFAULT_CALIBRATION, CalibrationSpec, ScreeningSpec, load_calibration
 from .kinds import SCHEMA_KINDS, schema_text
 from .line_files import DEFAULT_LINE, load_climate, load_line
+from .retained import read_screening
 from .runfile import DEFAULT_RUN, ProbabilisticSettings, RunSpec, load_grid, load_run, load_targets
 from .scenario import (
            DATA,

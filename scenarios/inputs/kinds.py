@@ -6,8 +6,9 @@ from importlib import resources
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS
 from pydantic import TypeAdapter
 
-from .calibration import CalibrationFile, Retained
+from .calibration import CalibrationFile
 from .line_files import Climate, LineFile
+from .retained import Retained
 from .runfile import GridFile, RunFile, TargetsFile
 from .scenario import Coefficients, Vehicle, wind_file_model
 

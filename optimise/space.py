@@ -47,7 +47,8 @@ class DesignVariable:
             raise Invalid("", "bounds with some width (the fleet values all equal the nominal)",
                           [self.lower, self.upper])
         # scale and knot factors share the factor's range; a fleet value in grams is a typo
-        q = QUANTITIES.get("aero_scale.factor" if self.field.startswith(("aero_scale.", "aero_knots.")) else self.field)
+        factor = self.field.startswith(("aero_scale.", "aero_knots."))
+        q = QUANTITIES.get("aero_scale.factor" if factor else self.field)
         if q is not None and (q.problem(self.lower) or q.problem(self.upper)):
             raise Invalid("", f"bounds within {q.low:g}-{q.high:g} {q.unit} ({q.why or 'plausible'})",
                           f"{self.lower:g} to {self.upper:g}")
@@ -61,7 +62,8 @@ class DesignVariable:
             return cls(name, field, nominal, min([nominal, *fleet]), max([nominal, *fleet]), "fleet min-max")
         if relative >= 1:
             raise Invalid("relative", "a fraction below 1", relative)
-        return cls(name, field, nominal, nominal * (1 - relative), nominal * (1 + relative), f"±{relative * 100:g} %")
+        return cls(name, field, nominal, nominal * (1 - relative), nominal * (1 + relative),
+                   f"±{relative * 100:g} %")
 
     @property
     def span(self) -> float:
@@ -136,6 +138,8 @@ class DesignSpace:
     frequency_band_hz: tuple[float, float] = (0.75, 1.40)
 
     def __post_init__(self):
+        # the band must hold the baseline: variables left out are held at nominal, and every sampler needs
+        # feasible points around it
         band = list(self.frequency_band_hz)
         if len(band) != 2 or band[0] >= band[1]:
             raise Invalid("frequency_band_hz", "[lower, upper] in Hz, lower < upper", band)

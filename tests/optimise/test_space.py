@@ -9,7 +9,10 @@ import pytest
 from crosswind.optimise.bayesopt import BOSettings, run
 from crosswind.optimise.log import EvaluationLog
 from crosswind.optimise.screening import sample as morris_sample
+from crosswind.optimise.space import DesignVariable
+from crosswind.optimise.stage2 import Stage2Settings
 from crosswind.symbolic.parameters import bounce_frequency_hz
+from crosswind.symbolic.quantities import Invalid
 
 
 def test_24_candidates_with_their_bound_rules(calibration):
@@ -117,3 +120,27 @@ def test_paths_reach_fields_scale_factors_and_knot_factors(calibration):
     i20 = table.beta_deg.index(20.0)
     assert table.curves["C_Mx"][i20] == pytest.approx(1.2 * base.aerodynamics.curves["C_Mx"][4])
     assert table.curves["C_Fz"] == tuple(base.aerodynamics.values_at("C_Fz", table.beta_deg))
+
+
+def test_objects_made_in_python_refuse_what_a_file_would(calibration):
+    """The checks a calibration file gets are the objects' own: bounds, band, stage-2 knots and coefficients."""
+    m_c = DesignVariable.around("M_c", "car_body.mass_kg", 54840.0, relative=0.15)
+    assert (m_c.lower, m_c.upper) == pytest.approx((46614.0, 63066.0)) and m_c.rule == "±15 %"
+    with pytest.raises(Invalid, match="fraction below 1") as err:
+        DesignVariable.around("M_c", "car_body.mass_kg", 54840.0, relative=1.5)
+    assert err.value.field == "relative"
+    with pytest.raises(Invalid, match="some width"):
+        DesignVariable.around("r_v1", "primary.vertical_damping_per_bogie_ns_m", 40000.0, fleet=[40000.0])
+    with pytest.raises(Invalid, match="bounds within"):  # a fleet mass in tonnes
+        DesignVariable.around("M_b", "bogie.mass_kg", 3150.0, fleet=[2.4])
+    assert DesignVariable("C_Mx@15", "aero_knots.C_Mx[2]", 1.0, 0.96, 1.04, "box").span == pytest.approx(0.08)
+    with pytest.raises(Invalid, match="containing the baseline") as err:
+        dataclasses.replace(calibration.space, frequency_band_hz=(1.3, 1.4))
+    assert err.value.field == "frequency_band_hz"
+    with pytest.raises(Invalid, match="lower < upper"):
+        dataclasses.replace(calibration.space, frequency_band_hz=(1.4, 0.75))
+    with pytest.raises(Invalid, match="increasing yaw angles") as err:
+        Stage2Settings(knots_deg=(10.0, 20.0, 15.0))
+    assert err.value.field == "knots_deg"
+    with pytest.raises(Invalid, match="distinct coefficient names"):
+        Stage2Settings(coefficients=("C_Mx", "C_Mx"))

@@ -94,6 +94,7 @@ def _made(path: Path, where: str, make, *args, **kwargs):
 
 
 def _variable(name: str, v: Variable, vehicle: Vehicle) -> DesignVariable:
+    """A candidate: a numeric field of the vehicle, bounded by exactly one rule."""
     try:
         nominal = nominal_value(vehicle, v.field)
     except (KeyError, AttributeError, TypeError, ValueError):

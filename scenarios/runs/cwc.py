@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import sys
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -19,7 +20,23 @@ from ..execution.executors import SerialExecutor, executor_name
 from ..inputs import RunSpec, Scenario, load_grid, load_scenario, load_targets
 from ..outputs.outdir import owns_output
 from ..outputs.progress import progress_bar
-from ..outputs.results import MemoryWriter, ResultsWriter, csv_values, fingerprint, resumable
+from ..outputs.results import MemoryWriter, ResultsWriter, csv_values, fingerprint, records_path, resumable
+
+#: what only one kind of CWC run writes into its folder: a run of the other kind removes it, so that a folder
+#: never shows one run's cwc.csv beside another run's curves or figures
+PROBABILISTIC_ONLY = ("fragility.csv", "fragility.png", "fragility-curves.jsonl", "cwc-deterministic.csv")
+DETERMINISTIC_ONLY = ("coefficients.png",)
+
+
+def clear_other_kind(out_dir: Path, names: tuple[str, ...], kind: str) -> None:
+    """Remove ``names`` (and their record files) from ``out_dir``, saying so in one line."""
+    gone = [n for n in names if (Path(out_dir) / n).exists()]
+    for name in names:
+        for path in (Path(out_dir) / name, records_path(Path(out_dir) / name)):
+            path.unlink(missing_ok=True)
+    if gone:
+        print(f"crosswind: removed {', '.join(gone)} from {out_dir}: this {kind} run writes none of them",
+              file=sys.stderr)
 
 
 @dataclass(frozen=True)
@@ -113,6 +130,8 @@ def cwc_table(scenario: Scenario, grid: Grid, targets: TargetSet, which: str = "
     executor = executor or SerialExecutor()
     job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings, tolerance_ms, bracket_top_ms)
     csv_path = None if out_dir is None else Path(out_dir) / "cwc.csv"
+    if out_dir is not None:
+        clear_other_kind(Path(out_dir), PROBABILISTIC_ONLY, "deterministic CWC")
     ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
     wall = time.perf_counter() - t0
     figs = {} if out_dir is None else {"cwc": cwc_table_figure(scenario.vehicle.name, rows_of(ordered), Path(out_dir)),

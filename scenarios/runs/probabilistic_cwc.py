@@ -43,7 +43,7 @@ from ..outputs.outdir import owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
 from . import probabilistic_outputs as outputs
-from .cwc import compute_table, run_files
+from .cwc import DETERMINISTIC_ONLY, PROBABILISTIC_ONLY, clear_other_kind, compute_table, run_files
 
 LOG_NAME = "fragility-curves.jsonl"
 #: the embedded turbulent wind (stochastic-wind.md §1): the Python API's default for a probabilistic table
@@ -198,6 +198,8 @@ def probabilistic_table(scenario: Scenario, grid: Grid, targets: TargetSet, whic
     det_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind.deterministic_twin(), scenario.settings,
                      tolerance_ms, bracket_top_ms)
     det_csv = None if out_dir is None else Path(out_dir) / "cwc-deterministic.csv"
+    if out_dir is not None:
+        clear_other_kind(Path(out_dir), DETERMINISTIC_ONLY, "probabilistic CWC")
     deterministic, _ = compute_table(det_job, points, targets, det_csv, executor, resume, progress)
     job = job_of(scenario, settings)
     tasks = [FragilityTask(job, p, targets.target(p), d.cwc_ms, str(d.status)) for p, d in zip(points, deterministic)]

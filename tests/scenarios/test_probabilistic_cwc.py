@@ -25,6 +25,7 @@ from crosswind.scenarios.cli import flags
 from crosswind.scenarios.execution.dask_executor import DaskExecutor
 from crosswind.scenarios.inputs import (
     DEFAULT_RUN,
+    DEFAULT_WIND,
     ProbabilisticSettings,
     load_grid,
     load_run,
@@ -164,8 +165,12 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 
 def test_a_run_file_with_a_turbulent_wind_gives_the_probabilistic_table_and_its_report(tmp_path):
     run = _tiny_run(tmp_path, {"realisations_per_point": 32, "bootstrap_replicates": 20, "seed": 1})
+    deterministic = ("cwc", str(run), "--wind", str(DEFAULT_WIND), "--no-report", "--workers", "1")
+    assert _cli(*deterministic).returncode == 0 and (tmp_path / "out" / "coefficients.png").is_file()
     done = _cli("cwc", str(run), "--workers", "1", "--json")
     assert done.returncode == 0, done.stderr
+    # one kind of run into a folder removes what only the other kind writes, saying so
+    assert not (tmp_path / "out" / "coefficients.png").exists() and "removed coefficients.png" in done.stderr
     summary = json.loads(done.stdout.strip().splitlines()[-1])
     for key in ("points", "simulations", "realisations_per_point", "csv", "fragility_csv", "report"):
         assert key in summary
@@ -175,6 +180,10 @@ def test_a_run_file_with_a_turbulent_wind_gives_the_probabilistic_table_and_its_
     tex = Path(summary["tex"]).read_text()
     assert "Fragility curves" in tex and "What drives the difference" in tex
     assert "ratio" in done.stdout and "U_0.5" in done.stdout  # the ratio printed per point
+    done = _cli(*deterministic)
+    assert done.returncode == 0 and "removed fragility.csv, fragility.png, fragility-curves.jsonl" in done.stderr
+    assert not any((tmp_path / "out" / name).exists() for name in cwc_run.PROBABILISTIC_ONLY)
+    assert LOG_NAME in cwc_run.PROBABILISTIC_ONLY and "cwc_ms" in _rows(tmp_path / "out" / "cwc.csv")[0]
 
 
 def test_flags_replace_the_run_files_settings_and_are_refused_with_a_deterministic_wind(tmp_path):

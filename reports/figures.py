@@ -69,17 +69,47 @@ def _required_bands(rows: list[dict]) -> list[tuple[float, float]]:
     return [(a - 5.0, b + 5.0) for a, b in bands]
 
 
-def _band(ax, rows: list[dict], cond: tuple, color: str) -> None:
-    """A shaded interval (rows with ``low_ms``, ``high_ms``) over the speeds of one condition."""
+def _band(ax, rows: list[dict], cond: tuple, color: str) -> int:
+    """A shaded interval (rows with ``low_ms``, ``high_ms``) over the speeds of one condition; the number of
+    open intervals drawn.
+
+    An interval open at one end (bootstrap replicates without a crossing give an infinite bound) breaks the
+    band, so that it is never drawn through: its finite end gets an arrowhead pointing to the open side.
+    """
     pts = sorted((r for r in rows if (r["anc_ms2"], r["wind_angle_deg"]) == cond and r["low_ms"] is not None
-                  and r["high_ms"] is not None and math.isfinite(r["low_ms"]) and math.isfinite(r["high_ms"])),
-                 key=lambda r: r["speed_kmh"])
-    if len(pts) == 1:  # one speed: an error bar, not a band of zero width
-        ax.errorbar([pts[0]["speed_kmh"]], [0.5 * (pts[0]["low_ms"] + pts[0]["high_ms"])],
-                    yerr=[[0.5 * (pts[0]["high_ms"] - pts[0]["low_ms"])]], color=color, capsize=4, lw=1.0)
-    elif pts:
-        ax.fill_between([r["speed_kmh"] for r in pts], [r["low_ms"] for r in pts], [r["high_ms"] for r in pts],
-                        color=color, alpha=0.2, lw=0)
+                  and r["high_ms"] is not None), key=lambda r: r["speed_kmh"])
+    runs, opened = [[]], 0
+    for r in pts:
+        if math.isfinite(r["low_ms"]) and math.isfinite(r["high_ms"]):
+            runs[-1].append(r)
+            continue
+        runs.append([])
+        for end, marker in ((r["low_ms"], "^"), (r["high_ms"], "v")):  # ^: open upwards, v: open downwards
+            if math.isfinite(end):
+                ax.plot([r["speed_kmh"]], [end], marker=marker, color=color, ms=6, ls="none")
+                opened += 1
+    for run in runs:
+        if len(run) == 1:  # one speed: an error bar, not a band of zero width
+            ax.errorbar([run[0]["speed_kmh"]], [0.5 * (run[0]["low_ms"] + run[0]["high_ms"])],
+                        yerr=[[0.5 * (run[0]["high_ms"] - run[0]["low_ms"])]], color=color, capsize=4, lw=1.0)
+        elif run:
+            ax.fill_between([r["speed_kmh"] for r in run], [r["low_ms"] for r in run],
+                            [r["high_ms"] for r in run], color=color, alpha=0.2, lw=0)
+    return opened
+
+
+def _panels_legend(fig, ax, opened: int) -> None:
+    """One legend below the panels: the first panel's series, the marks and (when drawn) the open intervals."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [Line2D([], [], marker="s", color="0.3", ls="none", label="calibration point"),
+                Line2D([], [], marker="o", mfc="white", color="0.3", ls="none", label="validation point"),
+                Patch(color="0.85", label="required by the standard")]
+    if opened:
+        handles.append(Line2D([], [], marker="^", color="0.3", ls="none", label="interval open above (v: below)"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9, frameon=False)
 
 
 def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "",
@@ -100,6 +130,7 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "",
     fig = Figure(figsize=(13, 4.2 * nrows))
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     colors = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
+    opened = 0
     for ax, cond in zip(axes, conditions):
         rows = sorted((r for r in first if (r["anc_ms2"], r["wind_angle_deg"]) == cond), key=lambda r: r["speed_kmh"])
         for lo, hi in _required_bands(rows):
@@ -108,7 +139,7 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "",
                 lw=1.3, label="RCWC (target)")
         for (label, data), color in zip(series.items(), colors):
             if label in bands:
-                _band(ax, bands[label], cond, color)
+                opened += _band(ax, bands[label], cond, color)
             pts = sorted((r for r in data if (r["anc_ms2"], r["wind_angle_deg"]) == cond and r["cwc_ms"] is not None),
                          key=lambda r: r["speed_kmh"])
             ax.plot([r["speed_kmh"] for r in pts], [r["cwc_ms"] for r in pts], "-", color=color, lw=1.2, label=label)
@@ -129,14 +160,7 @@ def cwc_panels(series: dict[str, list[dict]], path: Path, title: str = "",
         ax.grid(alpha=0.3)
     for ax in axes[len(conditions):]:
         ax.set_visible(False)
-    handles, labels = axes[0].get_legend_handles_labels()
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    handles += [Line2D([], [], marker="s", color="0.3", ls="none", label="calibration point"),
-                Line2D([], [], marker="o", mfc="white", color="0.3", ls="none", label="validation point"),
-                Patch(color="0.85", label="required by the standard")]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9, frameon=False)
+    _panels_legend(fig, axes[0], opened)
     if title:
         fig.suptitle(title)
     fig.subplots_adjust(bottom=0.1 if nrows > 1 else 0.2, hspace=0.35, wspace=0.25)

@@ -17,6 +17,19 @@ LEGEND = {"fontsize": 7, "loc": "lower right"}
 P_FLOOR = 1e-4
 
 
+def _interval_span(ax, low_ms: float, high_ms: float) -> str:
+    """Shade U_p's interval; an end left open (bootstrap replicates without a crossing) is shaded hatched to the
+    panel's edge, never left out.  The words the legend adds for it."""
+    if not (math.isfinite(low_ms) or math.isfinite(high_ms)):
+        return ", interval unbounded"
+    left, right = ax.get_xlim()
+    opened = not (math.isfinite(low_ms) and math.isfinite(high_ms))
+    ax.axvspan(low_ms if math.isfinite(low_ms) else left, high_ms if math.isfinite(high_ms) else right,
+               color="tab:red", alpha=0.12, hatch="//" if opened else None)
+    ax.set_xlim(left, right)
+    return "" if not opened else ", interval open " + ("above" if math.isfinite(low_ms) else "below")
+
+
 def _panel(ax, data: dict, title: str, log: bool) -> None:
     u, fit = np.asarray(data["mean_wind_ms"]), np.asarray(data["p_exceed_fit"])
     verdict = "fit accepted" if data.get("gof_accepted", True) else "fit REJECTED"
@@ -31,11 +44,9 @@ def _panel(ax, data: dict, title: str, log: bool) -> None:
     for c in data.get("cwcs", []):
         if math.isfinite(c["mean_wind_ms"]):
             ax.axvline(c["mean_wind_ms"], color="tab:red", lw=0.8, ls="--")
-            if math.isfinite(c["low_ms"]) and math.isfinite(c["high_ms"]):
-                ax.axvspan(c["low_ms"], c["high_ms"], color="tab:red", alpha=0.12)
             ax.plot([], [], color="tab:red", ls="--",
                     label=f"U_{c['probability']:g} = {c['mean_wind_ms']:.2f} m/s "
-                          f"(gust {c['gust_equivalent_ms']:.2f} m/s)")
+                          f"(gust {c['gust_equivalent_ms']:.2f} m/s){_interval_span(ax, c['low_ms'], c['high_ms'])}")
     if log:
         ax.set_yscale("log")
         ax.set_ylim(P_FLOOR, 1.5)

@@ -169,7 +169,9 @@ def probabilistic_report(d: ProbabilisticReportData) -> Report:
                          cwc_table(calibration, p, "Probabilistic CWC at the calibration points")]),
             ("What drives the difference", ["\n\n".join(drivers(d.wind, d.env))]),
             ("Characteristic wind curves", [(d.figures["cwc"], "Gust-equivalent probabilistic CWC with its 95 % "
-                                             "band, the deterministic CWC of the same A, I_u and C, and the RCWC.")]),
+                                             "band (an arrowhead marks the finite end of an interval that is open at "
+                                             "the other: bootstrap replicates without a crossing), the deterministic "
+                                             "CWC of the same A, I_u and C, and the RCWC.")]),
             ("Fragility curves", curves or ["No point has a fragility curve."]),
             ("Settings and data provenance", [Table("Settings", ["item", "value"], settings_rows(d), "lp{13cm}"),
                                               Table("Input files", ["what", "path"], [list(f) for f in d.files],

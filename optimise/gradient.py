@@ -261,12 +261,12 @@ def knotted_space(space: DesignSpace, knots_deg, coefficients, max_change: float
     constraints stay linear in the factors only then.
     """
     start = knotted_vehicle(space.baseline, tuple(knots_deg), tuple(coefficients))
-    knots = knot_space(start, max_change, max_change)
+    knots = knot_space(start, max_change, max_change, space.baseline.aero_scale)
     scales = {f"aero_scale.{c}" for c in coefficients}
     kept = [v.name for v in space.variables if v.field not in scales]
     combined = DesignSpace(start, space.variables + knots.variables, tuple(kept + list(knots.active)),
                            space.frequency_band_hz)
-    lc = curve_constraints(start, max_change)
+    lc = curve_constraints(start, max_change, reference_scale=space.baseline.aero_scale)
     lo, span = combined.to_physical(np.zeros(combined.dim)), combined.to_physical(np.ones(combined.dim))
     span = span - lo
     columns = [combined.active.index(n) for n in knots.active]  # the factors' order in curve_constraints

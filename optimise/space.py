@@ -46,6 +46,8 @@ class DesignVariable:
         if self.upper <= self.lower:
             raise Invalid("", "bounds with some width (the fleet values all equal the nominal)",
                           [self.lower, self.upper])
+        if not self.lower <= self.nominal <= self.upper:  # variables left out are held there
+            raise Invalid("", f"bounds around the nominal {self.nominal:g}", [self.lower, self.upper])
         # scale and knot factors share the factor's range; a fleet value in grams is a typo
         factor = self.field.startswith(("aero_scale.", "aero_knots."))
         q = QUANTITIES.get("aero_scale.factor" if factor else self.field)
@@ -92,7 +94,9 @@ def nominal_value(vehicle: Vehicle, field: str) -> float:
     if kind == "knot":
         coef, index = _KNOT.match(field).groups()
         knots = vehicle.aero_knots
-        return float(knots.factors[coef][int(index)]) if knots and coef in knots.factors else 1.0
+        if not knots or coef not in knots.factors or int(index) >= len(knots.factors[coef]):
+            raise ValueError(f"{field}: the vehicle has no such knot factor (stage 2 adds them: stage2.knots_deg)")
+        return float(knots.factors[coef][int(index)])
     head = field.split(".", 1)[0]
     value = flatten(getattr(vehicle, head), head + ".")[field]
     if not isinstance(value, (int, float)):
@@ -140,6 +144,10 @@ class DesignSpace:
     def __post_init__(self):
         # the band must hold the baseline: variables left out are held at nominal, and every sampler needs
         # feasible points around it
+        unknown = sorted(set(self.active) - {v.name for v in self.variables})
+        if unknown:
+            raise Invalid("active", f"names of the variables ({', '.join(v.name for v in self.variables)})",
+                          ", ".join(unknown))
         band = list(self.frequency_band_hz)
         if len(band) != 2 or band[0] >= band[1]:
             raise Invalid("frequency_band_hz", "[lower, upper] in Hz, lower < upper", band)

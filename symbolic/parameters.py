@@ -144,7 +144,7 @@ class AeroCoefficients:
         bad = next((i for i, (b1, b2) in enumerate(zip(beta, beta[1:]), start=1) if b2 <= b1), None)
         if bad is not None:
             raise Invalid(f"beta_deg[{bad}]", "strictly increasing yaw angles", beta[bad])
-        if not beta or beta[0] > 0 or beta[-1] < 90:
+        if len(beta) == 0 or beta[0] > 0 or beta[-1] < 90:
             raise Invalid("beta_deg", "a grid covering 0 to 90 degrees", f"{beta[0]:g} to {beta[-1]:g}" if beta
                           else "no angles")
         for name in COEFFICIENTS:

@@ -21,15 +21,18 @@ QUANTITY = "quantity"
 
 
 class Invalid(ValueError):
-    """An object refusing to be built: the field (a path below the object), what was expected and what was found.
+    """An object refusing to be built: the field (a path below the object, "" for the object as a whole), what was
+    expected and what was found.
 
-    The objects check their fields together in ``__post_init__``, so an object made in Python is held to the
-    same rules as one read from a file; the input layer reports the error against the file's field path.
+    The objects check the rules that tie their fields together in ``__post_init__``, so an object made in Python
+    is held to them as one read from a file is; the input layer reports the error at the file's field path.  A
+    single value's sign and range (the quantity table) are the files' schema's to check.
     """
 
     def __init__(self, field: str, expected: str, found):
         self.field, self.expected, self.found = field, expected, found
-        super().__init__(f"{field}: expected {expected}, found {found!r}")
+        shown = found if isinstance(found, str) else repr(found)  # a text describes what was found
+        super().__init__(f"{field + ': ' if field else ''}expected {expected}, found {shown}")
 
 
 @dataclass(frozen=True)

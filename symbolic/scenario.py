@@ -9,21 +9,24 @@ from .parameters import Environment, Vehicle
 from .simulate import SimulationSettings, Simulator
 from .wind import WindModel
 
+#: what a report names as the file of a scenario's vehicle or wind when it was built in Python
+MADE_IN_PYTHON = "(made in Python)"
+
 
 @dataclass(frozen=True)
 class Scenario:
     """A complete vehicle with its wind model and assessment settings.
 
-    ``vehicle_file`` and ``wind_file`` name the files it was read from, for the record of a run
-    (empty when it was made in Python).
+    ``vehicle_file`` and ``wind_file`` name the files it was read from, for the record of a run (reports
+    print them): MADE_IN_PYTHON when it was not read from files.
     """
 
     vehicle: Vehicle
     wind: WindModel
     env: Environment
     wind_points: int = 1
-    vehicle_file: str = ""
-    wind_file: str = ""
+    vehicle_file: str = MADE_IN_PYTHON
+    wind_file: str = MADE_IN_PYTHON
 
     def provenance(self) -> dict[str, str]:
         """Name -> provenance status summary of every data set used."""

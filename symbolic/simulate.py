@@ -19,6 +19,7 @@ from .ensemble import BatchAssessment, BatchMarch, assess, lane_march
 from .equilibrium import Equilibrium, solve_equilibrium, warm_equilibrium
 from .model import VehicleModel, get_model, structure_for
 from .parameters import MIN_SPEED_KMH, MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
+from .quantities import Invalid
 from .status import NO_EQUILIBRIUM_DQ_Q0, SimulationStatus
 from .structure import Integration
 from .wind import WindHistory, WindModel, default_wind_model, evaluation_offsets_m
@@ -82,6 +83,8 @@ class Simulator:
 
     def __init__(self, vehicle: Vehicle, env: Environment, wind: WindModel | None = None,
                  settings: SimulationSettings = SimulationSettings(), model: VehicleModel | None = None):
+        for name, expected, found in env.problems(settings.integration.macro_dt_s):
+            raise Invalid(name, expected, found)  # else a cutoff the samples cannot carry gives garbage numbers
         self.vehicle, self.env = vehicle, env
         self.wind = wind or default_wind_model()
         self.settings = settings

@@ -66,6 +66,8 @@ class Section:
     barrier: float = 1.0  # sheltering factor on the local wind, (0, 1]
 
     def __post_init__(self) -> None:
+        if self.curve not in CURVE_SIGN:
+            raise Invalid("curve", "left, right or straight", self.curve)
         if self.to_km <= self.from_km:
             raise Invalid("to_km", f"a chainage beyond from_km ({self.from_km:g} km)", self.to_km)
         if self.curve == "straight" and self.anc_ms2 > 0:

@@ -15,6 +15,7 @@ approximations of a nonlinear rule.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,16 +70,23 @@ def knotted_vehicle(stage1: Vehicle, knots_deg=DEFAULT_KNOTS_DEG, coefficients=K
     return dataclasses.replace(stage1, aero_knots=AeroKnots.identity(knots_deg, coefficients))
 
 
-def knot_space(start: Vehicle, half_width: float, max_change: float = 0.40) -> DesignSpace:
+def knot_space(start: Vehicle, half_width: float, max_change: float = 0.40,
+               reference_scale: Mapping[str, float] | None = None) -> DesignSpace:
     """The knot factors as design variables, in a box of ``±half_width`` around 1 (the trust region of the GPs),
-    cut to the factors any cumulative change within ``±max_change`` allows at the knot itself."""
+    cut to the factors any cumulative change within ``±max_change`` allows at the knot itself.
+
+    ``reference_scale``: the whole-curve scales of the curves the change is measured from (the baseline's
+    ``aero_scale``, as stage 1's bounds are; None: the coefficient table itself).  A baseline scaled by 1.1
+    whose stage-1 scale ended at 1.54 may still have knot factors up to 1: measured from the table instead,
+    the box would be empty.
+    """
     knots = start.aero_knots
     variables = []
     for coef in knots.factors:
-        s = float(start.aero_scale.get(coef, 1.0))
+        s, r = float(start.aero_scale.get(coef, 1.0)), float((reference_scale or {}).get(coef, 1.0))
         for i, beta in enumerate(knots.beta_deg):
-            lo = max(1.0 - half_width, (1.0 - max_change) / s)
-            hi = min(1.0 + half_width, (1.0 + max_change) / s)
+            lo = max(1.0 - half_width, (1.0 - max_change) * r / s)
+            hi = min(1.0 + half_width, (1.0 + max_change) * r / s)
             variables.append(DesignVariable(f"{coef}@{beta:g}", f"aero_knots.{coef}[{i}]", 1.0, lo, hi,
                                             f"±{half_width * 100:g} % box, ±{max_change * 100:g} % cumulative"))
     return DesignSpace(start, tuple(variables), tuple(v.name for v in variables), (0.0, np.inf))
@@ -95,8 +103,10 @@ def curve_map(start: Vehicle, coefficient: str, beta_deg, derivative: bool = Fal
 
 
 def curve_constraints(start: Vehicle, max_change: float = 0.40, beta_deg=DENSE_GRID_DEG,
-                      slope_floor: float = 1e-3, knot_step: float | None = None) -> LinearConstraints:
-    """Cumulative change within ``±max_change`` of the original curve and its topology kept, at every angle.
+                      slope_floor: float = 1e-3, knot_step: float | None = None,
+                      reference_scale: Mapping[str, float] | None = None) -> LinearConstraints:
+    """Cumulative change within ``±max_change`` of the original curve (the table times ``reference_scale``, as
+    in knot_space) and its topology kept, at every angle.
 
     Topology: where the original curve is non-zero the ratio bound keeps its
     sign; where its slope is clearly non-zero (above ``slope_floor`` of its
@@ -110,7 +120,7 @@ def curve_constraints(start: Vehicle, max_change: float = 0.40, beta_deg=DENSE_G
     offset = 0
     for coef, factors in start.aero_knots.factors.items():
         n = len(factors)
-        base = start.aerodynamics.values_at(coef, beta)
+        base = start.aerodynamics.values_at(coef, beta) * float((reference_scale or {}).get(coef, 1.0))
         slope = splines.evaluate(beta, start.aerodynamics.beta_deg, start.aerodynamics.curves[coef], derivative=True)
         value_map, slope_map = curve_map(start, coef, beta), curve_map(start, coef, beta, derivative=True)
         rows, lo, hi, labels = [], [], [], []

@@ -24,6 +24,7 @@ from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.quantities import Invalid
 from scipy.stats import qmc
 
@@ -55,6 +56,9 @@ class Stage2Settings:
     max_change: float = 0.40  # cumulative change against the original curves
 
     def __post_init__(self):
+        unknown = [c for c in self.coefficients if c not in COEFFICIENTS]
+        if unknown:
+            raise Invalid("coefficients", f"coefficient names ({', '.join(COEFFICIENTS)})", ", ".join(unknown))
         if len(set(self.coefficients)) != len(self.coefficients):
             raise Invalid("coefficients", "a list of distinct coefficient names", list(self.coefficients))
         k = self.knots_deg

@@ -63,7 +63,7 @@ class ThresholdEntry(Strict):
 
 def _threshold(t: ThresholdEntry) -> Threshold | None:  # an empty block: no threshold
     if t.model_fields_set and (t.per_passage is None) == (t.per_year is None):
-        fail("one of per_passage or per_year", ", ".join(t.model_fields_set), "")
+        fail("one of per_passage or per_year", ", ".join(sorted(t.model_fields_set)), "")
     return Threshold(t.per_passage, "passage") if t.per_passage is not None else \
         Threshold(t.per_year, "year") if t.per_year is not None else None
 

@@ -76,12 +76,14 @@ def load_wind(path=DEFAULT_WIND) -> tuple[WindModel, prm.Environment, int]:
     if not isinstance(key, str) or key not in WIND_MODELS:
         raise ScenarioError(path, "model", f"one of the wind models ({', '.join(WIND_MODELS)})", key)
     w = validate(wind_file_model(cls := WIND_MODELS[key]), data, path)
-    model = cls(name=w.name, provenance=w.provenance.record(),
-                **{k: getattr(w, k) for k in cls().constants() if getattr(w, k) is not None})
+    given = {k: getattr(w, k) for k in cls().constants() if getattr(w, k) is not None}
+    model = cls(name=w.name, provenance=w.provenance.record(), **given)
     env = prm.Environment(filter_hz=w.filter.cutoff_hz, filter_order=w.filter.order,
                           **{k: getattr(w, k) for k in _ENV})
+    # the file's names: the filter's cutoff, and of the constants that set the history's length those it wrote
+    names = {"filter_hz": "filter.cutoff_hz", ", ".join(cls().constants()): ", ".join(given)}
     for field, expected, found in model.problems() + env.problems():
-        raise ScenarioError(path, "filter.cutoff_hz" if field == "filter_hz" else field, expected, found)
+        raise ScenarioError(path, names.get(field, field), expected, found)
     return model, env, w.wind_points
 
 

@@ -43,7 +43,7 @@ from ..outputs.outdir import owns_output
 from ..outputs.progress import progress_bar
 from ..outputs.results import check_log, fingerprint
 from . import probabilistic_outputs as outputs
-from .cwc import DETERMINISTIC_ONLY, PROBABILISTIC_ONLY, clear_other_kind, compute_table, run_files
+from .cwc import DETERMINISTIC_ONLY, clear_other_kind, compute_table, run_files
 
 LOG_NAME = "fragility-curves.jsonl"
 #: the embedded turbulent wind (stochastic-wind.md §1): the Python API's default for a probabilistic table

@@ -112,8 +112,10 @@ def run_stage2(spec: CalibrationSpec, out_dir: Path, executor: Executor, stage1_
     settings = dataclasses.replace(spec.stage2, iterations=iterations or spec.stage2.iterations)
     stage1, _ = stage1_vehicle(spec, stage1_dir)
     start = knotted_vehicle(stage1, settings.knots_deg, settings.coefficients)
-    space = knot_space(start, settings.half_width, settings.max_change)
-    curves = curve_constraints(start, settings.max_change, knot_step=settings.knot_step)
+    baseline_scale = spec.scenario.vehicle.aero_scale  # stage 1's bounds, hence max_change, are relative to it
+    space = knot_space(start, settings.half_width, settings.max_change, baseline_scale)
+    curves = curve_constraints(start, settings.max_change, knot_step=settings.knot_step,
+                               reference_scale=baseline_scale)
     evaluator = Evaluator(space, spec.scenario.env, spec.scenario.wind, spec.calibration_points, executor,
                           spec.scenario.settings)
     out_dir = Path(out_dir)

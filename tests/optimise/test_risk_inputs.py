@@ -77,3 +77,8 @@ def test_the_sections_of_a_line_are_contiguous(from_km, found):
     err = refused(lambda: line(section(), section(from_km=from_km, to_km=2.0)))
     assert (err.field, err.expected, err.found) == (
         "sections[1].from_km", "1 (sections contiguous and increasing: the previous to_km)", found)
+
+
+def test_a_section_curves_left_right_or_not_at_all():
+    err = refused(lambda: section(curve="rigth"))
+    assert (err.field, err.expected, err.found) == ("curve", "left, right or straight", "rigth")

@@ -144,3 +144,19 @@ def test_objects_made_in_python_refuse_what_a_file_would(calibration):
     assert err.value.field == "knots_deg"
     with pytest.raises(Invalid, match="distinct coefficient names"):
         Stage2Settings(coefficients=("C_Mx", "C_Mx"))
+    with pytest.raises(Invalid, match="coefficient names") as err:
+        Stage2Settings(coefficients=("C_Xy",))
+    assert err.value.found == "C_Xy"
+
+
+def test_review_fixes_bounds_around_the_nominal_known_active_names_and_knots_the_vehicle_has(calibration):
+    with pytest.raises(Invalid, match="bounds around the nominal 3") as err:
+        DesignVariable("h_c", "car_body.cg_height_m", 3.0, 1.0, 2.0, "fleet")  # variables left out sit at nominal
+    assert str(err.value).startswith("expected bounds around")  # the object as a whole: no field prefix
+    with pytest.raises(Invalid, match="names of the variables") as err:
+        dataclasses.replace(calibration.space, active=("M_c", "nope"))
+    assert (err.value.field, err.value.found) == ("active", "nope")
+    from crosswind.optimise.space import nominal_value
+
+    with pytest.raises(ValueError, match="no such knot factor"):  # stage 2 adds the knots; a file cannot name them
+        nominal_value(calibration.space.baseline, "aero_knots.C_Mx[0]")

@@ -213,3 +213,18 @@ def test_curve_constraints_hold_at_identity_and_catch_a_new_extremum(start):
     bumped[space.active.index("C_Mx@20")] = 1.3  # a local bump: C_Mx would fall after 20°
     assert lc.violation(bumped) > 0.0
     assert any("C_Mx slope" in label for label, row in zip(lc.labels, lc.matrix @ bumped - lc.lower) if row < 0)
+
+
+def test_a_scaled_baseline_measures_the_cumulative_change_from_its_own_curves(start):
+    # a baseline with C_Fy scaled by 1.1 whose stage-1 scale ended near the top of its ±40 % (1.1 × 1.35):
+    # measured from the table, the knot box would be empty (factors of at most 1.4 / 1.485 = 0.94, at least 0.96)
+    baseline = {**start.aero_scale, "C_Fy": 1.1}
+    stage1 = dataclasses.replace(start, aero_scale={**start.aero_scale, "C_Fy": 1.1 * 1.35})
+    space = knot_space(stage1, 0.04, 0.40, baseline)
+    fy = [v for v in space.variables if v.name.startswith("C_Fy@")]
+    assert fy and all(v.lower == pytest.approx(0.96) and v.upper == pytest.approx(1.4 / 1.35) for v in fy)
+    lc = curve_constraints(stage1, 0.40, reference_scale=baseline)
+    assert lc.violation(np.ones(space.dim)) < 1e-9  # the stage-1 curves themselves are within the range
+    assert curve_constraints(stage1, 0.40).violation(np.ones(space.dim)) > 0.05  # the table's range is not theirs
+    same = knot_space(start, 0.04, 0.40, {c: 1.0 for c in start.aero_scale})  # a unit baseline: as without
+    assert [(v.lower, v.upper) for v in same.variables] == [(v.lower, v.upper) for v in knot_space(start, 0.04).variables]

@@ -155,6 +155,17 @@ def test_wind_settings_with_impossible_consequences(key, value, words, tmp_path,
     _refused(["simulate", "--wind", str(path), *QS], capsys, "wind.yaml", *words)
 
 
+def test_a_gust_history_too_long_names_the_constants_the_file_wrote(tmp_path, capsys):
+    data = yaml.safe_load(DEFAULT_WIND.read_text())
+    for name in ("peak_factor", "turbulence_intensity", "decay_constant", "start_fraction", "tail_s"):
+        data.pop(name, None)  # the model's defaults
+    data["frequency_hz"] = 1e-6
+    path = tmp_path / "wind.yaml"
+    path.write_text(yaml.safe_dump(data))
+    line = _refused(["simulate", "--wind", str(path), *QS], capsys, "wind.yaml", "samples")
+    assert "wind.yaml: frequency_hz: expected constants whose gust history" in line
+
+
 def test_a_target_curve_with_both_names_for_its_values(tmp_path, capsys):
     targets = yaml.safe_load((DATA / "targets" / "tsi-hs-illustrative.yaml").read_text())
     targets["curves"][0]["gust_ms"] = dict(targets["curves"][0]["rcwc_ms"])
@@ -189,6 +200,9 @@ def _calibration(tmp_path, mutate):
     (lambda d: d["screening"].update(levels=3), ["screening.levels", "even"]),
     (lambda d: d["screening"].update(force_fix=list(d["variables"])), ["screening.force_fix", "at least one"]),
     (lambda d: d["variables"]["M_b"].update(fleet=[1e9]), ["variables.M_b", "bounds within 300-20000 kg", "1e+09"]),
+    # knot factors are stage 2's, made from stage2.knots_deg: a baseline has none
+    (lambda d: d["variables"]["M_b"].update(field="aero_knots.C_Mx[0]"),
+     ["variables.M_b.field", "a numeric field of the vehicle", "aero_knots.C_Mx[0]"]),
 ])
 def test_bad_screening_settings(mutate, words, tmp_path, capsys):
     argv = ["screen", str(_calibration(tmp_path, mutate)), "--model", "quasi-static", "--workers", "1", "--out",

@@ -99,3 +99,28 @@ def test_filter_cutoff_below_the_nyquist_frequency():
     assert (field, expected, found) == ("filter_hz", "a cutoff below the Nyquist frequency of the 100 Hz samples "
                                         "(50 Hz)", 60.0)
     assert not Environment(filter_hz=60.0).problems(0.005) and not Environment(filter_hz=None).problems(0.01)
+
+
+def test_a_simulator_refuses_a_filter_its_samples_cannot_carry(scenario):
+    # a Python-made environment never meets the wind file's check: without this the run gave 2e+289
+    env = replace(scenario.env, filter_hz=80.0)
+    with pytest.raises(Invalid, match="Nyquist") as err:
+        replace(scenario, env=env).simulator()
+    assert err.value.field == "filter_hz" and str(err.value).endswith("found 80.0")
+
+
+def test_yaw_angles_given_as_an_array_are_checked_like_a_tuple(scenario):
+    import numpy as np
+
+    aero = scenario.vehicle.aerodynamics
+    assert replace(aero, beta_deg=np.asarray(aero.beta_deg)).curves == aero.curves
+    err = _refused(lambda: replace(aero, beta_deg=np.asarray(aero.beta_deg)[::-1]), "beta_deg[1]",
+                   "strictly increasing")
+    assert "found" in str(err) and not str(err).startswith(":")
+
+
+def test_a_scenario_made_in_python_says_so_where_reports_name_its_files(scenario):
+    from crosswind.symbolic.scenario import MADE_IN_PYTHON, Scenario
+
+    made = Scenario(scenario.vehicle, scenario.wind, scenario.env)
+    assert made.vehicle_file == made.wind_file == MADE_IN_PYTHON == "(made in Python)"

@@ -50,7 +50,7 @@ def _sector(key, value):
     (lambda d: d.update(threshold={"per_passage": 5}), ["threshold.per_passage", "within 0-1"]),
     (lambda d: d.update(threshold={"per_year": 1e300}), ["threshold.per_year", "0-1e+06"]),
     (lambda d: d["sections"][0].update(exposure=float("nan")), ["sections[0].exposure", "finite"]),
-    (lambda d: d.update(threshold={"per_passage": 1e-7, "per_year": 1.0}), ["threshold", "one of per_passage"]),
+    (lambda d: d.update(threshold={"per_passage": 1e-7, "per_year": 1.0}), ["threshold", "one of per_passage", "found per_passage, per_year"]),
 ])
 def test_every_number_of_a_line_file_is_range_checked(tmp_path, change, words):
     with pytest.raises(ScenarioError) as err:

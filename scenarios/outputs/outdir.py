@@ -145,6 +145,8 @@ def claimed(path: Path, command: str):
     except OSError as exc:  # a name too long, a folder that cannot be read
         raise UsageError(f"--out {_short(real)} cannot be written ({exc.strerror or exc})") from None
     created = not real.exists()
+    # the folders made for it (``out/`` of ``out/screening`` too), removed again if the run leaves them empty
+    made = [real, *(p for p in real.parents if not p.exists())] if created else []
     path = check_output_dir(path)
     try:
         with _locked(path, command):
@@ -155,14 +157,17 @@ def claimed(path: Path, command: str):
                 _HELD.discard(real)
     finally:
         if created:
-            _remove_if_unused(real)
+            _remove_if_unused(made)
 
 
-def _remove_if_unused(folder: Path) -> None:
-    """A folder this run created and left with nothing but its lock (a refusal, an early error) goes again."""
+def _remove_if_unused(made: list[Path]) -> None:
+    """The folders this run created (the claimed one first), when it left nothing but its lock (a refusal, an
+    early error): a refused run leaves no folder behind."""
     try:
-        if [p.name for p in folder.iterdir()] == [LOCK_NAME]:
-            (folder / LOCK_NAME).unlink()
+        if [p.name for p in made[0].iterdir()] != [LOCK_NAME]:
+            return
+        (made[0] / LOCK_NAME).unlink()
+        for folder in made:  # upwards, each only while empty
             folder.rmdir()
     except OSError:
         pass

@@ -332,11 +332,12 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
     out_dir = Path(out_dir)
     variants_dir = out_dir / "variants"
     spec = load_calibration(calibration_file or DEFAULT_CALIBRATION)
+    # every input file is read (and refused when bad) before the variants' minutes of work
+    reference = load_scenario(reference_vehicle_file, spec.run.wind)
+    line = load_line(line_file or DEFAULT_LINE, reference.wind, reference.env.default_cant_m)
     s = dataclasses.replace(settings or VariantSettings(), seed=seed, limit=spec.scenario.env.unloading_limit)
     vset = draw_variants(spec, variants, executor, s, variants_dir, resume, progress)
     written = write_variants(spec, vset, s, variants_dir, len(spec.grid.select("required")))
-    reference = load_scenario(reference_vehicle_file, spec.run.wind)
-    line = load_line(line_file or DEFAULT_LINE, reference.wind, reference.env.default_cant_m)
     sections = line.arrays(reference.vehicle.wheelset.contact_half_distance_m)
     surfaces_dir = out_dir / "surfaces"
     ref_risk = vehicle_risk(reference, line, sections, surfaces_dir, executor, None, progress)

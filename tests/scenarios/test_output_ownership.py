@@ -132,6 +132,14 @@ def test_a_refused_run_leaves_no_folder_behind(tmp_path, capsys):
     assert main(["calibrate", "--stage", "2", "--out", str(out), "--workers", "1"]) == 2  # no stage 1 to read
     capsys.readouterr()
     assert not (out / "stage2").exists()
+    # a bad calibration file: screen claims out/screening; neither folder stays (the parent was made for it)
+    bad = tmp_path / "cal.yaml"
+    bad.write_text("name: x\n")
+    assert main(["screen", str(bad), "--out", str(tmp_path / "a" / "b"), "--workers", "1"]) == 2
+    assert "cal.yaml" in capsys.readouterr().err and not (tmp_path / "a").exists()
+    (tmp_path / "kept").mkdir()  # a folder that was there before is left as it was
+    assert main(["screen", str(bad), "--out", str(tmp_path / "kept"), "--workers", "1"]) == 2
+    assert (tmp_path / "kept").is_dir() and not (tmp_path / "kept" / "screening").exists()
 
 
 def test_a_folder_holding_only_crosswinds_subfolders_is_crosswinds(tmp_path):

@@ -180,3 +180,16 @@ def test_the_command_line_resumes_the_check_and_its_variants_pass_crosswind_cwc(
                      "--no-report"]) == 0
         margins = [float(r["margin_ms"]) for r in read_rows(cwc_out / "cwc.csv")]
         assert len(margins) == 17 and min(margins) >= 0.0
+
+
+def test_a_bad_reference_vehicle_is_refused_before_any_variant_is_drawn(tmp_path, capsys):
+    from crosswind.scenarios.cli import main
+
+    bad = tmp_path / "reference.yaml"
+    bad.write_text(DEFAULT_VEHICLE.read_text().replace("mass_kg: 54840", "mass_kg: -1", 1))
+    assert "mass_kg: -1" in bad.read_text()
+    out = tmp_path / "out"
+    assert main(["reference-check", "--reference", str(bad), "--variants", "2", "--out", str(out),
+                 "--workers", "1", "--no-report"]) == 2
+    assert "reference.yaml: car_body.mass_kg" in capsys.readouterr().err
+    assert not (out / "variants").exists()  # the variants cost minutes: none was drawn

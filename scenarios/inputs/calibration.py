@@ -119,10 +119,10 @@ def _screening(s: Screening, names: list[str], targets: TargetSet) -> ScreeningS
 
 
 def _stage2(s2: Stage2, space: DesignSpace, limit: float) -> Stage2Settings:
-    """Stage 2's settings; the range of its curves is the relative bound of their stage-1 scales (Table 2)."""
-    settings = Stage2Settings(**{k: tuple(v) if isinstance(v, list) else v for k, v in s2}, limit=limit)
+    """Stage 2's settings; the range of its curves is the relative bound of their stage-1 scales (Table 2).
+    Checked before the settings' own rules: a name without a scale variable (a typo too) is told so."""
     spans = set()
-    for coef in settings.coefficients:
+    for coef in s2.coefficients:
         var = next((v for v in space.variables if v.field == f"aero_scale.{coef}"), None)
         if var is None:
             raise Invalid("coefficients", "coefficients whose scale is a design variable (their bounds give the "
@@ -130,7 +130,8 @@ def _stage2(s2: Stage2, space: DesignSpace, limit: float) -> Stage2Settings:
         spans.add(round(var.span / (2 * var.nominal), 9))
     if len(spans) != 1:
         raise Invalid("coefficients", "coefficients with one relative range", sorted(spans))
-    return replace(settings, max_change=spans.pop())
+    return Stage2Settings(**{k: tuple(v) if isinstance(v, list) else v for k, v in s2}, limit=limit,
+                          max_change=spans.pop())
 
 
 def load_calibration(path=DEFAULT_CALIBRATION, vehicle: Path | None = None) -> CalibrationSpec:

@@ -13,6 +13,7 @@ file or unusable output folder (one line on stderr saying what and where); 130 i
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
 import os
 import signal
@@ -103,6 +104,14 @@ def console() -> int:
     code = main()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if _SIGNALLED["interrupt"]:
+        # CPython ends a process by SIGINT itself (status -2, not 130) when a KeyboardInterrupt has passed through
+        # code a C extension ran with PyRun_* while importing, although main() caught it: a Ctrl-C in the first
+        # second did that to every third run.  End here instead, after the exit handlers, with the status decided.
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
     return code
 
 

@@ -29,6 +29,8 @@ from .results import column_tag
 MIN_REPLICATES = 20
 #: fewest and most records per point (two whole levels of 16 at least)
 REALISATIONS = (32, 100_000)
+#: fewest and most bootstrap replicates (0: no intervals; between 1 and MIN_REPLICATES refused)
+REPLICATES = (0, 100_000)
 #: status of a point with a fragility curve; the others say why it has none
 OK = "ok"
 NO_DETERMINISTIC = "no-deterministic-cwc"
@@ -64,7 +66,7 @@ class ProbabilisticSettings:
         object.__setattr__(self, "probabilities", ps)
         _whole("realisations_per_point", self.realisations_per_point, *REALISATIONS)
         _whole("seed", self.seed, 0)
-        _whole("bootstrap_replicates", self.bootstrap_replicates, 0, 100_000)
+        _whole("bootstrap_replicates", self.bootstrap_replicates, *REPLICATES)
         if 0 < self.bootstrap_replicates < MIN_REPLICATES:
             raise Invalid("bootstrap_replicates", f"0 (no intervals) or at least {MIN_REPLICATES} (a percentile "
                           "interval needs them)", self.bootstrap_replicates)

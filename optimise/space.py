@@ -142,18 +142,19 @@ class DesignSpace:
     frequency_band_hz: tuple[float, float] = (0.75, 1.40)
 
     def __post_init__(self):
-        # the band must hold the baseline: variables left out are held at nominal, and every sampler needs
-        # feasible points around it
         unknown = sorted(set(self.active) - {v.name for v in self.variables})
         if unknown:
             raise Invalid("active", f"names of the variables ({', '.join(v.name for v in self.variables)})",
                           ", ".join(unknown))
+        # the band must hold the baseline: variables left out are held at nominal, and every sampler needs
+        # feasible points around it
         band = list(self.frequency_band_hz)
         if len(band) != 2 or band[0] >= band[1]:
             raise Invalid("frequency_band_hz", "[lower, upper] in Hz, lower < upper", band)
-        if not band[0] <= self.frequencies_hz(self.nominal_unit())[0] <= band[1]:
+        baseline_hz = float(self.frequencies_hz(self.nominal_unit())[0])  # as the samplers judge it
+        if not band[0] <= baseline_hz <= band[1]:
             raise Invalid("frequency_band_hz", "a band containing the baseline's frequency",
-                          f"{self.frequency_hz(self.nominal_unit()):.3f} Hz outside {band}")
+                          f"{baseline_hz:.3f} Hz outside {band}")
 
     @property
     def dim(self) -> int:

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
 
-from crosswind.optimise.probabilistic import REALISATIONS, ProbabilisticSettings
+from crosswind.optimise.probabilistic import REALISATIONS, REPLICATES, ProbabilisticSettings
 from crosswind.symbolic.grid import MARKS, Grid, GridPoint, TargetSet
 from pydantic import AfterValidator, StrictBool
 
@@ -97,7 +97,7 @@ class Probabilistic(Strict):
                           "a non-empty list of probabilities strictly between 0 and 1") = [0.5]
     realisations_per_point: whole(*REALISATIONS) = 160
     seed: whole(0) = 0
-    bootstrap_replicates: whole(0, 100_000) = 200
+    bootstrap_replicates: whole(*REPLICATES) = 200
 
 
 class Outputs(Strict):

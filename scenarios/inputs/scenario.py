@@ -81,7 +81,7 @@ def load_wind(path=DEFAULT_WIND) -> tuple[WindModel, prm.Environment, int]:
     env = prm.Environment(filter_hz=w.filter.cutoff_hz, filter_order=w.filter.order,
                           **{k: getattr(w, k) for k in _ENV})
     # the file's names: the filter's cutoff, and of the constants that set the history's length those it wrote
-    names = {"filter_hz": "filter.cutoff_hz", ", ".join(cls().constants()): ", ".join(given)}
+    names = {"filter_hz": "filter.cutoff_hz", model.constants_field(): ", ".join(given)}
     for field, expected, found in model.problems() + env.problems():
         raise ScenarioError(path, names.get(field, field), expected, found)
     return model, env, w.wind_points

@@ -73,6 +73,10 @@ class WindModel(ABC):
     def constants(self) -> dict[str, float]:
         """The model's named constants (for reports and exports)."""
 
+    def constants_field(self) -> str:
+        """The field a problem of all the constants together names (the history's length: all of them)."""
+        return ", ".join(self.constants())
+
     def problems(self) -> list[tuple[str, str, object]]:
         """(field, expected, found) of each inconsistent constant; empty when the model is usable.
 
@@ -82,7 +86,7 @@ class WindModel(ABC):
         samples = self.history(GUST_CHECK_MS, MIN_SPEED_MS, 30.0).duration_s / Integration().macro_dt_s
         if math.isfinite(samples) and samples <= MAX_HISTORY_SAMPLES:
             return []
-        return [(", ".join(self.constants()), f"constants whose gust history stays below "
+        return [(self.constants_field(), f"constants whose gust history stays below "
                  f"{MAX_HISTORY_SAMPLES:.0e} samples (at {GUST_CHECK_MS:g} m/s and {MIN_SPEED_KMH:.0f} km/h)",
                  f"{samples:.3g} samples")]
 

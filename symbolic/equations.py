@@ -28,8 +28,9 @@ def equations(structure: ModelStructure, x, loads, p):
                                    P["env.gravity_ms2"], cos=ca.cos, sin=ca.sin)
     body_view = P.restricted(bodies.PARAMETERS, bodies.NAME)
     geo = bodies.geometry(body_view)
-    ctx = Assembly(bodies.make_bodies(body_view, x, geo), geo, [loads[i] for i in range(len(AERO_LOADS))],
-                   a_y, a_z, structure.load_iterations, structure.legacy)
+    ctx = Assembly(bodies.make_bodies(body_view, x, geo, structure.contact), geo,
+                   [loads[i] for i in range(len(AERO_LOADS))], a_y, a_z, structure.load_iterations,
+                   structure.legacy, profiles=structure.contact is not None)
     views = {e.NAME: P.restricted(e.PARAMETERS, e.NAME) for e in ELEMENTS}
     for site, count in SITES.items():
         for index in range(count):

@@ -13,6 +13,7 @@ import numpy as np
 
 from .calls import PlainCall, fast_call
 from .codegen import LEGACY_CFLAGS, CompilerUnavailable, find_compiler, index, load_or_vm
+from .contact_tables import ContactTables, WheelRail, contact_tables
 from .conventions import COEFFICIENTS
 from .equations import build_functions
 from .integrator import chunk
@@ -27,9 +28,16 @@ FUNCTIONS = ("rhs", "rhs_jac", "statics", "aero", "coefficients", "chunk")
 
 
 def structure_for(vehicle: Vehicle, integration: Integration | None = None, legacy: bool = False) -> ModelStructure:
+    pair = vehicle.wheel_rail
     return ModelStructure(n_beta=len(vehicle.model_coefficients().beta_deg),
                           n_bump=len(vehicle.bump_stop.deflection_m), integration=integration or Integration(),
-                          legacy=legacy)
+                          legacy=legacy, contact=tables_of(pair) if pair is not None else None)
+
+
+@lru_cache(maxsize=8)
+def tables_of(pair: WheelRail) -> ContactTables:
+    """A profile pair's tables, once per process (the rigid geometry takes about two seconds)."""
+    return contact_tables(pair)
 
 
 def parameter_values(vehicle: Vehicle, env: Environment, op: OperatingPoint) -> dict[str, object]:

@@ -219,6 +219,8 @@ class Vehicle:
     provenance: Provenance = Provenance("unspecified", "assumed")
     #: factors that were already folded into ``aerodynamics`` when this vehicle was written (for the record)
     calibration_factors: dict = field(default_factory=dict)
+    #: the wheel and rail profiles (``contact_tables.WheelRail``); None: the linearised contact of ``contact``
+    wheel_rail: object | None = None
 
     def __post_init__(self):
         """The bump stop must be a curve that starts at rest and the bogies must fit under the car body."""

@@ -42,6 +42,9 @@ class ModelStructure:
     #: True: the generated code as it was before issue 18 (a second pow per wheel in the contact model,
     #: the library built without hidden visibility) - kept only as benchmark B1's "before" path
     legacy: bool = False
+    #: the wheel-rail geometry of a profile pair, a ``contact_tables.ContactTables`` (None: the linearised
+    #: contact); its repr names the pair's digest.  Not imported: contact_tables reads this module's readers
+    contact: object | None = None
 
     @property
     def dt_s(self) -> float:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import re
+from importlib import resources
 from pathlib import Path
 from typing import Annotated
 
@@ -30,10 +31,9 @@ from crosswind.symbolic.quantities import Invalid
 from pydantic import BeforeValidator, Field, WrapValidator
 
 from ..errors import ScenarioError
-from .scenario import DATA
 from .schema import DataFile, choice, fail, file_path, listof, num, read
 
-PROFILES = DATA / "profiles"
+PROFILES = Path(str(resources.files("crosswind.scenarios") / "data")) / "profiles"
 DEFAULT_WHEEL = PROFILES / "s1002.yaml"
 DEFAULT_RAIL = PROFILES / "60e1.yaml"
 #: the point-list formats by suffix (anything else is read as a profile YAML file)

@@ -3,19 +3,37 @@
 from __future__ import annotations
 
 import dataclasses
+import typing
 from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
 
 from crosswind.symbolic import parameters as prm
+from crosswind.symbolic.contact_geometry import WheelsetOnTrack
+from crosswind.symbolic.contact_tables import WheelRail
 from crosswind.symbolic.conventions import COEFFICIENTS
 from crosswind.symbolic.scenario import Scenario
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 from pydantic import AfterValidator, BeforeValidator, create_model
 
 from ..errors import ScenarioError
-from .schema import DataFile, Strict, choice, file_or, listof, model_of, num, read, renamed, validate, whole
+from .profiles import load_profile
+from .schema import (
+    DataFile,
+    Strict,
+    choice,
+    fail,
+    file_or,
+    file_path,
+    listof,
+    model_of,
+    num,
+    read,
+    renamed,
+    validate,
+    whole,
+)
 from .yamlio import read_yaml
 
 DATA = Path(str(resources.files("crosswind.scenarios") / "data"))
@@ -33,12 +51,43 @@ Coefficients = Annotated[create_model(
         c.reference_length_m, c.provenance.record()))]
 _aero = file_or(Coefficients, "a coefficient file path or an inline table",
                 "the path of a coefficient file (relative to this file)")
+
+
+def _profile_file(kind: str):
+    """A wheel or rail profile file named by a vehicle (relative to it): read, with the path it came from."""
+    def load(path: Path):
+        try:
+            return load_profile(path, kind), str(path)
+        except ScenarioError as exc:
+            fail("", "", "", exc)
+
+    return Annotated[file_path(f"the path of a {kind} profile file (relative to this file)",
+                               f"an existing {kind} profile file"), AfterValidator(load)]
+
+
+#: the contact group of a vehicle file: the linearised contact's fields, and optionally a profile pair
+ContactFile = create_model("Contact", __base__=typing.get_args(model_of(prm.Contact))[0],
+                           wheel=(_profile_file("wheel") | None, None), rail=(_profile_file("rail") | None, None))
+
+
+def _vehicle(v) -> prm.Vehicle:
+    contact = dict(v.contact)
+    wheel, rail = contact.pop("wheel"), contact.pop("rail")
+    if (wheel is None) != (rail is None):
+        fail("a wheel and a rail profile, or neither (the linearised contact)",
+             "only a wheel" if rail is None else "only a rail", "contact")
+    pair = None if wheel is None else WheelRail(
+        wheel[0], rail[0], WheelsetOnTrack(nominal_radius_mm=v.wheelset.rolling_radius_m * 1e3), wheel[1], rail[1])
+    return prm.Vehicle(**{**dict(v), "contact": prm.Contact(**contact), "provenance": v.provenance.record(),
+                          "aero_scale": {c: v.aero_scale.get(c, 1.0) for c in COEFFICIENTS}, "wheel_rail": pair})
+
+
 Vehicle = Annotated[create_model(
     "Vehicle", __base__=DataFile, aerodynamics=(_aero, ...),
     aero_scale=(dict[choice(*COEFFICIENTS), num("aero_scale.factor")], {}),
-    calibration_factors=(dict[str, Any], {}), **{g: (model_of(cls), ...) for g, cls in prm.VEHICLE_GROUPS}),
-    AfterValidator(lambda v: prm.Vehicle(**{**dict(v), "provenance": v.provenance.record(),
-                                            "aero_scale": {c: v.aero_scale.get(c, 1.0) for c in COEFFICIENTS}}))]
+    calibration_factors=(dict[str, Any], {}),
+    **{g: (ContactFile if g == "contact" else model_of(cls), ...) for g, cls in prm.VEHICLE_GROUPS}),
+    AfterValidator(_vehicle)]
 
 
 def load_coefficients(path) -> prm.AeroCoefficients:

@@ -47,6 +47,8 @@ class Assembly:
     a_z: object
     load_iterations: int = 0
     legacy: bool = False  # ModelStructure.legacy: the generated code as before issue 18 (benchmark B1 only)
+    #: a profile pair's contact (each wheelset's ``Body.contact`` holds its tables), else the linearised one
+    profiles: bool = False
     #: outputs one element leaves for a later one (e.g. the primary vertical forces for the wheel loads)
     shared: dict = field(default_factory=dict)
     wheel_loads: list = field(default_factory=list)

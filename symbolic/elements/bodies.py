@@ -7,6 +7,7 @@ counterpart is ``masses_and_heights`` (the three masses each bogie carries).
 
 from __future__ import annotations
 
+from ..contact_tables import ContactTables
 from ..layout import BODIES, N_DOF, body_group
 from .base import Geometry
 from .kinematics import Body
@@ -30,8 +31,16 @@ def geometry(P) -> Geometry:
     return Geometry(bogie_x, wheelset_x, r0)
 
 
-def make_bodies(P, x, geo: Geometry) -> dict[str, Body]:
-    """Every body at state x (positions then rates, in layout.COORDINATES order)."""
+def make_bodies(P, x, geo: Geometry, contact: ContactTables | None = None) -> dict[str, Body]:
+    """Every body at state x (positions then rates, in layout.COORDINATES order).
+
+    With a profile pair (``contact``) each wheelset carries its tables at its lateral displacement
+    (``Body.contact``), and its roll and rise are the ones its profiles impose there; otherwise they follow
+    the rails (zero in the track frame).  The accelerations of that roll and rise are left out of the
+    wheelset's balance: its own inertia under a rise of tenths of a millimetre is a few newtons against
+    wheel loads of 80 kN.
+    """
+    function = contact.function() if contact is not None else None
     q = [x[i] for i in range(N_DOF)]
     qd = [x[N_DOF + i] for i in range(N_DOF)]
     bodies: dict[str, Body] = {}
@@ -53,7 +62,13 @@ def make_bodies(P, x, geo: Geometry) -> dict[str, Body]:
             cg = [geo.bogie_x[int(name[-1]) - 1], 0, P["bogie.cg_height_m"]]
         else:
             cg = [geo.wheelset_x[int(name[-1]) - 1], 0, geo.rolling_radius]
+            if contact is not None:
+                tables = contact.evaluate(function, u[1], ud[1])
+                u[2], th[0] = tables["rise"], tables["roll"]
+                ud[2], thd[0] = tables["rise_rate"], tables["roll_rate"]
         bodies[name] = Body(cg, u, th, ud, thd)
+        if name.startswith("wheelset") and contact is not None:
+            bodies[name].contact = tables
     return bodies
 
 

@@ -43,14 +43,56 @@ FLANGE_WIDTH_M = 1e-4
 CREEP_EPS_N = 1.0
 
 
-def rail_forces(P, y, yd, psi, psid, loads, legacy: bool = False):
+class LinearGeometry:
+    """The linearised contact (vehicle.md §4): radius change ±λ·y, angle δ0 ± ε·y/b0, contact points at ±b0, the
+    vehicle's flange clearance."""
+
+    def __init__(self, P, y):
+        self.P, self.y = P, y
+
+    def radius_change(self, side: int, sign: float):
+        return sign * self.P["contact.conicity"] * self.y
+
+    def angle(self, side: int, sign: float):
+        b0 = self.P["wheelset.contact_half_distance_m"]
+        return self.P["contact.contact_angle_rad"] + sign * self.P["contact.contact_angle_parameter"] * self.y / b0
+
+    def spin_angle(self, side: int, sign: float):
+        return self.P["contact.contact_angle_rad"]
+
+    def flange_clearance(self):
+        return self.P["contact.flange_clearance_m"]
+
+
+class ProfileGeometry:
+    """A profile pair's contact (``symbolic.contact_tables``): the tables at y, held beyond the geometric flange
+    clearance, where the flange spring takes over from that clearance."""
+
+    def __init__(self, P, tables: dict):
+        self.P, self.tables = P, tables
+
+    def radius_change(self, side: int, sign: float):
+        return self.tables[f"radius_{'ab'[side]}"]
+
+    def angle(self, side: int, sign: float):
+        return self.tables[f"angle_{'ab'[side]}"]
+
+    spin_angle = angle
+
+    def arm(self, side: int, sign: float):
+        """The contact point's lateral place relative to the wheelset centre (±b0 at y = 0)."""
+        return sign * self.P["wheelset.contact_half_distance_m"] + self.tables[f"arm_{'ab'[side]}"]
+
+    def flange_clearance(self):
+        return self.tables["clearance_m"]
+
+
+def rail_forces(P, y, yd, psi, psid, loads, legacy: bool = False, geometry=None):
     """Lateral rail force on a wheelset, its yaw moment, for wheel loads (N_a, N_b)."""
+    geometry = geometry or LinearGeometry(P, y)
     v = P["op.speed_ms"]
     r0 = P["wheelset.rolling_radius_m"]
     b0 = P["wheelset.contact_half_distance_m"]
-    lam = P["contact.conicity"]
-    d0 = P["contact.contact_angle_rad"]
-    eps = P["contact.contact_angle_parameter"]
     mu = P["contact.friction_coefficient"]
     n_ref = P["contact.kalker.reference_load_n"]
     curv = P["op.curvature_1_m"]
@@ -64,9 +106,9 @@ def rail_forces(P, y, yd, psi, psid, loads, legacy: bool = False):
         # scale ** 1.5 is n / n_ref: a second pow per wheel was a third of the march's time (legacy: B1's before)
         f23 = P["contact.kalker.f23_nm"] * (scale ** 1.5 if legacy else n / n_ref)
         f33 = P["contact.kalker.f33_nm2"] * scale ** 2
-        xi_x = -sign * (lam * y / r0 + b0 * psid / v) + sign * b0 * curv
+        xi_x = -(geometry.radius_change(side, sign) / r0 + sign * b0 * psid / v) + sign * b0 * curv
         xi_y = yd / v - psi
-        xi_sp = psid / v - sign * d0 / r0
+        xi_sp = psid / v - sign * geometry.spin_angle(side, sign) / r0
         fx = -f11 * xi_x
         fy = -f22 * xi_y - f23 * xi_sp
         mz = f23 * xi_y - f33 * xi_sp
@@ -79,15 +121,14 @@ def rail_forces(P, y, yd, psi, psid, loads, legacy: bool = False):
             sat = limit * ((1.0 - decay) / (1.0 + decay)) / resultant
         fx, fy, mz = sat * fx, sat * fy, sat * mz
         # normal force: contact angle grows on the wheel the wheelset moves towards
-        angle = d0 + sign * eps * y / b0
-        total_y = total_y - sign * loads[side] * ca.tan(angle) + fy
+        total_y = total_y - sign * loads[side] * ca.tan(geometry.angle(side, sign)) + fy
         total_mz = total_mz - sign * b0 * fx + mz
-    excess = softplus(smooth_abs(y, ABS_EPS_M) - P["contact.flange_clearance_m"], FLANGE_WIDTH_M)
+    excess = softplus(smooth_abs(y, ABS_EPS_M) - geometry.flange_clearance(), FLANGE_WIDTH_M)
     total_y = total_y - P["contact.flange_stiffness_n_m"] * excess * smooth_sign(y, ABS_EPS_M)
     return total_y, total_mz
 
 
-def wheel_loads(P, rail_y, vertical_n, roll_moment_nm):
+def wheel_loads(P, rail_y, vertical_n, roll_moment_nm, geometry=None):
     """Explicit loads (Q_a, Q_b) of one wheelset from its vertical and roll balance (vehicle.md §5).
 
     ``vertical_n`` and ``roll_moment_nm`` are the vertical force and the roll
@@ -101,6 +142,11 @@ def wheel_loads(P, rail_y, vertical_n, roll_moment_nm):
     """
     b0 = P["wheelset.contact_half_distance_m"]
     total = -vertical_n
+    if isinstance(geometry, ProfileGeometry):
+        # contact points at e_a, e_b: Q_a + Q_b = T and e_a·Q_a + e_b·Q_b + r0·ΣY + M = 0
+        e_a, e_b = geometry.arm(0, 1.0), geometry.arm(1, -1.0)
+        moment = -roll_moment_nm - P["wheelset.rolling_radius_m"] * rail_y
+        return [(moment - e_b * total) / (e_a - e_b), (e_a * total - moment) / (e_a - e_b)]
     # rail forces act at rail level, r0 below the CG: b0·(Q_a − Q_b) + r0·ΣY + M = 0
     diff = (-roll_moment_nm - P["wheelset.rolling_radius_m"] * rail_y) / b0
     return [0.5 * (total + diff), 0.5 * (total - diff)]
@@ -111,10 +157,12 @@ def apply(P, ctx, w: int) -> None:
     # every element but the contact has acted on the wheelset (elements.ELEMENTS' order)
     vertical_n, roll_moment_nm = ws.force[2], ws.moment[0]
     # first estimate: the rails balance the other lateral forces (the wheelset's lateral inertia dropped)
-    estimate = wheel_loads(P, -ws.force[1], vertical_n, roll_moment_nm)
+    y = ws.u[1]
+    geometry = ProfileGeometry(P, ws.contact) if ctx.profiles else LinearGeometry(P, y)
+    estimate = wheel_loads(P, -ws.force[1], vertical_n, roll_moment_nm, geometry)
     for _ in range(ctx.load_iterations + 1):
-        rail_y, rail_mz = rail_forces(P, ws.u[1], ws.ud[1], ws.th[2], ws.thd[2], estimate, ctx.legacy)
-        loads_q = wheel_loads(P, rail_y, vertical_n, roll_moment_nm)
+        rail_y, rail_mz = rail_forces(P, y, ws.ud[1], ws.th[2], ws.thd[2], estimate, ctx.legacy, geometry)
+        loads_q = wheel_loads(P, rail_y, vertical_n, roll_moment_nm, geometry)
         estimate = loads_q
     ws.force = add(ws.force, [0, rail_y, 0])
     ws.moment = add(ws.moment, [0, 0, rail_mz])

@@ -71,6 +71,12 @@ bump_stop:
   force_n: [0, 2000, 6000, 15000, 35000, 80000, 200000]
   scale: 1.0
 contact:
+  # the wheel-rail geometry: the S1002 wheel on the 60E1 rail canted 1:40 (gauge 1435 mm, back-to-back
+  # 1360 mm), computed by crosswind's contact pre-processor (`crosswind contact`); the conicity, contact-angle
+  # and flange-clearance values below are then not used (the geometry gives them; the flange stiffness is used
+  # from the geometric clearance on). hs-baseline-linear.yaml is this vehicle with the linearised contact.
+  wheel: ../profiles/s1002.yaml
+  rail: ../profiles/60e1.yaml
   friction_coefficient: 0.30
   conicity: 0.15
   contact_angle_rad: 0.025

@@ -1,0 +1,144 @@
+"""The contact geometry of a profile pair as smooth tables for the equations of motion (issue 25, item 3).
+
+``contact_geometry`` solves the rigid-profile problem; the model needs, as smooth functions of the wheelset's
+lateral displacement y [m] (positive leeward, towards side a, which is the geometry's left side):
+
+- per side, the change of the rolling radius from its value at y = 0 (it replaces ``±λ·y``),
+- per side, the contact angle (it replaces ``δ0 ± ε·y/b0``),
+- per side, the lateral shift of the contact point from its place at y = 0 (the arm of the wheel load),
+- the wheelset's roll and rise that the profiles impose.
+
+Two choices make a rigid geometry usable in a time-domain model with a 10 ms RK4 step:
+
+1. **Regularised jumps.** A rigid profile pair's contact point jumps (tread to flange root): Δr and the angle
+   are discontinuous.  A real contact patch is elastic and millimetres wide, so the tables are the rigid
+   functions averaged with a Gaussian of ``SMOOTHING_MM`` (standard deviation): a jump becomes a ramp about a
+   millimetre wide.
+2. **The flange is the vehicle's flange spring.** Beyond flange contact (where the flanging wheel's angle passes
+   ``FLANGE_ANGLE_DEG``) the rigid solution climbs the flange; its lateral stiffness there (N·d tanδ/dy, over
+   200 MN/m) is far above what a 10 ms step can carry.  The tables stop at that displacement, the *geometric*
+   flange clearance, and are held beyond it, where the vehicle's flange spring (``flange_stiffness_n_m``)
+   acts from the geometric clearance on: flange climb itself is outside the model, as it was before.
+
+The tables are data of the model's structure (one compiled library per profile pair and set-up, like the
+table sizes), evaluated in the generated C by CasADi's B-spline interpolant (cubic, through the samples).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+
+from .contact_geometry import WheelsetOnTrack, contact_geometry
+from .profiles import Profile
+
+#: the rigid geometry is solved on this grid [mm], the tables sampled on SAMPLE_MM
+SOLVE_STEP_MM = 0.05
+SAMPLE_MM = 0.1
+#: standard deviation of the Gaussian that spreads the rigid geometry's jumps [mm]
+SMOOTHING_MM = 0.3
+#: flange contact: the flanging wheel's contact angle passes this
+FLANGE_ANGLE_DEG = 30.0
+#: the rigid geometry is solved out to this far [mm] (flange contact of common pairs is 5-8 mm)
+SEARCH_MM = 12.0
+
+TABLES = ("radius_a", "radius_b", "angle_a", "angle_b", "arm_a", "arm_b", "roll", "rise")
+
+
+@dataclass(frozen=True)
+class WheelRail:
+    """A vehicle's profile pair: the wheel and rail profiles, where each was read from, and the set-up."""
+
+    wheel: Profile
+    rail: Profile
+    setup: WheelsetOnTrack = WheelsetOnTrack()
+    wheel_source: str = field(default="", compare=False)
+    rail_source: str = field(default="", compare=False)
+
+    @property
+    def label(self) -> str:
+        return f"{self.wheel.name or 'wheel'} / {self.rail.name or 'rail'}"
+
+
+@dataclass(frozen=True)
+class ContactTables:
+    """The smooth tables on a regular grid ``y_m`` (symmetric about 0), in SI units: radius changes and
+    arm shifts [m], angles and roll [rad], rise [m]; ``clearance_m`` is the geometric flange clearance."""
+
+    label: str
+    y_m: tuple[float, ...] = field(repr=False)
+    values: tuple[tuple[float, ...], ...] = field(repr=False)  # one row per name in TABLES
+    clearance_m: float = 0.0
+    angle_at_centre_rad: float = 0.0
+    digest: str = ""
+
+    def table(self, name: str) -> np.ndarray:
+        return np.asarray(self.values[TABLES.index(name)])
+
+    def function(self) -> ca.Function:
+        """One cubic B-spline interpolant of every table at once (one knot search per wheelset and call: eight
+        separate interpolants cost the march about twice its time); outputs in TABLES order."""
+        values = np.column_stack([self.table(n) for n in TABLES]).ravel()  # the output index runs fastest
+        return ca.interpolant(f"cw_contact_{self.digest}", "bspline", [list(self.y_m)], values.tolist())
+
+    def evaluate(self, function: ca.Function, y_m, yd_ms) -> dict:
+        """Every table at a wheelset's displacement ``y_m`` (held beyond the clearance), and the rates of its
+        imposed roll and rise (``roll_rate``, ``rise_rate``) at lateral velocity ``yd_ms``, and the clearance."""
+        held = ca.fmin(ca.fmax(y_m, -self.clearance_m), self.clearance_m)
+        row = function(held)
+        out = {n: row[i] for i, n in enumerate(TABLES)}
+        slope = ca.jacobian(ca.vertcat(out["roll"], out["rise"]), y_m)
+        out["roll_rate"], out["rise_rate"] = slope[0] * yd_ms, slope[1] * yd_ms
+        out["clearance_m"] = self.clearance_m
+        return out
+
+    def describe(self) -> str:
+        return (f"profile pair {self.label}: rigid contact geometry, jumps spread by a {SMOOTHING_MM:g} mm Gaussian, "
+                f"flange spring from the geometric clearance {self.clearance_m * 1e3:.2f} mm")
+
+
+def flange_clearance_mm(y_mm: np.ndarray, angle_left_rad: np.ndarray) -> float:
+    """The least y > 0 at which the left (flanging) wheel's contact angle passes FLANGE_ANGLE_DEG."""
+    limit = math.radians(FLANGE_ANGLE_DEG)
+    beyond = np.flatnonzero((y_mm > 0) & (angle_left_rad >= limit))
+    if beyond.size == 0:
+        return float(y_mm[-1])
+    i = beyond[0]
+    y0, y1, a0, a1 = y_mm[i - 1], y_mm[i], angle_left_rad[i - 1], angle_left_rad[i]
+    return float(y0 + (limit - a0) * (y1 - y0) / (a1 - a0))
+
+
+def contact_tables(pair: WheelRail) -> ContactTables:
+    """The smooth tables of one profile pair (a few seconds: callers cache them, see ``symbolic.model``)."""
+    n = int(round(SEARCH_MM / SOLVE_STEP_MM))
+    y = np.round(np.arange(-n, n + 1) * SOLVE_STEP_MM, 10)
+    g = contact_geometry(pair.wheel, pair.rail, pair.setup, y)
+    clearance = flange_clearance_mm(y, g.left.contact_angle_rad)
+    centre = n  # index of y = 0
+    offsets = g.rail_offsets_mm
+    raw = {}
+    for name, side, sign, offset in (("a", g.left, 1.0, offsets[0]), ("b", g.right, -1.0, offsets[1])):
+        raw[f"radius_{name}"] = side.rolling_radius_mm - side.rolling_radius_mm[centre]
+        raw[f"angle_{name}"] = side.contact_angle_rad
+        # the contact point's lateral place relative to the wheelset centre, in the track frame
+        place = sign * (offset + side.rail_y_mm) - y
+        raw[f"arm_{name}"] = place - place[centre]
+    raw["roll"], raw["rise"] = g.roll_rad, g.rise_mm
+    keep = np.abs(y) <= clearance + 1e-9
+    grid = np.arange(-math.floor(clearance / SAMPLE_MM), math.floor(clearance / SAMPLE_MM) + 1) * SAMPLE_MM
+    sigma = SMOOTHING_MM / SOLVE_STEP_MM
+    rows = []
+    for name in TABLES:
+        # smoothed within the tread's range only: the flange climb beyond it must not leak into the tables
+        smooth = gaussian_filter1d(np.asarray(raw[name], float)[keep], sigma, mode="nearest")
+        scale = 1.0 if name.startswith(("angle", "roll")) else 1e-3  # mm -> m
+        rows.append(tuple(float(v) for v in np.interp(grid, y[keep], smooth) * scale))
+    y_m = tuple(float(v) * 1e-3 for v in grid)
+    digest = hashlib.sha256(repr((y_m, rows)).encode()).hexdigest()[:16]
+    return ContactTables(pair.label, y_m, tuple(rows), clearance * 1e-3,
+                         float(g.left.contact_angle_rad[centre]), digest)

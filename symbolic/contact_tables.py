@@ -10,10 +10,15 @@ lateral displacement y [m] (positive leeward, towards side a, which is the geome
 
 Two choices make a rigid geometry usable in a time-domain model with a 10 ms RK4 step:
 
-1. **Regularised jumps.** A rigid profile pair's contact point jumps (tread to flange root): Δr and the angle
-   are discontinuous.  A real contact patch is elastic and millimetres wide, so the tables are the rigid
-   functions averaged with a Gaussian of ``SMOOTHING_MM`` (standard deviation): a jump becomes a ramp about a
-   millimetre wide.
+1. **Regularised jumps.** A rigid profile pair's contact point jumps (across the tread near y = 0 for S1002 on
+   60E1, and from tread to flange root): Δr and the angle are discontinuous, and the slope of Δr at the jump
+   is a local conicity without bound.  A real contact patch is elastic and some 8-10 mm wide under 80 kN, and
+   its forces average the geometry over that width; the tables are the rigid functions averaged with a
+   Gaussian of ``SMOOTHING_MM`` (standard deviation), a narrow stand-in for that average.  Measured on the
+   baseline: with 0.3 mm the 0.6 mm jump of Δr at the centre reads as a conicity near 0.75 and the vehicle
+   hunts (an 8.5 Hz mode growing) at 250 km/h without wind; with 1.5 mm the conicity at small amplitude is
+   0.21 (0.22 at 3 mm, EN 15302's 0.15-0.25 range for this pair) and every equilibrium is stable up to
+   360 km/h, the table's top speed (the mode crosses into instability near 390 km/h).
 2. **The flange is the vehicle's flange spring.** Beyond flange contact (where the flanging wheel's angle passes
    ``FLANGE_ANGLE_DEG``) the rigid solution climbs the flange; its lateral stiffness there (N·d tanδ/dy, over
    200 MN/m) is far above what a 10 ms step can carry.  The tables stop at that displacement, the *geometric*
@@ -41,7 +46,7 @@ from .profiles import Profile
 SOLVE_STEP_MM = 0.05
 SAMPLE_MM = 0.1
 #: standard deviation of the Gaussian that spreads the rigid geometry's jumps [mm]
-SMOOTHING_MM = 0.3
+SMOOTHING_MM = 1.5
 #: flange contact: the flanging wheel's contact angle passes this
 FLANGE_ANGLE_DEG = 30.0
 #: the rigid geometry is solved out to this far [mm] (flange contact of common pairs is 5-8 mm)
@@ -136,9 +141,11 @@ def contact_tables(pair: WheelRail) -> ContactTables:
     for name in TABLES:
         # smoothed within the tread's range only: the flange climb beyond it must not leak into the tables
         smooth = gaussian_filter1d(np.asarray(raw[name], float)[keep], sigma, mode="nearest")
+        if not name.startswith("angle"):  # changes from the centre of the smoothed geometry, where the model
+            smooth = smooth - np.interp(0.0, y[keep], smooth)  # has its nominal radius, arms and height
         scale = 1.0 if name.startswith(("angle", "roll")) else 1e-3  # mm -> m
         rows.append(tuple(float(v) for v in np.interp(grid, y[keep], smooth) * scale))
     y_m = tuple(float(v) * 1e-3 for v in grid)
     digest = hashlib.sha256(repr((y_m, rows)).encode()).hexdigest()[:16]
-    return ContactTables(pair.label, y_m, tuple(rows), clearance * 1e-3,
-                         float(g.left.contact_angle_rad[centre]), digest)
+    centre_angle = float(np.interp(0.0, np.asarray(y_m), rows[TABLES.index("angle_a")]))
+    return ContactTables(pair.label, y_m, tuple(rows), clearance * 1e-3, centre_angle, digest)

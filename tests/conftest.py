@@ -26,6 +26,19 @@ def sim(scenario):
 
 
 @pytest.fixture(scope="session")
+def linear_scenario():
+    """The embedded twin of the baseline with the linearised wheel-rail contact (issue 25)."""
+    from crosswind.scenarios.inputs.scenario import DATA
+
+    return load_scenario(DATA / "vehicles" / "hs-baseline-linear.yaml")
+
+
+@pytest.fixture(scope="session")
+def linear_sim(linear_scenario):
+    return linear_scenario.simulator()
+
+
+@pytest.fixture(scope="session")
 def op300():
     return OperatingPoint.from_kmh(300, 90)
 

@@ -57,9 +57,12 @@ def _profile_file(kind: str):
     """A wheel or rail profile file named by a vehicle (relative to it): read, with the path it came from."""
     def load(path: Path):
         try:
-            return load_profile(path, kind), str(path)
+            profile = load_profile(path)
         except ScenarioError as exc:
             fail("", "", "", exc)
+        if profile.kind != kind:
+            fail(f"a {kind} profile", f"the {profile.kind} profile {path.name}")
+        return profile, str(path)
 
     return Annotated[file_path(f"the path of a {kind} profile file (relative to this file)",
                                f"an existing {kind} profile file"), AfterValidator(load)]

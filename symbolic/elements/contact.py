@@ -143,9 +143,10 @@ def wheel_loads(P, rail_y, vertical_n, roll_moment_nm, geometry=None):
     b0 = P["wheelset.contact_half_distance_m"]
     total = -vertical_n
     if isinstance(geometry, ProfileGeometry):
-        # contact points at e_a, e_b: Q_a + Q_b = T and e_a·Q_a + e_b·Q_b + r0·ΣY + M = 0
+        # contact points at e_a, e_b, at rail level r0 + rise below the raised CG:
+        # Q_a + Q_b = T and e_a·Q_a + e_b·Q_b + (r0 + rise)·ΣY + M = 0
         e_a, e_b = geometry.arm(0, 1.0), geometry.arm(1, -1.0)
-        moment = -roll_moment_nm - P["wheelset.rolling_radius_m"] * rail_y
+        moment = -roll_moment_nm - (P["wheelset.rolling_radius_m"] + geometry.tables["rise"]) * rail_y
         return [(moment - e_b * total) / (e_a - e_b), (e_a * total - moment) / (e_a - e_b)]
     # rail forces act at rail level, r0 below the CG: b0·(Q_a − Q_b) + r0·ΣY + M = 0
     diff = (-roll_moment_nm - P["wheelset.rolling_radius_m"] * rail_y) / b0

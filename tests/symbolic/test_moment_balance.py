@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from crosswind.symbolic import OperatingPoint
+from crosswind.symbolic.contact_tables import TABLES
 from crosswind.symbolic.layout import BODIES, COORDINATES, N_DOF, body_group, parameter_layout
 from crosswind.symbolic.track import frame_accelerations
 from crosswind.symbolic.variables import View
@@ -21,6 +22,18 @@ from crosswind.symbolic.variables import View
 #: precision, ~1e-10 N·m here: 1 N·m leaves rounding nine orders of magnitude and is 1/870 of the
 #: couple that was missing at 23 m/s.
 TOLERANCE_NM = 1.0
+
+
+def contact_points(sim, P, y_w: float) -> tuple[float, float, float]:
+    """(lateral place of the a and b contacts relative to the wheelset centre, the wheelset's rise) [m]: ±b0
+    and 0 for the linearised contact, the profile pair's tables (held beyond the flange clearance) otherwise."""
+    b0 = P["wheelset.contact_half_distance_m"]
+    tables = sim.model.structure.contact
+    if tables is None:
+        return b0, -b0, 0.0
+    row = np.asarray(tables.function()(np.clip(y_w, -tables.clearance_m, tables.clearance_m))).ravel()
+    value = dict(zip(TABLES, row))
+    return b0 + value["arm_a"], -b0 + value["arm_b"], value["rise"]
 
 
 def lee_rail_residual_nm(sim, p, x, loads, xdot, wheel) -> float:
@@ -45,6 +58,8 @@ def lee_rail_residual_nm(sim, p, x, loads, xdot, wheel) -> float:
         group = body_group(name)
         m = P[f"{group}.mass_kg"]
         y, z = coord(q, name, "y"), cg_height[group] + coord(q, name, "z")
+        if group == "wheelset":
+            z += contact_points(sim, P, y)[2]  # a profile pair raises the wheelset
         # gravity and the curve's pseudo-force, less the d'Alembert force, at the displaced CG
         total += moment(y, z, m * (a_y - coord(acc, name, "y")), m * (a_z - coord(acc, name, "z")))
         if group != "wheelset":  # wheelsets follow the rails in roll
@@ -52,11 +67,19 @@ def lee_rail_residual_nm(sim, p, x, loads, xdot, wheel) -> float:
     # aerodynamic loads at the reference point (rail level, track centre) carried with the car body
     f_y, f_z, m_x = loads[0], loads[1], loads[2]
     total += m_x + moment(coord(q, "car_body", "y"), coord(q, "car_body", "z"), f_y, f_z)
-    # wheel loads at the contact points ±b0 about each wheelset; lateral rail forces at rail level add none
+    # wheel loads at the contact points (±b0, or where the profiles put them); lateral rail forces at rail
+    # level add none
     for w in range(4):
         y_w = coord(q, f"wheelset{w + 1}", "y")
-        total += moment(y_w + b0, 0.0, 0.0, wheel[2 * w]) + moment(y_w - b0, 0.0, 0.0, wheel[2 * w + 1])
+        e_a, e_b, _ = contact_points(sim, P, y_w)
+        total += moment(y_w + e_a, 0.0, 0.0, wheel[2 * w]) + moment(y_w + e_b, 0.0, 0.0, wheel[2 * w + 1])
     return float(total)
+
+
+@pytest.fixture(params=["profiles", "linear"])
+def sim(request):
+    """The balance is the same law for both contacts: the profile pair's (the default) and the linearised one."""
+    return request.getfixturevalue("sim" if request.param == "profiles" else "linear_sim")
 
 
 def _evaluate(sim, p, x, wind_ms):

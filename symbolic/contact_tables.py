@@ -17,8 +17,8 @@ Two choices make a rigid geometry usable in a time-domain model with a 10 ms RK4
    Gaussian of ``SMOOTHING_MM`` (standard deviation), a narrow stand-in for that average.  Measured on the
    baseline: with 0.3 mm the 0.6 mm jump of Δr at the centre reads as a conicity near 0.75 and the vehicle
    hunts (an 8.5 Hz mode growing) at 250 km/h without wind; with 1.5 mm the conicity at small amplitude is
-   0.21 (0.22 at 3 mm, EN 15302's 0.15-0.25 range for this pair) and every equilibrium is stable up to
-   360 km/h, the table's top speed (the mode crosses into instability near 390 km/h).
+   0.21 (the rigid pair's EN 15302 equivalent conicity: 0.37 at 1 mm amplitude, 0.18 at 3 mm) and every
+   equilibrium is stable up to 360 km/h, the table's top speed (the mode goes unstable near 390 km/h).
 2. **The flange is the vehicle's flange spring.** Beyond flange contact (where the flanging wheel's angle passes
    ``FLANGE_ANGLE_DEG``) the rigid solution climbs the flange; its lateral stiffness there (N·d tanδ/dy, over
    200 MN/m) is far above what a 10 ms step can carry.  The tables stop at that displacement, the *geometric*

@@ -4,6 +4,8 @@ compiled: the generated C library (the product's path)
 before:   the path as it was before issue 18 (SimulationSettings(legacy=True): the former generated code,
           RK4 at 5 ms in chunks of 100, DM calls, cold equilibria), timed alternately with ``compiled``
 vm:       the same CasADi Functions on CasADi's virtual machine
+linear:   the baseline's twin with the linearised wheel-rail contact (hs-baseline-linear), timed alternately
+          with ``compiled`` (the S1002 / 60E1 profile pair's tables): ratios["profiles/linear"]
 scipy:    solve_ivp BDF (rtol 1e-6, scaled atol) on the CasADi right-hand side and Jacobian,
           evaluated as a user without this project would (CasADi Functions, no codegen)
 
@@ -25,6 +27,7 @@ import statistics
 import time
 
 from crosswind.scenarios.inputs import load_scenario
+from crosswind.scenarios.inputs.scenario import DATA
 from crosswind.symbolic import Integration, OperatingPoint, Simulator
 from crosswind.symbolic.reference import reference_max_unloading
 from timing import median_ms
@@ -88,6 +91,11 @@ def measure(repeats: int, profile_calls: int = 40) -> dict:
         compiled.simulate(op, TARGET_GUST_MS)
         side = alternate_ms({"compiled": lambda: compiled.simulate(op, TARGET_GUST_MS),
                              "before": lambda: before.simulate(op, TARGET_GUST_MS)}, repeats)
+    linear = load_scenario(DATA / "vehicles" / "hs-baseline-linear.yaml").simulator("compiled")
+    res_l = linear.simulate(op, TARGET_GUST_MS)
+    with compiled.warm_starts(), linear.warm_starts():
+        contact = alternate_ms({"profiles": lambda: compiled.simulate(op, TARGET_GUST_MS),
+                                "linear": lambda: linear.simulate(op, TARGET_GUST_MS)}, repeats)
     side_cold = alternate_ms({"cold": lambda: compiled.simulate(op, TARGET_GUST_MS),
                               "before": lambda: before.simulate(op, TARGET_GUST_MS)}, repeats)
     ms_c, ms_b, ms_cold, ms_b2 = side["compiled"], side["before"], side_cold["cold"], side_cold["before"]
@@ -102,7 +110,8 @@ def measure(repeats: int, profile_calls: int = 40) -> dict:
 
     return {"compiled": compiled, "res_c": res_c, "res_b": res_b, "res_v": res_v, "ms_c": ms_c, "ms_b": ms_b,
             "ms_cold": ms_cold, "ms_b2": ms_b2, "ms_v": ms_v, "ms_s": ms_s, "ms_sc": ms_sc, "val_s": val_s,
-            "rhs_calls_s": rhs_calls_s, "profile": profile}
+            "rhs_calls_s": rhs_calls_s, "profile": profile, "res_l": res_l, "ms_prof": contact["profiles"],
+            "ms_lin": contact["linear"], "ops_linear": linear.model.n_instructions()}
 
 
 def main() -> None:
@@ -136,6 +145,9 @@ def main() -> None:
           f"   before/cold {ms_b2 / ms_cold:6.2f} (before {ms_b2:.2f} ms in that pairing)")
     print(f"  before    {ms_b:8.2f} ms   max ΔQ/Q0 {res_b.max_dq_q0:.9f}   before/compiled {ms_b / ms_c:6.2f}"
           f"   (RK4 5 ms, chunks of 100, DM calls)")
+    print(f"  linear    {m['ms_lin']:8.2f} ms   max ΔQ/Q0 {m['res_l'].max_dq_q0:.9f}   profiles/linear "
+          f"{m['ms_prof'] / m['ms_lin']:6.2f}   (profiles {m['ms_prof']:.2f} ms in that pairing; RHS operations "
+          f"{m['ops_linear']} linearised contact)")
     print(f"  vm        {ms_v:8.2f} ms   max ΔQ/Q0 {res_v.max_dq_q0:.6f}   vm/compiled    {ms_v / ms_c:6.1f}")
     print(f"  scipy BDF {ms_s:8.2f} ms   max ΔQ/Q0 {val_s:.6f}   scipy/compiled {ms_s / ms_c:6.1f}"
           f"   ({rhs_calls_s} RHS calls)")
@@ -151,11 +163,12 @@ def main() -> None:
                                            "scipy": max(3, args.repeats // 5)},
         "median_ms": {"compiled": round(ms_c, 3), "before": round(ms_b, 3), "compiled_cold_equilibrium":
                       round(ms_cold, 3), "vm": round(ms_v, 3), "scipy": round(ms_s, 3),
-                      "scipy_on_compiled_rhs": round(ms_sc, 3)},
+                      "scipy_on_compiled_rhs": round(ms_sc, 3), "linear_contact": round(m["ms_lin"], 3),
+                      "profiles_paired_with_linear": round(m["ms_prof"], 3)},
         "ratios": {"before/compiled": round(ms_b / ms_c, 2), "before/compiled_cold_equilibrium":
                    round(ms_b2 / ms_cold, 2), "vm/compiled": round(ms_v / ms_c, 2),
-                   "scipy/compiled": round(ms_s / ms_c, 2)},
-        "max_dq_q0": {"compiled": res_c.max_dq_q0, "before": res_b.max_dq_q0, "vm": res_v.max_dq_q0,
+                   "scipy/compiled": round(ms_s / ms_c, 2), "profiles/linear": round(m["ms_prof"] / m["ms_lin"], 2)},
+        "max_dq_q0": {"compiled": res_c.max_dq_q0, "linear_contact": m["res_l"].max_dq_q0, "before": res_b.max_dq_q0, "vm": res_v.max_dq_q0,
                       "scipy": val_s},
         "agreement": {"before": abs(res_b.max_dq_q0 - res_c.max_dq_q0), "vm": abs(res_v.max_dq_q0 - res_c.max_dq_q0),
                       "scipy": abs(val_s - res_c.max_dq_q0)},
@@ -163,9 +176,11 @@ def main() -> None:
         "states": 46, "rhs_n_instructions": rhs_ops, "rhs_evaluations": rhs_evals,
         "ops_per_simulation": ops, "achieved_gops": round(rate / 1e9, 3),
         "cpu_mhz": mhz, "simulated_s": float(res_c.t_s[-1]),
-        "targets": {"compiled_ms": 3, "before/compiled": 2.8, "scipy/compiled": 20, "vm/compiled": 4},
+        "targets": {"compiled_ms": 3, "before/compiled": 2.8, "scipy/compiled": 20, "vm/compiled": 4,
+                    "profiles/linear": 1.5},
         "meets": {"compiled_ms": ms_c <= 3, "before/compiled": ms_b / ms_c >= 2.8, "scipy/compiled": ms_s / ms_c >= 20,
-                  "vm/compiled": ms_v / ms_c >= 4} if math.isfinite(ms_c) else {},
+                  "vm/compiled": ms_v / ms_c >= 4, "profiles/linear": m["ms_prof"] / m["ms_lin"] <= 1.5}
+        if math.isfinite(ms_c) else {},
     }))
 
 

@@ -65,17 +65,10 @@ def _fill(text: str, values: dict[str, object]) -> str:
     return text
 
 
-def write_c_package(vehicle: Vehicle, env: Environment, wind: WindModel, wind_points: int, directory: Path,
-                    info: ExportInfo) -> CPackage:
-    """Write the C package of ``vehicle`` into ``directory`` (created; existing files are replaced)."""
-    check_exportable(wind)
-    directory = Path(directory)
+def driver_texts(vehicle: Vehicle, env: Environment, wind: WindModel, wind_points: int, info: ExportInfo,
+                 p: np.ndarray) -> dict[str, str]:
+    """The hand-written driver and its generated constants, header and parameter table (C package and FMU)."""
     structure = structure_for(vehicle)
-    functions = symbolic_functions(structure)
-    sources = generate_sources([functions[k] for k in FUNCTIONS], directory, SOURCE_STEM)
-    model_c = sources[0]
-    model_c.write_text(GENERATED_PRAGMA + model_c.read_text())
-    p = default_parameter_vector(vehicle, env)
     values = {"FIRST_LINE": c_comment(info.first_line()), "VEHICLE_NAME": c_comment(vehicle.name),
               "CROSSWIND_VERSION": c_comment(info.crosswind_version), "VEHICLE_NAME_STRING": c_string(vehicle.name),
               "CROSSWIND_VERSION_STRING": c_string(info.crosswind_version), "N_PARAMETERS": len(p),
@@ -84,9 +77,22 @@ def write_c_package(vehicle: Vehicle, env: Environment, wind: WindModel, wind_po
     written = {HEADER: _fill(template(HEADER), values),
                "crosswind_config.h": config_header(structure, env, wind, wind_points, _DEFAULTS["bracket_top_ms"]),
                "parameters.c": parameters_source(structure, env, p, parameter_statuses(vehicle, wind), wind_points,
-                                                 info),
-               "README.md": readme(vehicle, env, wind, info, len(p))}
-    written |= {name: template(name) for name in HAND_WRITTEN}
+                                                 info)}
+    return written | {name: template(name) for name in HAND_WRITTEN}
+
+
+def write_c_package(vehicle: Vehicle, env: Environment, wind: WindModel, wind_points: int, directory: Path,
+                    info: ExportInfo) -> CPackage:
+    """Write the C package of ``vehicle`` into ``directory`` (created; existing files are replaced)."""
+    check_exportable(wind)
+    directory = Path(directory)
+    functions = symbolic_functions(structure_for(vehicle))
+    sources = generate_sources([functions[k] for k in FUNCTIONS], directory, SOURCE_STEM)
+    model_c = sources[0]
+    model_c.write_text(GENERATED_PRAGMA + model_c.read_text())
+    p = default_parameter_vector(vehicle, env)
+    written = driver_texts(vehicle, env, wind, wind_points, info, p) | {"README.md": readme(vehicle, env, wind, info,
+                                                                                           len(p))}
     for name, text in written.items():
         (directory / name).write_text(text)
     files = tuple(sorted([s.name for s in sources] + list(written)))

@@ -85,7 +85,7 @@ static double weighted_norm(const double *w, const double *v)
 
 /* Damped Newton on the static accelerations from q (updated in place); 1 when converged.
  * The line search measures residual forces (accelerations times mass or inertia). */
-static int newton(cw_ctx *ctx, double *q, const double *loads, const double *weights, int *iterations)
+int cw__newton(cw_ctx *ctx, double *q, const double *loads, const double *weights, int *iterations)
 {
     double acc[N], jac[N * N], wheel[CW_N_WHEELS], dq[N], trial[N], acc_t[N], jac_t[N * N];
     int it;
@@ -159,7 +159,7 @@ void cw__solve_equilibrium(cw_ctx *ctx, double wind_ms, cw_equilibrium *eq)
      * only when that fails */
     cw__aero(ctx, wind_ms, loads, &beta);
     memcpy(q_try, q, sizeof(q));
-    ok = newton(ctx, q_try, loads, weights, &total);
+    ok = cw__newton(ctx, q_try, loads, weights, &total);
     if (ok) {
         memcpy(q, q_try, sizeof(q));
         w = wind_ms;
@@ -172,7 +172,7 @@ void cw__solve_equilibrium(cw_ctx *ctx, double wind_ms, cw_equilibrium *eq)
         double w_next = wind_ms < w + step ? wind_ms : w + step;
         cw__aero(ctx, w_next, loads, &beta);
         memcpy(q_try, q, sizeof(q));
-        if (newton(ctx, q_try, loads, weights, &total)) {
+        if (cw__newton(ctx, q_try, loads, weights, &total)) {
             memcpy(q, q_try, sizeof(q));
             w = w_next;
             step *= 1.5;
@@ -184,13 +184,13 @@ void cw__solve_equilibrium(cw_ctx *ctx, double wind_ms, cw_equilibrium *eq)
     }
     cw__aero(ctx, wind_ms, loads, &beta);
     if (!ok || wind_ms == 0.0)
-        ok = newton(ctx, q, loads, weights, &total);
+        ok = cw__newton(ctx, q, loads, weights, &total);
     if (!ok) {
         double q_pt[N];
         memcpy(q_pt, q, sizeof(q));
         if (pseudo_transient(ctx, q_pt, wind_ms)) {
             memcpy(q, q_pt, sizeof(q));
-            ok = newton(ctx, q, loads, weights, &total);
+            ok = cw__newton(ctx, q, loads, weights, &total);
         }
     }
     memcpy(eq->q, q, sizeof(q));

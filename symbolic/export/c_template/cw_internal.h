@@ -38,6 +38,8 @@ int cw__statics(cw_ctx *ctx, const double *q, const double *loads, double *acc, 
 int cw__chunk(cw_ctx *ctx, const double *x0, const double *wind_ms, double *x_end, double *wheel, double *states);
 
 void cw__solve_equilibrium(cw_ctx *ctx, double wind_ms, cw_equilibrium *eq);
+/* damped Newton on the static accelerations under fixed loads from q (in place); 1 when converged */
+int cw__newton(cw_ctx *ctx, double *q, const double *loads, const double *weights, int *iterations);
 /* dQ/Q0 of the windward wheels of bogie j (0 front, 1 rear) from 8 wheel loads */
 double cw__unloading(const double *wheel_loads_n, int j, double q0_n);
 /* (curvature [1/m], cant angle [rad]) of an operating point, as crosswind's track_case */

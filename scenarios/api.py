@@ -249,12 +249,17 @@ def export_c(scenario: Scenario | None = None, out: Path = Path("out/c-package")
 @gated(requests.ExportFmuRequest)
 def export_fmu(scenario: Scenario | None = None, out: Path = Path("out/vehicle.fmu"), speed_kmh: float = 300.0,
                wind_angle_deg: float = 90.0, anc_ms2: float = 0.0, cant_mm: float | None = None,
-               mean_wind_ms: float = 0.0, command: str = "crosswind (Python API)") -> ExportRun:
-    """The vehicle as an FMI 3.0 Model Exchange FMU at ``out``, starting at rest at the given point."""
+               mean_wind_ms: float = 0.0, kind: str = "model-exchange", inputs: str = "wind",
+               command: str = "crosswind (Python API)") -> ExportRun:
+    """The vehicle as an FMI 3.0 FMU at ``out``, starting at rest at the given point.
+
+    ``kind``: model-exchange (the importer integrates) or co-simulation (RK4 inside); ``inputs`` (co-simulation):
+    wind (speed and angle at the train) or loads (F_y, F_z, M_x, M_y, M_z on the car body).
+    """
     scenario = _scenario(scenario)
     cant_m = scenario.env.default_cant_m if cant_mm is None else cant_mm / 1000.0
     op = OperatingPoint.from_kmh(speed_kmh, wind_angle_deg, anc_ms2, cant_m)
-    return export_run.export_fmu(scenario, op, mean_wind_ms, Path(out), command)
+    return export_run.export_fmu(scenario, op, mean_wind_ms, Path(out), command, kind, inputs)
 
 
 @gated(requests.ContactRequest)

@@ -22,6 +22,7 @@ from crosswind.symbolic.arguments import InputError, choice, flag, found, number
 from crosswind.symbolic.contact_geometry import WheelsetOnTrack
 
 from .inputs import Scenario
+from .runs.export import FMU_KINDS, INPUT_KINDS
 from .runs.reference_check import DEFAULT_ADVERSARIES, DEFAULT_SEED
 from .runs.risk_fragility import FragilitySettings
 from .runs.robust import DEFAULT_ROUNDS
@@ -324,7 +325,14 @@ class ExportFmuRequest(Request):
     anc_ms2: float = arg(number, "anc_ms2", default=0.0)
     cant_mm: float | None = arg(number, "cant_mm", default=None, optional=True)
     mean_wind_ms: float = arg(number, "mean_wind_ms", default=0.0)
+    kind: str = arg(choice, FMU_KINDS, default="model-exchange")
+    inputs: str = arg(choice, INPUT_KINDS, default="wind")
     command: str = _command()
+
+    def check(self) -> None:
+        if self.kind == "model-exchange" and self.inputs != "wind":
+            raise InputError("inputs", "wind for a model-exchange FMU (loads needs kind co-simulation)",
+                             found(self.inputs))
 
 
 @dataclass(frozen=True)

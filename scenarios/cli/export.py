@@ -9,7 +9,7 @@ from pathlib import Path
 from .. import api
 from ..errors import UsageError
 from ..outputs.outdir import check_output_dir, claimed, command_line, refuse_held
-from ..runs.export import ExportRun
+from ..runs.export import FMU_KINDS, INPUT_KINDS, ExportRun
 from . import flags
 from .common import operating_point, print_json, vehicle_file, within
 from .root import EXIT_OK, PROVENANCE_NOTE, Parser
@@ -27,17 +27,26 @@ def register(p: argparse.ArgumentParser) -> None:
     flags.wind(c)
     flags.output(c, None, "folder for the package (created)", report=False, required=True)
     c.set_defaults(func=run_c)
-    fmu = kinds.add_parser("fmu", help="FMI 3.0 Model Exchange FMU (CasADi DaeBuilder)",
-                           description=("Write an FMI 3.0 Model Exchange FMU of the vehicle: every vehicle quantity, "
-                                        "the train speed, a_nc and cant as tunable parameters, the wind at the train "
-                                        "as inputs, the eight wheel loads, the unfiltered ΔQ/Q0 per bogie and the "
-                                        "car-body roll as outputs; it starts at rest at the given operating point "
-                                        "and mean wind. CasADi marks its FMU export experimental."))
+    fmu = kinds.add_parser("fmu", help="FMI 3.0 FMU: Model Exchange (CasADi DaeBuilder) or Co-Simulation",
+                           description=("Write an FMI 3.0 FMU of the vehicle: every vehicle quantity, the train "
+                                        "speed, a_nc and cant as parameters, the wind at the train as inputs, the "
+                                        "eight wheel loads, the unfiltered ΔQ/Q0 per bogie and the car-body roll as "
+                                        "outputs; it starts at rest at the given operating point and mean wind. "
+                                        "Model Exchange (default) goes through CasADi, which marks its FMU export "
+                                        "experimental; Co-Simulation carries its own RK4 march (the C package's) "
+                                        "and, with --inputs loads, takes the aerodynamic forces and moments on the "
+                                        "car body instead of the wind."))
     flags.vehicle(fmu, positional=True)
     flags.wind(fmu)
     flags.operating_point(fmu, required=False)
     fmu.add_argument("--mean-wind-ms", type=flags.quantity_text, default=0.0,
                      help="steady wind [m/s] the start state is in equilibrium with (default 0)")
+    fmu.add_argument("--kind", choices=FMU_KINDS, default="model-exchange",
+                     help="model-exchange (default: the importer integrates) or co-simulation (fixed-step RK4 "
+                          "inside, 10 ms; inputs held over each communication step)")
+    fmu.add_argument("--inputs", choices=INPUT_KINDS, default="wind",
+                     help="co-simulation: wind (speed and angle at the train; default) or loads (F_y, F_z, M_x, "
+                          "M_y, M_z on the car body at top of rail, track centre, middle of the car)")
     flags.output(fmu, None, "the .fmu FILE to write (the one output that is a file, not a folder)", report=False,
                  required=True)
     fmu.set_defaults(func=run_fmu)
@@ -85,9 +94,12 @@ def run_fmu(args) -> int:
     scenario = api.load_scenario(vehicle_file(args), args.wind)
     operating_point(args, scenario.env.default_cant_m)  # the same limits as every operating point
     within("--mean-wind-ms", args.mean_wind_ms, "mean_wind_ms")
+    if args.kind == "model-exchange" and args.inputs != "wind":
+        raise UsageError(f"--inputs: expected wind for a model-exchange FMU (loads needs --kind co-simulation), "
+                         f"found {args.inputs}")
     path = fmu_path(args.out)
     result = api.export_fmu(scenario, path, args.speed_kmh, args.wind_angle_deg, args.anc_ms2, args.cant_mm,
-                            args.mean_wind_ms, command_line())
+                            args.mean_wind_ms, args.kind, args.inputs, command_line())
     show_fmu(result, args)
     if args.json:
         print_json(result.to_json())
@@ -96,7 +108,8 @@ def run_fmu(args) -> int:
 
 def show_fmu(r: ExportRun, args) -> None:
     counts = ", ".join(f"{n} {k}" for k, n in sorted(r.variables.items()))
-    print(f"crosswind export fmu — {r.vehicle}: FMI 3.0 Model Exchange, {r.path}")
+    kind = "Model Exchange" if r.fmu_kind == "model-exchange" else f"Co-Simulation, {r.inputs} inputs"
+    print(f"crosswind export fmu — {r.vehicle}: FMI 3.0 {kind}, {r.path}")
     print(f"  variables: {counts}")
     print(f"  start: at rest at {args.speed_kmh:g} km/h, wind angle {args.wind_angle_deg:g}°, a_nc {args.anc_ms2:g} "
           f"m/s², mean wind {args.mean_wind_ms:g} m/s ({r.equilibrium_method})")

@@ -11,6 +11,8 @@ follow any communication step the importer chooses.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import casadi as ca
 
 from ..conventions import AERO_LOADS
@@ -40,7 +42,9 @@ def held_load_step(rhs: ca.Function) -> ca.Function:
                        ["x", "loads", "p", "h_s"], ["x_next", "wheel_loads"])
 
 
+@lru_cache(maxsize=4)
 def cs_functions(structure: ModelStructure) -> list[ca.Function]:
-    """The functions generated into the FMU's model source, in the C package's naming."""
+    """The functions generated into the FMU's model source, in the C package's naming (built once per structure:
+    the wind and the load FMU share them)."""
     functions = symbolic_functions(structure)
     return [functions[k] for k in DRIVER_FUNCTIONS] + [held_load_step(functions["rhs"])]

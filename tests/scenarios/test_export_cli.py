@@ -84,3 +84,10 @@ def test_another_wind_model_is_a_one_line_error(kind, tmp_path, capsys, monkeypa
     assert main(["export", kind, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "wind model 'other' has no C export" in err
+
+
+def test_export_fmu_refuses_load_inputs_without_co_simulation(tmp_path, capsys):
+    assert main(["export", "fmu", "--inputs", "loads", "--out", str(tmp_path / "v.fmu")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--inputs" in err and "co-simulation" in err
+    assert not (tmp_path / "v.fmu").exists()

@@ -113,11 +113,23 @@ def compile_binary(work: Path, model_c: Path) -> Path:
     return library
 
 
-def _pack(xml: str, library: Path, path: Path) -> None:
+def build_description(sources: list[str]) -> str:
+    """``sources/buildDescription.xml``: the FMU can be rebuilt for another platform from its own sources."""
+    files = "\n".join(f'      <SourceFile name="{name}"/>' for name in sources)
+    return (f'<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n    <SourceFileSet language="C99">\n'
+            f'{files}\n    </SourceFileSet>\n  </BuildConfiguration>\n</fmiBuildDescription>\n')
+
+
+def _pack(xml: str, library: Path, work: Path, path: Path) -> None:
     staged = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # beside the target: the rename is atomic
+    sources = [*DRIVER_C, f"{SOURCE_STEM}.c"]
     with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", xml)
         z.write(library, f"binaries/{platform_tuple()}/{library.name}")
+        for name in sorted(sources + [f.name for f in work.glob("*.h")]):
+            z.write(work / name, f"sources/{name}")
+        z.writestr("sources/buildDescription.xml", build_description(sources))
     os.replace(staged, path)
 
 
@@ -142,7 +154,7 @@ def build_cs_fmu(vehicle: Vehicle, env: Environment, wind: WindModel, op: Operat
     try:
         config = config_header(inputs, token, structure.dt_s, point, starts)
         library = compile_binary(work, write_sources(work, vehicle, env, wind, info, config))
-        _pack(xml, library, path)
+        _pack(xml, library, work, path)
     except CompilerUnavailable as exc:
         raise ExportUnsupported(str(exc)) from None
     finally:

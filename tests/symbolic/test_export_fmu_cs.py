@@ -50,10 +50,15 @@ def _variables(path) -> tuple[ET.Element, dict[str, ET.Element]]:
 
 
 def test_fmpy_finds_no_problem_in_either(cs_fmus):
+    from fmpy.model_description import read_build_description
     from fmpy.validation import validate_fmu
 
     for path in cs_fmus.values():
         assert validate_fmu(str(path)) == [], path
+        # the sources to rebuild it elsewhere (the binary is for this platform only), listed to the FMI 3 schema
+        (build,) = read_build_description(str(path), validate=True)
+        with zipfile.ZipFile(path) as z:
+            assert {f"sources/{n}" for n in build.sourceFileSets[0].sourceFiles} <= set(z.namelist())
 
 
 def test_interface_names_causalities_and_the_load_frame(cs_fmus):

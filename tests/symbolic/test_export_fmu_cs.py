@@ -159,3 +159,18 @@ def test_in_a_canted_curve_the_start_is_the_native_equilibrium(cs_fmus, sim, sce
                                output_interval=DT_S, output=list(UNLOADING_OUTPUTS), start_values=start)
     for j, name in enumerate(UNLOADING_OUTPUTS):
         assert np.max(np.abs(result[name] - steady[j])) <= 1e-7  # at rest: exact at t = 0, creeps by < 1e-9
+
+
+def test_overturning_under_the_start_loads_is_a_result_not_a_failure(cs_fmus, sim, scenario):
+    """36 m/s at 300 km/h has no equilibrium natively (ΔQ/Q0 = 1, a result): the FMU starts with a warning, its
+    outputs at rest in the same balance with the windward wheels unloaded."""
+    loads = aero_loads_n(scenario.vehicle.model_coefficients(), scenario.env, POINT, [36.0],
+                         scenario.vehicle.aero_scale)[:, 0]
+    steady, eq = sim.steady_unloading(POINT, 36.0)
+    assert str(eq.status) == "no-equilibrium"
+    start = {n: float(loads[i]) for i, (n, _, _) in enumerate(LOAD_INPUTS)}
+    result = fmpy.simulate_fmu(str(cs_fmus["loads"]), start_time=0.0, stop_time=0.1, step_size=DT_S,
+                               output=list(UNLOADING_OUTPUTS), start_values=start, logger=lambda *a: None)
+    assert result[UNLOADING_OUTPUTS[0]][0] >= 1.0
+    for j, name in enumerate(UNLOADING_OUTPUTS):
+        assert result[name][0] == pytest.approx(steady[j], abs=1e-9)

@@ -4,7 +4,10 @@
  * from 20 the outputs (eight wheel loads, dQ/Q0 per bogie, car-body roll);
  * 1000 + i entry i of the vehicle's parameter vector.  The start state is
  * solved when initialisation ends (or when an output is asked for during
- * it): the equilibrium under the inputs at the start time.  Each doStep
+ * it): the equilibrium under the inputs at the start time.  Where the
+ * vehicle overturns under them (crosswind's "no equilibrium", a result
+ * beyond the limit) initialisation ends with fmi3Warning and the outputs
+ * show dQ/Q0 >= 1; where Newton fails, with fmi3Error.  Each doStep
  * marches in RK4 steps of at most CW_FMU_DT_S with the inputs held at their
  * values at the step's start (FMI 3.0 Co-Simulation gives no input
  * derivatives). */
@@ -103,15 +106,21 @@ static fmi3Status start(cw_fmu *fmu)
         cw_fmu__start_under_loads(fmu, &eq);
     else
         cw__solve_equilibrium(&fmu->ctx, fmu->u[0], &eq);
-    if (eq.status != CW_OK) {
-        say(fmu, fmi3Error, "no start state: %s under the inputs at the start time (%s)",
-            cw_status_text(eq.status), eq.status == CW_NO_EQUILIBRIUM ? "the vehicle overturns" : "Newton failed");
+    if (eq.status != CW_OK && eq.status != CW_NO_EQUILIBRIUM) {
+        say(fmu, fmi3Error, "no start state: Newton found no equilibrium under the inputs at the start time (%s)",
+            cw_status_text(eq.status));
         return fmi3Error;
     }
     memcpy(fmu->x, eq.q, sizeof(eq.q));
     memset(fmu->x + CW_N_DOF, 0, sizeof(double) * CW_N_DOF);
     memcpy(fmu->wheel_loads_n, eq.wheel_loads_n, sizeof(eq.wheel_loads_n));
     fmu->started = 1;
+    if (eq.status == CW_NO_EQUILIBRIUM) {
+        /* crosswind's "no equilibrium" is a result (beyond the limit), not a failure: the balance Newton found
+         * has the windward wheels unloaded (dQ/Q0 >= 1), and the outputs say so from the start */
+        say(fmu, fmi3Warning, "the vehicle overturns under the inputs at the start time: dQ/Q0 >= 1 at rest");
+        return fmi3Warning;
+    }
     return fmi3OK;
 }
 
@@ -199,7 +208,7 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
     if (fmu->mode != CW_FMU_INITIALIZATION)
         return fmi3Error;
     status = start(fmu);
-    if (status == fmi3OK)
+    if (status == fmi3OK || status == fmi3Warning)
         fmu->mode = CW_FMU_STEP;
     return status;
 }
@@ -305,7 +314,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     for (i = 0; i < nValueReferences; i++) {
         fmi3ValueReference vr = valueReferences[i];
         if (vr >= CW_FMU_VR_WHEEL && vr < CW_FMU_VR_PARAMETER && fmu->mode == CW_FMU_INITIALIZATION
-            && start(fmu) != fmi3OK)
+            && start(fmu) > fmi3Warning)
             return fmi3Error;
         if (!value(fmu, vr, &values[i])) {
             say(fmu, fmi3Error, "no Float64 variable has value reference %u", vr);

@@ -96,7 +96,7 @@ def model_object(source: Path, include: Path) -> Path:
 def write_sources(work: Path, vehicle: Vehicle, env: Environment, wind: WindModel, info: ExportInfo,
                   config: str) -> Path:
     """The FMU's C sources in ``work``; returns the generated model source."""
-    model_c = generate_sources(cs_functions(structure_for(vehicle)), work, SOURCE_STEM)[0]
+    model_c = generate_sources(list(cs_functions(structure_for(vehicle))), work, SOURCE_STEM)[0]
     model_c.write_text(GENERATED_PRAGMA + model_c.read_text())
     texts = driver_texts(vehicle, env, wind, 1, info, default_parameter_vector(vehicle, env))
     texts |= {name: template(name) for name in FMU_FILES} | {"fmu_cs_config.h": config}

@@ -43,8 +43,8 @@ def held_load_step(rhs: ca.Function) -> ca.Function:
 
 
 @lru_cache(maxsize=4)
-def cs_functions(structure: ModelStructure) -> list[ca.Function]:
+def cs_functions(structure: ModelStructure) -> tuple[ca.Function, ...]:
     """The functions generated into the FMU's model source, in the C package's naming (built once per structure:
     the wind and the load FMU share them)."""
     functions = symbolic_functions(structure)
-    return [functions[k] for k in DRIVER_FUNCTIONS] + [held_load_step(functions["rhs"])]
+    return (*(functions[k] for k in DRIVER_FUNCTIONS), held_load_step(functions["rhs"]))

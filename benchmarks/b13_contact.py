@@ -53,7 +53,8 @@ def switched_off(sim: Simulator, names: tuple[str, ...]) -> Simulator:
     tables = sim.model.structure.contact
     rows = [tuple(np.full(len(tables.y_m), tables.angle_at_centre_rad if n.startswith("angle") else 0.0))
             if n in names else tables.values[i] for i, n in enumerate(TABLES)]
-    changed = dataclasses.replace(tables, values=tuple(rows), digest=f"{tables.digest[:8]}x{'x'.join(n.replace('_', '') for n in names)}")
+    tag = "x".join(n.replace("_", "") for n in names)  # a valid CasADi function name
+    changed = dataclasses.replace(tables, values=tuple(rows), digest=f"{tables.digest[:8]}x{tag}")
     structure = dataclasses.replace(sim.model.structure, contact=changed)
     return Simulator(sim.vehicle, sim.env, sim.wind, sim.settings, model=get_model(structure))
 

@@ -8,13 +8,14 @@ from pathlib import Path
 import numpy as np
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.elements.contact import WHEEL_LOAD_NOTE
+from crosswind.symbolic.model import describe_contact
 from crosswind.symbolic.parameters import Environment, Provenance, Vehicle
 from crosswind.symbolic.structure import Integration
 from crosswind.symbolic.wind import WindModel
 
 from . import figures
 from .latex import Report, Table
-from .provenance import provenance_rows, provenance_table, run_rows, vehicle_table
+from .provenance import provenance_rows, provenance_table, run_rows, vehicle_data, vehicle_table
 
 BOGIE_NAMES = {1: "front", 2: "rear"}
 
@@ -95,7 +96,8 @@ def cwc_report(d: CwcReportData) -> Report:
     required = [p for p in d.points if p.mark.endswith("*")]
     failed = sum(p.status != "ok" for p in d.points)
     scenario_rows = [[what, path] for what, path in d.files] + [["points", d.which]] + assessment_rows(
-        d.env, d.wind, d.integration, d.tolerance_ms, d.bracket_top_ms)
+        d.env, d.wind, d.integration, d.tolerance_ms, d.bracket_top_ms) + [["wheel-rail contact",
+                                                                          describe_contact(v)]]
     n = max(len(d.points), 1)
     run = run_rows({
         "executor": d.executor,
@@ -124,8 +126,7 @@ def cwc_report(d: CwcReportData) -> Report:
 
 def input_provenance(vehicle, wind, grid, targets) -> list[tuple]:
     """(kind, name, provenance) of every data set a CWC table used."""
-    return [("vehicle", vehicle.name, vehicle.provenance),
-            ("coefficients", vehicle.aerodynamics.name, vehicle.aerodynamics.provenance),
+    return vehicle_data(vehicle) + [
             ("wind model", wind.name, wind.provenance), ("grid", grid.name, grid.provenance),
             ("target set", targets.name, targets.provenance)]
 

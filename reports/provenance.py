@@ -57,6 +57,18 @@ def provenance_rows(items: list[tuple[str, str, Provenance]]) -> tuple[list[list
     return rows, warnings
 
 
+def vehicle_data(vehicle: Vehicle, kind: str = "vehicle") -> list[tuple[str, str, Provenance]]:
+    """(kind, name, provenance) of a vehicle's own data sets: the vehicle, its coefficients, its profiles."""
+    items = [(kind, vehicle.name, vehicle.provenance),
+             ("coefficients", vehicle.aerodynamics.name, vehicle.aerodynamics.provenance)]
+    pair = vehicle.wheel_rail
+    if pair is not None:
+        unknown = Provenance("not recorded", "assumed")
+        items += [("wheel profile", pair.wheel.name, pair.wheel.provenance or unknown),
+                  ("rail profile", pair.rail.name, pair.rail.provenance or unknown)]
+    return items
+
+
 def provenance_table(rows: list[list]) -> Table:
     return Table("Data provenance", ["kind", "name", "status", "source"], rows, "p{1.8cm}p{3.6cm}p{2.8cm}p{7.4cm}")
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from crosswind.symbolic.parameters import Provenance
 
 from .latex import Report, ReportFiles, Table, build
-from .provenance import provenance_rows, provenance_table, run_rows
+from .provenance import provenance_rows, provenance_table, run_rows, vehicle_data
 
 #: rows of the summary's "worst sections" table
 WORST_ROWS = 8
@@ -351,8 +351,7 @@ def provenance_items(run) -> list[tuple]:
         if v is None:
             continue
         veh = v.scenario.vehicle
-        items += [("vehicle", veh.name, veh.provenance), ("coefficients", veh.aerodynamics.name,
-                                                          veh.aerodynamics.provenance)]
+        items += vehicle_data(veh)
     w = run.vehicle.scenario.wind
     items.append(("wind model", w.name, w.provenance))
     if run.fragility is not None:

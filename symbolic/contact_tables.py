@@ -21,9 +21,10 @@ Two choices make a rigid geometry usable in a time-domain model with a 10 ms RK4
    equilibrium is stable up to 360 km/h, the table's top speed (the mode goes unstable near 390 km/h).
 2. **The flange is the vehicle's flange spring.** Beyond flange contact (where the flanging wheel's angle passes
    ``FLANGE_ANGLE_DEG``) the rigid solution climbs the flange; its lateral stiffness there (N·d tanδ/dy, over
-   200 MN/m) is far above what a 10 ms step can carry.  The tables stop at that displacement, the *geometric*
-   flange clearance, and are held beyond it, where the vehicle's flange spring (``flange_stiffness_n_m``)
-   acts from the geometric clearance on: flange climb itself is outside the model, as it was before.
+   200 MN/m) is far above what a 10 ms step can carry.  The rigid values stop at that displacement, the
+   *geometric* flange clearance, and are held beyond it (smoothed across, so that they level off), and the
+   vehicle's flange spring (``flange_stiffness_n_m``) acts from the geometric clearance on: flange climb
+   itself is outside the model, as it was before.
 
 The tables are data of the model's structure (one compiled library per profile pair and set-up, like the
 table sizes), evaluated in the generated C by CasADi's B-spline interpolant (cubic, through the samples).
@@ -51,6 +52,9 @@ SMOOTHING_MM = 1.5
 FLANGE_ANGLE_DEG = 30.0
 #: the rigid geometry is solved out to this far [mm] (flange contact of common pairs is 5-8 mm)
 SEARCH_MM = 12.0
+#: the tables are held at their values at the flange clearance this far beyond it [mm] (4 standard
+#: deviations of the smoothing: they level off before they end)
+HOLD_MM = 4 * SMOOTHING_MM
 
 TABLES = ("radius_a", "radius_b", "angle_a", "angle_b", "arm_a", "arm_b", "roll", "rise")
 
@@ -94,7 +98,8 @@ class ContactTables:
     def evaluate(self, function: ca.Function, y_m, yd_ms) -> dict:
         """Every table at a wheelset's displacement ``y_m`` (held beyond the clearance), and the rates of its
         imposed roll and rise (``roll_rate``, ``rise_rate``) at lateral velocity ``yd_ms``, and the clearance."""
-        held = ca.fmin(ca.fmax(y_m, -self.clearance_m), self.clearance_m)
+        end = self.y_m[-1]  # the tables level off before it: holding them beyond is smooth
+        held = ca.fmin(ca.fmax(y_m, -end), end)
         row = function(held)
         out = {n: row[i] for i, n in enumerate(TABLES)}
         slope = ca.jacobian(ca.vertcat(out["roll"], out["rise"]), y_m)
@@ -118,6 +123,24 @@ def flange_clearance_mm(y_mm: np.ndarray, angle_left_rad: np.ndarray) -> float:
     return float(y0 + (limit - a0) * (y1 - y0) / (a1 - a0))
 
 
+def _held_and_smoothed(y_mm: np.ndarray, raw: dict) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The tables in SI units on ``y_mm`` extended by HOLD_MM each side: the rigid values within the clearance,
+    held at their edge values beyond it, then smoothed together.  Smoothing across the hold (not stopping at
+    the clearance) makes the tables level off smoothly: a table that ends with a slope puts a kink into the
+    lateral stiffness, which RK4 at 10 ms reads as an error of some 4e-4 in max ΔQ/Q0."""
+    pad = int(round(HOLD_MM / SOLVE_STEP_MM))
+    steps = np.arange(1, pad + 1) * SOLVE_STEP_MM
+    y_held = np.concatenate([y_mm[0] - steps[::-1], y_mm, y_mm[-1] + steps])
+    sigma = SMOOTHING_MM / SOLVE_STEP_MM
+    rows = []
+    for name in TABLES:
+        smooth = gaussian_filter1d(np.pad(raw[name], pad, mode="edge"), sigma, mode="nearest")
+        if not name.startswith("angle"):  # changes from the centre of the smoothed geometry, where the model
+            smooth = smooth - np.interp(0.0, y_held, smooth)  # has its nominal radius, arms and height
+        rows.append(smooth * (1.0 if name.startswith(("angle", "roll")) else 1e-3))  # mm -> m
+    return y_held, rows
+
+
 def contact_tables(pair: WheelRail) -> ContactTables:
     """The smooth tables of one profile pair (a few seconds: callers cache them, see ``symbolic.model``)."""
     n = int(round(SEARCH_MM / SOLVE_STEP_MM))
@@ -135,16 +158,10 @@ def contact_tables(pair: WheelRail) -> ContactTables:
         raw[f"arm_{name}"] = place - place[centre]
     raw["roll"], raw["rise"] = g.roll_rad, g.rise_mm
     keep = np.abs(y) <= clearance + 1e-9
-    grid = np.arange(-math.floor(clearance / SAMPLE_MM), math.floor(clearance / SAMPLE_MM) + 1) * SAMPLE_MM
-    sigma = SMOOTHING_MM / SOLVE_STEP_MM
-    rows = []
-    for name in TABLES:
-        # smoothed within the tread's range only: the flange climb beyond it must not leak into the tables
-        smooth = gaussian_filter1d(np.asarray(raw[name], float)[keep], sigma, mode="nearest")
-        if not name.startswith("angle"):  # changes from the centre of the smoothed geometry, where the model
-            smooth = smooth - np.interp(0.0, y[keep], smooth)  # has its nominal radius, arms and height
-        scale = 1.0 if name.startswith(("angle", "roll")) else 1e-3  # mm -> m
-        rows.append(tuple(float(v) for v in np.interp(grid, y[keep], smooth) * scale))
+    y_held, rows = _held_and_smoothed(y[keep], {k: np.asarray(v, float)[keep] for k, v in raw.items()})
+    reach = math.floor((clearance + HOLD_MM) / SAMPLE_MM)
+    grid = np.arange(-reach, reach + 1) * SAMPLE_MM
+    rows = [tuple(float(v) for v in np.interp(grid, y_held, row)) for row in rows]
     y_m = tuple(float(v) * 1e-3 for v in grid)
     digest = hashlib.sha256(repr((y_m, rows)).encode()).hexdigest()[:16]
     centre_angle = float(np.interp(0.0, np.asarray(y_m), rows[TABLES.index("angle_a")]))

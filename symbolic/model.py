@@ -34,6 +34,16 @@ def structure_for(vehicle: Vehicle, integration: Integration | None = None, lega
                           legacy=legacy, contact=tables_of(pair) if pair is not None else None)
 
 
+def describe_contact(vehicle: Vehicle) -> str:
+    """The wheel-rail contact a vehicle's model uses, in words for reports."""
+    if vehicle.wheel_rail is not None:
+        return tables_of(vehicle.wheel_rail).describe()
+    c = vehicle.contact
+    return (f"linearised: equivalent conicity {c.conicity:g}, contact angle {c.contact_angle_rad:g} rad + "
+            f"{c.contact_angle_parameter:g}·y/b0, flange spring {c.flange_stiffness_n_m / 1e6:g} MN/m beyond "
+            f"{c.flange_clearance_m * 1e3:g} mm")
+
+
 @lru_cache(maxsize=8)
 def tables_of(pair: WheelRail) -> ContactTables:
     """A profile pair's tables, once per process (the rigid geometry takes about two seconds)."""

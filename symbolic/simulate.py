@@ -15,8 +15,9 @@ import numpy as np
 
 from .assessment import governing, lowpass, unloading
 from .conventions import COEFFICIENTS
-from .ensemble import BatchAssessment, BatchMarch, assess, lane_march
+from .ensemble import N_WHEELS, BatchAssessment, BatchMarch, assess, lane_march
 from .equilibrium import Equilibrium, solve_equilibrium, warm_equilibrium
+from .layout import N_STATES
 from .model import VehicleModel, get_model, structure_for
 from .parameters import MIN_SPEED_KMH, MIN_SPEED_MS, Environment, OperatingPoint, Vehicle
 from .quantities import Invalid
@@ -203,7 +204,26 @@ class Simulator:
         states, or one (46,) state for all (e.g. ``self.equilibrium(op, mean).state``).
         """
         check_operating_point(op)
+        if self.model.structure.contact is not None:
+            return self._march_one_by_one(self.parameters(op), x0, wind_ms)
         return lane_march(self.model)(self.parameters(op), x0, wind_ms)
+
+    def _march_one_by_one(self, p: np.ndarray, x0: np.ndarray, wind_ms: np.ndarray) -> BatchMarch:
+        """``march_batch`` for a profile pair: the lane writer has no form for the tables' interpolant calls,
+        so the histories march one after another through the single compiled march (the same scheme)."""
+        wind = np.atleast_2d(np.asarray(wind_ms, dtype=float))
+        k, n1 = wind.shape
+        starts = np.broadcast_to(np.asarray(x0, dtype=float), (k, N_STATES))
+        wheel = np.full((k, N_WHEELS, n1), np.nan)
+        x_end = np.full((k, N_STATES), np.nan)
+        aero, rhs = self.model.calls["aero"], self.model.calls["rhs"]
+        for i in range(k):
+            q0 = np.asarray(rhs(starts[i], np.asarray(aero(wind[i, 0], p)[0]).ravel(), p)[1]).ravel()
+            loads, states = self.integrate(p, starts[i], wind[i], q0, keep_states=True)
+            wheel[i, :, :loads.shape[1]] = loads
+            x_end[i] = states[:, -1] if loads.shape[1] == n1 else np.nan
+        finite = np.all(np.isfinite(wheel), axis=(1, 2)) & np.all(np.isfinite(x_end), axis=1)
+        return BatchMarch(wheel, x_end, finite)
 
     def assess_batch(self, op: OperatingPoint, wind_ms: np.ndarray, x0: np.ndarray) -> BatchAssessment:
         """``march_batch`` with the assessment (ΔQ/Q0, filter, maximum) of every history."""

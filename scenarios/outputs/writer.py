@@ -54,6 +54,9 @@ def vehicle_document(vehicle: Vehicle, provenance: Provenance, coefficient_prove
         **{c: [round(float(v), 10) for v in final.curves[c]] for c in COEFFICIENTS}}
     for group in VEHICLE_GROUP_NAMES:
         doc[group] = _nested(flatten(getattr(vehicle, group)))
+    pair = vehicle.wheel_rail
+    if pair is not None:  # the profile files as read (absolute paths: the written file may live anywhere)
+        doc["contact"] = {"wheel": pair.wheel_source, "rail": pair.rail_source, **doc["contact"]}
     if record:
         doc["calibration_factors"] = record
     return doc

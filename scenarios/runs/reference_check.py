@@ -33,6 +33,7 @@ from crosswind.optimise.risk.inputs import SectionArrays
 from crosswind.optimise.variants import VariantSet, VariantSettings, compliant_variants, required_response_points
 from crosswind.reports import reference_check as report_mod
 from crosswind.reports.latex import ReportFiles, build
+from crosswind.reports.provenance import vehicle_data
 from crosswind.symbolic.parameters import Provenance
 
 from ..inputs import DEFAULT_CALIBRATION, DEFAULT_LINE, CalibrationSpec, load_calibration, load_line, load_scenario
@@ -347,8 +348,7 @@ def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], o
     line, ref = run.line, run.reference.scenario.vehicle
     prov = [("line", line.name, line.provenance)] + [("wind climate", c.name, c.provenance)
                                                      for c in line.climates.values()]
-    prov += [("reference vehicle", ref.name, ref.provenance), ("coefficients", ref.aerodynamics.name,
-                                                               ref.aerodynamics.provenance),
+    prov += vehicle_data(ref, "reference vehicle") + [
              ("target set", spec.targets.name, spec.targets.provenance),
              ("variants", f"{len(run.variant_risks)} compliant variants"
               + (f" and {len(run.adversaries)} adversaries" if run.adversaries else ""), Provenance(

@@ -15,6 +15,7 @@ from crosswind.optimise.stage1 import Stage1Result, calibrate
 from crosswind.reports import figures
 from crosswind.reports.calibration import CalibrationContext, Stage1Facts, calibration_report, stage1_report
 from crosswind.reports.latex import ReportFiles, build
+from crosswind.reports.provenance import vehicle_data
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
 from crosswind.symbolic.parameters import Provenance, Vehicle
 from crosswind.symbolic.status import CwcStatus
@@ -170,7 +171,7 @@ def report_context(spec: CalibrationSpec, points=None) -> CalibrationContext:
     """The calibration's inputs as the reports name them; ``points``: the response points shown (default: the
     calibration points)."""
     v = spec.scenario.vehicle
-    data = [("vehicle", v.name, v.provenance), ("coefficients", v.aerodynamics.name, v.aerodynamics.provenance),
+    data = vehicle_data(v) + [
             ("wind model", spec.scenario.wind.name, spec.scenario.wind.provenance),
             ("target set", spec.targets.name, spec.targets.provenance), ("calibration", spec.name, spec.provenance)]
     return CalibrationContext(spec.name, v.name, spec.targets.name, data,

@@ -4,15 +4,17 @@ Four design variables of the calibration file (C_Mx, M_c, h_c, k_v2) keep it fas
 re-run the root search with a tolerance of 1e-8 m/s at u ± δ.  Error budget of the difference:
 
 * the searches' root errors e = |y − 0.9|/(∂y/∂û): |y − 0.9| ≲ 1e-10 at this tolerance, ∂y/∂û ≈ 0.03–0.04
-  per m/s, so e ≲ 3e-9 m/s; they enter as e/δ ≲ 3e-5 m/s per unit (δ ≥ 1.25e-4), against derivatives of
+  per m/s, so e ≲ 3e-9 m/s; they enter as e/δ ≲ 1.2e-4 m/s per unit (δ ≥ 2.5e-5), against derivatives of
   0.4–27 m/s per unit (at 1e-6 m/s the residuals were ~4e-9, e ~1e-7: too much for the small components);
-* truncation (third derivative)·δ²/6: ~1e-6 relative;
+* truncation (third derivative)·δ²/6: the S1002 / 60E1 tables bend the response more sharply than the
+  linearised contact did (measured at 90°, 200 km/h, C_Mx: δ = 1e-3 read −15.68 for −15.2121, δ = 1e-4 and
+  1e-5 both −15.2121), so the steps are ten times smaller than they were: ~1e-6 relative at δ ≤ 1e-4;
 * the CWC is only piecewise smooth: where the gust history's count of samples before the peak,
   ceil(lead/(V·h)) with the lead ∝ û, steps by one (every ~0.13–0.2 m/s of CWC), the start of the run moves by
   one step and the start transient with it (the run starts at the equilibrium of ū while the first sample's
   wind is 1 % of û − ū above it): a step of ~4e-4 m/s in the CWC (measured at 90°, 200 km/h: the
   difference with δ = 1e-3 crossed 344 → 345 samples and read −15.83 for −16.02).  The exact derivative is
-  that of the smooth piece; the difference is taken with the largest δ of 1e-3, 5e-4, 2.5e-4, 1.25e-4 whose
+  that of the smooth piece; the difference is taken with the largest δ of 1e-4, 5e-5, 2.5e-5 whose
   searches all keep the centre's sample count, else one-sided (Richardson) on the side that keeps it.
 
 The exact side is evaluated at the returned root (first-order error ~1e-10 relative).  So 1e-3 relative
@@ -46,7 +48,7 @@ from .test_risk import arrays, climate, section
 
 VARIABLES = ["C_Mx", "M_c", "h_c", "k_v2"]
 TOL_MS = 1e-8
-STEPS = (1e-3, 5e-4, 2.5e-4, 1.25e-4)
+STEPS = (1e-4, 5e-5, 2.5e-5)
 CANT = 0.15
 REL = 1e-3
 

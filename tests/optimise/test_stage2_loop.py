@@ -18,9 +18,11 @@ SETTINGS = Stage2Settings(knots_deg=(15.0, 20.0, 25.0), coefficients=("C_Mx",), 
 
 @pytest.fixture(scope="module")
 def setup(calibration):
-    # a stage-1 vehicle whose rolling moment is 3 % short: some responses sit below 0.9 (CWC above the RCWC)
+    # a stage-1 vehicle whose rolling moment is 7 % short: two of the four responses sit below 0.9 (CWC above
+    # the RCWC; 0.894 and 0.899 measured with the S1002 / 60E1 pair, which unloads more than the linearised
+    # contact, where 3 % sufficed)
     base = calibration.scenario.vehicle
-    stage1 = dataclasses.replace(base, aero_scale={**base.aero_scale, "C_Mx": 0.97})
+    stage1 = dataclasses.replace(base, aero_scale={**base.aero_scale, "C_Mx": 0.93})
     start = knotted_vehicle(stage1, SETTINGS.knots_deg, SETTINGS.coefficients)
     space = knot_space(start, SETTINGS.half_width)
     points = [p for p in calibration.calibration_points if p.point.anc_ms2 in (0.0, 1.0)
@@ -44,7 +46,10 @@ def test_small_stage2_ends_with_simulated_constraints_satisfied(setup, tmp_path)
     best = result.best
     assert best.source == "nlp"
     assert best.violation == 0.0 and min(best.y) >= 0.9
-    assert best.J < first.J
+    # the start is infeasible, so a feasible point may cost more than it (here two responses must rise above
+    # 0.9, taking the other two further up); what the method promises is the least J among feasible points
+    feasible = [e for e in result.entries if e.status == "ok" and e.violation == 0.0]
+    assert best.J == min(e.J for e in feasible)
     # the written vehicle is the simulated one, within ±40 % of the original and inside the knot box
     factors = np.asarray(best.factors)
     assert np.all(factors >= 1 - SETTINGS.half_width - 1e-12) and np.all(factors <= 1 + SETTINGS.half_width + 1e-12)

@@ -54,9 +54,10 @@ def test_centre_values_and_the_flange(tables):
     centre = int(np.argmin(np.abs(y)))
     for name in ("radius_a", "arm_a", "roll", "rise"):
         assert abs(tables.table(name)[centre]) < 1e-15, name
-    # the smoothing averages the contact point's jump across y = 0 (the tread angle 1.40 deg on one side, 4 deg
-    # a millimetre away): the centre angle is the averaged geometry's, within a degree of the rigid one
-    assert math.degrees(tables.angle_at_centre_rad) == pytest.approx(1.40, abs=1.0)
+    # the smoothing averages the contact point's jump across y = 0: the rigid angle is 1.40 deg at the centre,
+    # 4.1 deg a millimetre towards the flange and under 1 deg a millimetre away from it, so the averaged
+    # centre angle lies between the first two (2.47 deg measured)
+    assert 1.40 < math.degrees(tables.angle_at_centre_rad) < 4.1
     # the flange clearance of S1002 on 60E1 at 1435/1360 mm: 5 mm between flange and gauge face at the
     # gauge height, somewhat more until the angle passes 30 deg on the flange root
     assert 4.5e-3 < tables.clearance_m < 7.5e-3
@@ -105,3 +106,16 @@ def test_one_library_per_profile_pair(sim):
     again = load_vehicle()
     assert structure_for(again) == sim.model.structure
     assert repr(sim.model.structure).count(sim.model.structure.contact.digest) == 1
+
+
+def test_a_written_vehicle_keeps_its_profile_pair(tmp_path):
+    """Calibrated and variant vehicles are written and read back: the pair must come back with them (the
+    files as read, by absolute path: the written vehicle may live anywhere)."""
+    from crosswind.scenarios.outputs.writer import write_vehicle
+
+    vehicle = load_vehicle()
+    path = write_vehicle(tmp_path / "deep" / "v.yaml", vehicle, vehicle.provenance, vehicle.aerodynamics.provenance)
+    again = load_vehicle(path)
+    assert again.wheel_rail == vehicle.wheel_rail and again.wheel_rail.wheel_source == vehicle.wheel_rail.wheel_source
+    assert load_vehicle(write_vehicle(tmp_path / "l.yaml", dataclasses.replace(vehicle, wheel_rail=None),
+                                      vehicle.provenance, vehicle.aerodynamics.provenance)).wheel_rail is None

@@ -99,7 +99,10 @@ def test_without_wind_the_wheel_loads_carry_the_weight(tmp_path, scenario):
     res = _simulate(path, t, np.zeros(len(t)), math.pi / 2, list(WHEEL_OUTPUTS))
     total = sum(res[n] for n in WHEEL_OUTPUTS)
     weight = scenario.vehicle.total_mass_kg * scenario.env.gravity_ms2
-    assert np.max(np.abs(total - weight)) <= 1e-9 * weight
+    # the start is at rest to rounding, where the profile pair's tables leave accelerations of ~1e-16 (the
+    # linearised contact exactly 0); from there CVODE at relative tolerance 1e-8 lets the loads wander within
+    # that tolerance of the weight (1.3e-3 N measured, 2e-9 of it)
+    assert np.max(np.abs(total - weight)) <= 1e-8 * weight
 
 
 def test_a_curve_start_is_at_rest_and_matches_python(tmp_path, scenario, sim):

@@ -52,35 +52,42 @@ def test_the_former_path_is_callable_and_agrees(scenario, sim, op300):
     assert abs(before.simulate(op300, 31.7).max_dq_q0 - sim.simulate(op300, 31.7).max_dq_q0) < 1e-6
 
 
+@pytest.fixture(params=["lanes, linearised contact", "one by one, profile pair"])
+def march_sim(request):
+    """The batched march has two paths: the lanes (the linearised contact) and, for a profile pair, whose
+    tables the lane writer cannot call, one history after another (``Simulator._march_one_by_one``)."""
+    return request.getfixturevalue("linear_sim" if request.param.startswith("lanes") else "sim")
+
+
 @pytest.mark.parametrize("k", [1, LANES + 3])
-def test_the_batched_march_agrees_with_single_histories(sim, op300, k):
-    p = sim.parameters(op300)
-    eq = sim.equilibrium(op300, 25.0)
+def test_the_batched_march_agrees_with_single_histories(march_sim, op300, k):
+    p = march_sim.parameters(op300)
+    eq = march_sim.equilibrium(op300, 25.0)
     rng = np.random.default_rng(k)
     wind = 25.0 + np.cumsum(rng.normal(0.0, 0.05, (k, 301)), axis=1)
     wind[:, 0] = 25.0
     starts = np.repeat(eq.state[None, :], k, axis=0)
     starts[:, 23] += rng.normal(0.0, 1e-3, k)  # each history its own start (a small car-body sway rate)
-    march = sim.march_batch(op300, wind, starts)
+    march = march_sim.march_batch(op300, wind, starts)
     assert march.wheel_loads_n.shape == (k, 8, 301) and march.finite.all()
     for i in range(k):
-        single, _ = sim.integrate(p, starts[i], wind[i], eq.wheel_loads_n)
-        assert np.max(np.abs(march.wheel_loads_n[i, :, 1:] - single[:, 1:])) < 1e-6 * sim.q0_n
-    batch = sim.assess_batch(op300, wind, starts)
-    h = sim.model.structure.macro_dt_s
+        single, _ = march_sim.integrate(p, starts[i], wind[i], eq.wheel_loads_n)
+        assert np.max(np.abs(march.wheel_loads_n[i, :, 1:] - single[:, 1:])) < 1e-6 * march_sim.q0_n
+    batch = march_sim.assess_batch(op300, wind, starts)
+    h = march_sim.model.structure.macro_dt_s
     for i in range(k):
-        single, _ = sim.integrate(p, starts[i], wind[i], eq.wheel_loads_n)
+        single, _ = march_sim.integrate(p, starts[i], wind[i], eq.wheel_loads_n)
         single[:, 0] = march.wheel_loads_n[i, :, 0]  # sample 0: from the start state under the first sample
-        filtered = lowpass(unloading(single, sim.q0_n), 1.0 / h, sim.env.filter_hz, sim.env.filter_order)
+        filtered = lowpass(unloading(single, march_sim.q0_n), 1.0 / h, march_sim.env.filter_hz, march_sim.env.filter_order)
         assert abs(batch.max_dq_q0[i] - np.max(filtered)) < 1e-9
 
 
-def test_a_history_that_blows_up_is_flagged(sim, op300):
-    eq = sim.equilibrium(op300, 25.0)
+def test_a_history_that_blows_up_is_flagged(march_sim, op300):
+    eq = march_sim.equilibrium(op300, 25.0)
     wind = np.full((2, 101), 25.0)
     starts = np.repeat(eq.state[None, :], 2, axis=0)
     starts[1, :23] += 10.0  # metres off the rails: the stiff contact explodes
-    batch = sim.assess_batch(op300, wind, starts)
+    batch = march_sim.assess_batch(op300, wind, starts)
     assert batch.march.finite[0] and not batch.march.finite[1]
     assert math.isfinite(batch.max_dq_q0[0]) and math.isnan(batch.max_dq_q0[1]) and batch.bogie[1] == 0
 

@@ -78,7 +78,10 @@ def test_3_steady_wind_matches_quasi_static(scenario, sim, speed_kmh, wind_angle
 
 
 @pytest.mark.parametrize("anc", [0.5, 1.0])
-def test_4_curve_without_wind_matches_quasi_static(scenario, sim, anc):
+def test_4_curve_without_wind_matches_quasi_static(linear_scenario, linear_sim, anc):
+    """The three-mass model keeps the contact points at ±b0: it is the linearised contact's counterpart (with
+    the S1002 / 60E1 pair the contact points shift and the curve unloads the inner wheels 5-6 % more)."""
+    scenario, sim = linear_scenario, linear_sim
     op = OperatingPoint.from_kmh(300, 90, anc, 0.150)
     (front, rear, average), eq = sim.steady_unloading(op, 0.0)
     ref = qs.unloading(scenario.vehicle, scenario.env, op, 0.0)
@@ -162,8 +165,14 @@ def test_algebraic_loop_choice_is_immaterial(scenario, sim, op300):
     assert abs(iterated.simulate(op300, 31.7).max_dq_q0 - sim.simulate(op300, 31.7).max_dq_q0) < 1e-3
 
 
-def test_equilibrium_start_matches_ramp_and_hold(sim, op300):
-    """vehicle.md §6: starting in equilibrium equals a long ramp to the mean wind and a hold."""
+def test_equilibrium_start_matches_ramp_and_hold(linear_sim, op300):
+    """vehicle.md §6: starting in equilibrium equals a long ramp to the mean wind and a hold.
+
+    On the linearised contact.  With the S1002 / 60E1 pair the equilibrium under the mean wind is stable (the
+    CWC's start) but not the only attractor: from the ramp's start at rest the front bogie settles into a
+    hunting limit cycle (lateral wheelset amplitude about 2-3 mm at 300 km/h, 24 m/s), and the gust from
+    there reads max ΔQ/Q0 about 0.01 lower (README, "The wheel-rail contact")."""
+    sim = linear_sim
     gust = 31.7
     direct = sim.simulate(op300, gust)
     h = sim.model.structure.macro_dt_s

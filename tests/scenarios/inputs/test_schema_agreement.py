@@ -67,6 +67,8 @@ CROSS_FIELD = {
                      "a sector's direction against its place in the list"),
     "frequencies sum to 1": ("climate", r"^sectors\[\*\]\.frequency$", r"summing to 1", "all sectors together"),
     "points or points_file": ("profile", r"^$", r"one of points or points_file", "two fields together"),
+    "profile pair": ("vehicle", r"^contact$", r"a wheel and a rail profile, or neither",
+                     "contact.wheel and contact.rail together"),
     "design variable of the vehicle": ("calibration", r"^variables\.[^.]+(\.field)?$",
                                        r"a numeric field of the vehicle|exactly one of|bounds",
                                        "a variable's field must name a number of the run's vehicle (another file), "

@@ -27,6 +27,7 @@ QUICK = {
     "b9_probabilistic_cwc": (["--split"], {"benchmark", "simulations", "widest_half_width_ms", "rows", "split"}),
     "b10_fragility_risk": ([], {"benchmark", "cold_s", "warm_s", "resumed_csv_equal", "nodes_with_curves"}),
     "b11_adversary": ([], {"benchmark", "wall_s", "outcome", "rounds"}),
+    "b13_contact": ([], {"benchmark", "points", "change_ms", "ms_per_simulation", "why"}),
 }
 
 
@@ -52,6 +53,10 @@ def test_the_quick_mode_runs_and_ends_with_its_json_line(name, tmp_path):
         assert summary["same_cwcs"] is True
     if name == "b10_fragility_risk":  # the rerun reads every node back: the same risk.csv
         assert summary["resumed_csv_equal"] is True
+    if name == "b13_contact":  # the S1002 / 60E1 pair shifts the contact points and unloads more: lower CWCs
+        assert summary["change_ms"]["max"] < 0.0
+        (point,) = summary["why"].values()
+        assert point["profile pair"] < point["linearised contact"]
     if name == "b11_adversary":  # one whole robust round: the whole-table reference, a search that stays compliant
         (round0,) = summary["rounds"][:1]
         assert round0["min_margin_ms"] <= round0["max_margin_ms"] <= 0.0  # at or below every RCWC

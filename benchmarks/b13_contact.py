@@ -103,8 +103,9 @@ def main() -> None:
               f"   {b.cwc_ms - a.cwc_ms:+7.3f}")
     print(f"  change: min {delta.min():+.3f}, max {delta.max():+.3f}, mean {delta.mean():+.3f} m/s")
     per_sim = {k: r.wall_s / max(1, r.simulations) * 1e3 for k, r in (("profiles", prof), ("linear", lin))}
-    print(f"  time per simulation (wall / simulations, {args.workers} workers): profiles {per_sim['profiles']:.2f} ms, "
-          f"linear {per_sim['linear']:.2f} ms")
+    print(f"  table wall time / simulations ({args.workers} workers, the pool's start and each worker's model load "
+          f"and contact tables included; B1 times one simulation): profiles {per_sim['profiles']:.1f} ms, "
+          f"linear {per_sim['linear']:.1f} ms")
     switches = list(SWITCHES)[:1] if args.quick else list(SWITCHES)
     reasons = why(run, WHY_POINTS[:1] if args.quick else WHY_POINTS, switches)
     print("  why (CWC [m/s] with one part of the profile geometry switched off):")
@@ -113,7 +114,8 @@ def main() -> None:
     print(json.dumps({"benchmark": "B13", "points": len(pairs), "wall_s": round(time.perf_counter() - t0, 1),
                       "change_ms": {"min": round(float(delta.min()), 3), "max": round(float(delta.max()), 3),
                                     "mean": round(float(delta.mean()), 3)},
-                      "ms_per_simulation": {k: round(v, 3) for k, v in per_sim.items()}, "why": reasons}))
+                      "table_wall_ms_per_simulation": {k: round(v, 3) for k, v in per_sim.items()},
+                      "why": reasons}))
 
 
 if __name__ == "__main__":

@@ -12,6 +12,9 @@ The lateral shifts Δy_i come from the suspension's lateral and roll
 compliance under the same loads; each force element contributes its own
 (``Compliance``, the counterpart beside its dynamic equations), the bump
 stop included.
+
+It supports only the linearised contact: the wheel loads act at ±b0 whatever the vehicle's profile pair
+(with S1002 / 60E1 the contact points move and the multibody model unloads a few per cent more).
 """
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ QUICK = {
     "b9_probabilistic_cwc": (["--split"], {"benchmark", "simulations", "widest_half_width_ms", "rows", "split"}),
     "b10_fragility_risk": ([], {"benchmark", "cold_s", "warm_s", "resumed_csv_equal", "nodes_with_curves"}),
     "b11_adversary": ([], {"benchmark", "wall_s", "outcome", "rounds"}),
-    "b13_contact": ([], {"benchmark", "points", "change_ms", "ms_per_simulation", "why"}),
+    "b13_contact": ([], {"benchmark", "points", "change_ms", "table_wall_ms_per_simulation", "why"}),
 }
 
 

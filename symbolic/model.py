@@ -13,7 +13,8 @@ import numpy as np
 
 from .calls import PlainCall, fast_call
 from .codegen import LEGACY_CFLAGS, CompilerUnavailable, find_compiler, index, load_or_vm
-from .contact_tables import ContactTables, WheelRail, contact_tables
+from .contact_cache import cached_tables
+from .contact_tables import ContactTables, WheelRail
 from .conventions import COEFFICIENTS
 from .equations import build_functions
 from .integrator import chunk
@@ -46,8 +47,9 @@ def describe_contact(vehicle: Vehicle) -> str:
 
 @lru_cache(maxsize=8)
 def tables_of(pair: WheelRail) -> ContactTables:
-    """A profile pair's tables, once per process (the rigid geometry takes about two seconds)."""
-    return contact_tables(pair)
+    """A profile pair's tables, once per process and from the disk cache (the rigid geometry takes about two
+    seconds, in every worker of a run)."""
+    return cached_tables(pair)
 
 
 def parameter_values(vehicle: Vehicle, env: Environment, op: OperatingPoint) -> dict[str, object]:

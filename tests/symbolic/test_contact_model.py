@@ -119,3 +119,15 @@ def test_a_written_vehicle_keeps_its_profile_pair(tmp_path):
     assert again.wheel_rail == vehicle.wheel_rail and again.wheel_rail.wheel_source == vehicle.wheel_rail.wheel_source
     assert load_vehicle(write_vehicle(tmp_path / "l.yaml", dataclasses.replace(vehicle, wheel_rail=None),
                                       vehicle.provenance, vehicle.aerodynamics.provenance)).wheel_rail is None
+
+
+def test_the_tables_are_cached_on_disk_and_a_damaged_file_is_computed_again(tmp_path, monkeypatch, tables):
+    from crosswind.symbolic.contact_cache import cached_tables
+
+    monkeypatch.setenv("CROSSWIND_CACHE", str(tmp_path))
+    pair = load_vehicle().wheel_rail
+    first = cached_tables(pair)
+    (stored,) = (tmp_path / "contact").glob("*.json")
+    assert first == tables and cached_tables(pair) == tables  # the second read back from the file, bit for bit
+    stored.write_text(stored.read_text()[:100])  # truncated
+    assert cached_tables(pair) == tables

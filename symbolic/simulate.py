@@ -67,6 +67,15 @@ class GustResult:
         return {k: (str(v) if k == "status" else v) for k, v in asdict(self).items() if k in keep}
 
 
+def sample_times_s(history: WindHistory, h_s: float, duration_s: float | None = None) -> np.ndarray:
+    """Samples every ``h_s`` from just before t = 0 with one exactly on the history's alignment time
+    (``Simulator.time_grid_s``; an FMU's run uses the same grid)."""
+    duration = duration_s or history.duration_s
+    t_align = history.align_time_s or 0.0
+    t0 = t_align - math.ceil(t_align / h_s - 1e-9) * h_s
+    return t0 + np.arange(int(math.ceil((duration - t0) / h_s)) + 1) * h_s
+
+
 def check_operating_point(op: OperatingPoint) -> None:
     for name, value in (("speed", op.speed_ms), ("wind angle", op.wind_angle_deg), ("a_nc", op.anc_ms2)):
         if not math.isfinite(value):
@@ -219,11 +228,7 @@ class Simulator:
         as much as the CWC tolerance).  The grid therefore starts up to one
         step before t = 0, still at the starting wind.
         """
-        h = self.model.structure.macro_dt_s
-        duration = duration_s or history.duration_s
-        t_align = history.align_time_s or 0.0
-        t0 = t_align - math.ceil(t_align / h - 1e-9) * h
-        return t0 + np.arange(int(math.ceil((duration - t0) / h)) + 1) * h
+        return sample_times_s(history, self.model.structure.macro_dt_s, duration_s)
 
     def integrate(self, p: np.ndarray, x0: np.ndarray, wind_ms: np.ndarray, wheel_loads0_n: np.ndarray,
                   keep_states: bool = False) -> tuple[np.ndarray, np.ndarray | None]:

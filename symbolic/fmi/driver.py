@@ -1,0 +1,139 @@
+"""Driving one FMU instance through time with FMPy: FMI 2.0 and 3.0, Model Exchange and Co-Simulation.
+
+The wind (or load) inputs are a function of time.  Model Exchange integrates with FMPy's CVode and sets the
+inputs inside every right-hand-side evaluation (interpolated, as crosswind's own march takes its loads),
+so the output interval adds no hold error; Co-Simulation holds each input over a communication step at the
+step's midpoint (second order in the step).  This module loads native code: call it only in a process that
+may die (``scenarios.execution.fmu_sandbox``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from fmpy import instantiate_fmu, read_model_description
+from fmpy.sundials import CVodeSolver
+
+from .description import FmuInfo
+
+Inputs = Callable[[float], np.ndarray]  # time [s] -> input values in the FMU's units
+
+
+def unpacked(info: FmuInfo) -> Path:
+    """The archive extracted once per process and FMU content (a private folder)."""
+    folder = Path(tempfile.gettempdir()) / f"crosswind-fmu-{os.getpid()}" / info.sha256[:24]
+    if not (folder / "modelDescription.xml").is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        with zipfile.ZipFile(info.path) as z:
+            z.extractall(folder)
+    return folder
+
+
+class FmuInstance:
+    """One instantiated FMU: parameters set, initialised, then ``advance`` to later times."""
+
+    def __init__(self, info: FmuInfo, kind: str, inputs: list[str], outputs: list[str], relative_tolerance: float,
+                 cs_substeps: int):
+        self.info, self.kind = info, kind
+        self.fmi3 = info.fmi_version.startswith("3")
+        self.md = read_model_description(str(unpacked(info) / "modelDescription.xml"), validate=False)
+        fmi_type = "ModelExchange" if kind == "model-exchange" else "CoSimulation"
+        self.fmu = instantiate_fmu(str(unpacked(info)), self.md, fmi_type)
+        self._in = [info.variables[n].value_reference for n in inputs]
+        self._out = [info.variables[n].value_reference for n in outputs]
+        self._set = self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal
+        self._get = self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal
+        self.rtol, self.cs_substeps = relative_tolerance, cs_substeps
+        self.inputs: Inputs | None = None
+        self.time_s = 0.0
+        self.solver = None
+
+    def set_values(self, values: dict[str, float]) -> None:
+        if values:
+            self._set([self.info.variables[n].value_reference for n in values], [float(v) for v in values.values()])
+
+    def outputs(self) -> np.ndarray:
+        return np.array(self._get(self._out), dtype=float)
+
+    def _apply(self, t_s: float) -> None:
+        self._set(self._in, [float(v) for v in self.inputs(t_s)])
+
+    def start(self, parameters: dict[str, float], inputs: Inputs) -> None:
+        """Parameters set, initialised at t = 0 with ``inputs``, ready to advance."""
+        self.inputs = inputs
+        self.set_values(parameters)
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=0.0)
+        else:
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+        self.set_values(parameters)
+        self._apply(0.0)
+        self.fmu.exitInitializationMode()
+        if self.kind == "model-exchange":
+            self._enter_continuous_time()
+
+    def _enter_continuous_time(self) -> None:
+        update = self.fmu.updateDiscreteStates if self.fmi3 else self.fmu.newDiscreteStates
+        needed = True
+        while needed:
+            needed, terminate, *_ = update()
+            if terminate:
+                raise RuntimeError("the FMU asked to terminate during its initial event update")
+        self.fmu.enterContinuousTimeMode()
+        def set_time(t):
+            self.fmu.setTime(t)
+            self._apply(t)
+
+        nx = self.md.numberOfContinuousStates
+        self.solver = CVodeSolver(nx=nx, nz=self.md.numberOfEventIndicators, get_x=self.fmu.getContinuousStates,
+                                  set_x=self.fmu.setContinuousStates,
+                                  get_dx=self.fmu.getContinuousStateDerivatives if self.fmi3 else
+                                  self.fmu.getDerivatives, get_z=self.fmu.getEventIndicators,
+                                  get_nominals=self.fmu.getNominalsOfContinuousStates, set_time=set_time,
+                                  input=_NoInput(), startTime=0.0, maxStep=0.01, relativeTolerance=self.rtol,
+                                  maxNumSteps=100_000)
+
+    def advance(self, t_end_s: float) -> None:
+        """From the current time to ``t_end_s``; the outputs are then those at ``t_end_s``."""
+        if self.kind == "model-exchange":
+            _, _, t = self.solver.step(self.time_s, t_end_s)
+            self.fmu.setTime(t)
+            self._apply(t)
+            if self.md.modelExchange.needsCompletedIntegratorStep:
+                _, terminate = self.fmu.completedIntegratorStep()
+                if terminate:
+                    raise RuntimeError(f"the FMU asked to terminate at t = {t:.3f} s")
+            self.time_s = t
+            return
+        h = (t_end_s - self.time_s) / self.cs_substeps
+        for k in range(self.cs_substeps):
+            t = self.time_s + k * h
+            self._apply(t + 0.5 * h)
+            result = self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            if self.fmi3 and result[1]:
+                raise RuntimeError(f"the FMU asked to terminate at t = {t:.3f} s")
+        self.time_s = t_end_s
+
+    def close(self) -> None:
+        for call in (self.fmu.terminate, self.fmu.freeInstance):
+            try:
+                call()
+            except Exception:  # noqa: BLE001 - an FMU that failed may refuse to terminate; free it anyway
+                pass
+        self.solver = None
+
+
+class _NoInput:
+    """CVode's root function applies an input object: ours are applied by ``set_time``."""
+
+    def apply(self, *args, **kwargs) -> None:
+        return None
+
+
+__all__ = ["FmuInstance", "Inputs", "unpacked"]

@@ -1,0 +1,46 @@
+"""What crosswind feeds an FMU: the wind at the train, or the aerodynamic loads it computes from the gust.
+
+Load inputs follow method.md §1 as the native model does (``symbolic.aero``'s relative wind, the table's C¹
+spline, ``conventions.AERO_LOAD_SIGN``), moved from the top of rail to the binding's reference height:
+M_x there = M_x + h·F_y (F_x is not an input, so M_y keeps its value).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from ..conventions import AERO_LOAD_COEFFICIENT, AERO_LOAD_SIGN, AERO_MOMENTS
+from ..parameters import Environment, OperatingPoint
+from .binding import LOAD_ROLES, LoadInputs
+from .vehicle import FmuVehicle
+
+
+def aero_loads(inputs: LoadInputs, env: Environment, op: OperatingPoint, wind_ms: np.ndarray) -> np.ndarray:
+    """The five loads (F_y, F_z, M_x, M_y, M_z) [N, N·m] at the binding's reference point, per wind sample."""
+    angle = math.radians(op.wind_angle_deg)
+    ax, ay = op.speed_ms + wind_ms * math.cos(angle), wind_ms * math.sin(angle)
+    q = 0.5 * env.air_density_kg_m3 * (ax * ax + ay * ay)
+    beta_deg = np.degrees(np.arctan2(ay, ax))
+    table = inputs.coefficients
+    out = {}
+    for load in LOAD_ROLES:
+        c = table.values_at(AERO_LOAD_COEFFICIENT[load], beta_deg)
+        scale = q * inputs.reference_area_m2 * (inputs.reference_length_m if load in AERO_MOMENTS else 1.0)
+        out[load] = AERO_LOAD_SIGN[load] * scale * c
+    out["M_x"] = out["M_x"] + inputs.height_m * out["F_y"]
+    return np.vstack([out[load] for load in LOAD_ROLES])
+
+
+def load_inputs(vehicle: FmuVehicle, env: Environment, op: OperatingPoint,
+                wind_ms: Callable[[float], np.ndarray]) -> Callable[[float], np.ndarray]:
+    """time [s] -> the FMU's input values in its own units, from the wind at the train ``wind_ms(t)``."""
+    b, f = vehicle.binding, vehicle.factors
+    names = list(b.inputs.roles().values())
+    scale = np.array([1.0 / f[n] for n in names])
+    if b.kind == "wind":
+        angle_rad = math.radians(op.wind_angle_deg)
+        return lambda t: np.array([float(wind_ms(t)[0]), angle_rad]) * scale
+    return lambda t: aero_loads(b.inputs, env, op, np.atleast_1d(wind_ms(t)))[:, 0] * scale

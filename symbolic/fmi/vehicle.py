@@ -1,0 +1,80 @@
+"""A vehicle delivered as an FMU, as the CWC jobs carry it to the workers (plain, picklable data)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..parameters import Vehicle
+from .binding import CROSSWIND_BINDING, Binding
+from .description import FmuInfo, FmuRefused, check_binding, read_fmu
+
+
+@dataclass(frozen=True)
+class SettleSettings:
+    """The FMU's own start: it runs under the mean wind until its wheel loads are steady.
+
+    Steady: over the last ``window_s`` no bogie's windward ΔQ/Q0 moved by more than ``tolerance`` (0.002 of
+    ΔQ/Q0 is about 0.05 m/s of CWC; the default is twenty times finer).  The mean wind is ramped in over
+    ``ramp_s`` (the standard's ramp and hold) so that the FMU is not kicked by a step.  Not steady after
+    ``time_limit_s`` of simulated time: the simulation fails, saying so.
+    """
+
+    tolerance: float = 1e-4
+    window_s: float = 1.0
+    ramp_s: float = 1.0
+    time_limit_s: float = 30.0
+    #: Co-Simulation: communication steps per output sample (the input is held over each at its midpoint)
+    cs_substeps: int = 10
+    #: Model Exchange: CVode's relative tolerance (the wind input is interpolated inside its steps)
+    relative_tolerance: float = 1e-8
+
+
+@dataclass(frozen=True)
+class FmuVehicle:
+    """``info`` and ``binding`` checked against each other; ``guess_vehicle`` gives the CWC search's first guess
+    (its quasi-static estimate): an FMU has no quasi-static model.  ``kind``: the interface used."""
+
+    name: str
+    info: FmuInfo
+    binding: Binding
+    kind: str
+    factors: dict[str, float] = field(compare=False)
+    guess_vehicle: Vehicle = field(repr=False)
+    settle: SettleSettings = SettleSettings()
+    #: the process an FMU simulation runs in (the application layer's sandbox); None: this one
+    runner: Callable | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def car_body_length_m(self) -> float:
+        if self.binding.car_body_length_m is not None:
+            return self.binding.car_body_length_m
+        v = self.info.variables.get("car_body.length_m")
+        if v is None or v.start is None:
+            raise FmuRefused(self.info.path, "car_body_length_m in the binding (the gust's length needs it) or a "
+                             "parameter car_body.length_m", "neither")
+        return float(v.start)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.info.sha256, self.binding, self.kind, self.settle))
+
+
+def load_fmu_vehicle(path: Path, binding: Binding | None, guess_vehicle: Vehicle, binding_file: str = "",
+                     kind: str | None = None, settle: SettleSettings = SettleSettings(),
+                     runner: Callable | None = None) -> FmuVehicle:
+    """The FMU at ``path`` with its binding (None: crosswind's own names), checked before anything runs."""
+    info = read_fmu(path)
+    binding = binding or CROSSWIND_BINDING
+    if binding is CROSSWIND_BINDING:
+        missing = [n for b in binding.bogies for n in (*b.windward, *b.leeward) if n not in info.variables]
+        if missing:
+            raise FmuRefused(info.path, "wheel-load outputs under crosswind's names (wheel_load_1_n ... "
+                             "wheel_load_8_n) or a binding file (--binding) naming its own",
+                             f"no {', '.join(missing[:2])}{' ...' if len(missing) > 2 else ''}")
+    factors = check_binding(info, binding, binding_file)
+    chosen = kind or ("co-simulation" if "co-simulation" in info.kinds else info.kinds[0])
+    if chosen not in info.kinds:
+        raise FmuRefused(info.path, f"a {chosen} interface", f"only {', '.join(info.kinds)}")
+    name = info.path.stem
+    return FmuVehicle(name, info, binding, chosen, factors, guess_vehicle, settle, runner)

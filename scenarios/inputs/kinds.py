@@ -6,6 +6,7 @@ from importlib import resources
 from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS
 from pydantic import TypeAdapter
 
+from .binding import BINDING_FILE
 from .calibration import CalibrationFile
 from .line_files import Climate, LineFile
 from .profiles import ProfileFile
@@ -16,7 +17,7 @@ from .scenario import Coefficients, Vehicle, wind_file_model
 MODELS = {"vehicle": Vehicle, "coefficients": Coefficients, "wind": wind_file_model(WIND_MODELS[DEFAULT_MODEL]),
           "grid": GridFile, "targets": TargetsFile, "run": RunFile, "calibration": CalibrationFile,
           "line": LineFile, "climate": Climate, "retained": Retained,
-          "profile": ProfileFile}
+          "profile": ProfileFile, "binding": BINDING_FILE}
 SCHEMA_KINDS: tuple[str, ...] = tuple(MODELS)
 #: where the package ships the schemas (one ``<kind>.schema.json`` each, equal to schema_text(kind))
 SCHEMAS = resources.files("crosswind.scenarios.inputs") / "schemas"

@@ -225,11 +225,17 @@ def _fields(model) -> dict:
     return {info.alias or name: info for name, info in model.model_fields.items()}
 
 
-def _model_at(model, loc):
-    for key in loc:
-        if isinstance(key, str) and model is not None and key in _fields(model):
-            model = next(_models(_fields(model)[key].annotation), None)
-    return model
+def _model_at(model, loc, want: str | None = None):
+    """The model holding the field at ``loc``; of a union's models, the one that has ``want`` (or the path on)."""
+    models = [model]
+    for key in [*loc, want]:
+        owner = next((m for m in models if m is not None and isinstance(key, str) and key in _fields(m)), None)
+        if owner is None:
+            continue
+        if key is want:
+            return owner
+        models = list(_models(_fields(owner)[key].annotation)) or [None]
+    return models[0]
 
 
 @cache
@@ -260,7 +266,7 @@ def validate(kind, data, file, **context):
         expected = f"one of the known fields ({', '.join(sorted(_fields(_model_at(model, loc[:-1]))))})"
         found = f"unknown key {loc[-1]!r}"
     elif problem == "missing":
-        block = next(_models(_fields(_model_at(model, loc[:-1]))[loc[-1]].annotation), None) if loc else None
+        block = next(_models(_fields(_model_at(model, loc[:-1], loc[-1]))[loc[-1]].annotation), None) if loc else None
         expected, found = (f"a '{loc[-1]}' block" if block else "this field") + " (required)", "nothing"
     else:
         expected = {"model_type": "a mapping of fields", "dict_type": "a mapping of fields", "list_type": "a list",

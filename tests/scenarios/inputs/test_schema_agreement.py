@@ -25,6 +25,7 @@ import yaml
 from crosswind.scenarios.inputs import (
     DATA,
     ScenarioError,
+    load_binding,
     load_calibration,
     load_climate,
     load_coefficients,
@@ -184,7 +185,7 @@ def _load(kind, path: Path, w):
     loaders = {"vehicle": load_vehicle, "coefficients": load_coefficients, "wind": load_wind, "grid": load_grid,
                "targets": lambda p: load_targets(p, w["grid"]), "run": load_run, "calibration": load_calibration,
                "line": lambda p: load_line(p, w["wind"], w["cant"]), "climate": lambda p: load_climate(p, w["wind"]),
-               "profile": load_profile, "retained": lambda p: read_screening(p, w["spec"])}
+               "profile": load_profile, "binding": load_binding, "retained": lambda p: read_screening(p, w["spec"])}
     return loaders[kind](path)
 
 

@@ -12,7 +12,7 @@ from crosswind.scenarios.inputs.kinds import SCHEMAS
 
 EMBEDDED = {"vehicle": "vehicles", "coefficients": "coefficients", "wind": "wind", "grid": "grids",
             "targets": "targets", "run": "runs", "calibration": "calibration", "line": "lines", "climate": "climates",
-            "profile": "profiles"}
+            "profile": "profiles", "binding": "bindings"}
 RETAINED = {"calibration": "x", "retained": ["C_Mx"], "fixed": [], "ranking": ["C_Mx"], "trajectories": 2,
             "levels": 4, "seed": 1, "model": "mbd", "simulations": 50, "no_equilibrium": 0, "point": "p",
             "figure": "mu_star.png", "date": "d",

@@ -20,6 +20,7 @@ from crosswind.optimise.probabilistic import ProbabilisticSettings
 from crosswind.optimise.risk import Threshold
 from crosswind.symbolic.arguments import InputError, choice, flag, found, number, seed, whole
 from crosswind.symbolic.contact_geometry import WheelsetOnTrack
+from crosswind.symbolic.fmi import FmuScenario
 
 from .inputs import Scenario
 from .runs.reference_check import DEFAULT_ADVERSARIES, DEFAULT_SEED
@@ -129,8 +130,13 @@ class Request:
         """Rules that tie fields together (none by default)."""
 
 
-def _scenario():
-    return arg(instance, Scenario, "a Scenario (cw.load_scenario(...)) or None", default=None, optional=True)
+def _scenario(fmu: bool = True):
+    """A scenario argument; ``fmu``: a vehicle FMU's scenario too (the exports take crosswind's own vehicles)."""
+    if not fmu:
+        return arg(instance, Scenario, "a Scenario of crosswind's own vehicle (cw.load_scenario(...)) or None",
+                   default=None, optional=True)
+    return arg(instance, (Scenario, FmuScenario), "a Scenario (cw.load_scenario(...)) or None", default=None,
+               optional=True)
 
 
 def _optional_path():
@@ -163,6 +169,8 @@ class SimulateRequest(Request):
     out: Path | None = _optional_path()
 
     def check(self) -> None:
+        if isinstance(self.scenario, FmuScenario) and self.model != "mbd":
+            raise InputError("model", "mbd with a vehicle FMU (it has no quasi-static model)", self.model)
         if self.out is not None and self.model == "quasi-static":
             raise InputError("out", "no output folder with model 'quasi-static' (only the multibody model has "
                                     "time series)", str(self.out))
@@ -310,14 +318,14 @@ def _command():
 
 @dataclass(frozen=True)
 class ExportCRequest(Request):
-    scenario: Scenario | None = _scenario()
+    scenario: Scenario | None = _scenario(fmu=False)
     out: Path = arg(path, default=Path("out/c-package"))
     command: str = _command()
 
 
 @dataclass(frozen=True)
 class ExportFmuRequest(Request):
-    scenario: Scenario | None = _scenario()
+    scenario: Scenario | None = _scenario(fmu=False)
     out: Path = arg(path, default=Path("out/vehicle.fmu"))
     speed_kmh: float = arg(number, "speed_kmh", default=300.0)
     wind_angle_deg: float = arg(number, "wind_angle_deg", default=90.0)

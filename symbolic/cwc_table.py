@@ -10,9 +10,11 @@ from dataclasses import dataclass
 from . import quasistatic
 from .batch import Completions
 from .cwc import critical_gust
+from .fmi.simulator import FmuSimulator
+from .fmi.vehicle import FmuVehicle
 from .grid import GridPoint, TargetSet
 from .parameters import Environment, Vehicle
-from .simulate import BeyondTable, SimulationSettings, cached_simulator
+from .simulate import BeyondTable, SimulationSettings, Unrepresentable, cached_simulator
 from .status import CwcStatus
 from .wind import WindModel
 
@@ -58,6 +60,7 @@ class CwcPoint:
     bogie: int
     status: CwcStatus
     wall_s: float = 0.0
+    reason: str = ""  # why a point has no CWC (a failed simulation, a refused point), in words
 
     @property
     def key(self) -> tuple[float, float, float]:
@@ -71,7 +74,8 @@ class CwcPoint:
 def quasi_static_guess_ms(job: CwcJob, point: GridPoint) -> float:
     """Critical gust of the quasi-static model with the gust peak as a steady wind."""
     op = point.operating_point(job.env.default_cant_m)
-    guess = quasistatic.critical_gust_ms(job.vehicle, job.env, op, gust_to_mean=1.0, upper_ms=job.bracket_top_ms)
+    vehicle = job.vehicle.guess_vehicle if isinstance(job.vehicle, FmuVehicle) else job.vehicle
+    guess = quasistatic.critical_gust_ms(vehicle, job.env, op, gust_to_mean=1.0, upper_ms=job.bracket_top_ms)
     return guess if guess is not None else 0.5 * job.bracket_top_ms
 
 
@@ -79,11 +83,14 @@ def solve_point(task: PointTask) -> CwcPoint:
     """The CWC of one grid point (runs in a worker)."""
     t0 = time.perf_counter()
     job = task.job
-    sim = cached_simulator(job.vehicle, job.env, job.wind, job.settings)
+    sim = simulator_for(job)
     op = task.point.operating_point(job.env.default_cant_m)
+    reasons = []
 
     def response(u):
         r = sim.simulate(op, u)
+        if r.reason:
+            reasons.append(r.reason)
         return r.max_dq_q0, r.bogie
 
     p = task.point
@@ -91,12 +98,21 @@ def solve_point(task: PointTask) -> CwcPoint:
     try:
         with sim.warm_starts():  # the search's neighbouring gusts start from each other's equilibria
             result = critical_gust(response, job.env.unloading_limit, guess, job.tolerance_ms, job.bracket_top_ms)
-    except BeyondTable:  # low speed, large wind angle: the table ends before the gust does
+    except (BeyondTable, Unrepresentable) as exc:  # the table ends before the gust does; an FMU's fixed point
+        status = CwcStatus.BEYOND_TABLE if isinstance(exc, BeyondTable) else CwcStatus.REFUSED
         return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, None, task.rcwc_ms, None, 0, 0,
-                        CwcStatus.BEYOND_TABLE, time.perf_counter() - t0)
+                        status, time.perf_counter() - t0, str(exc) if status == CwcStatus.REFUSED else "")
     margin = None if result.cwc_ms is None else result.cwc_ms - task.rcwc_ms
+    why = reasons[-1] if result.status == CwcStatus.FAILED and reasons else ""
     return CwcPoint(p.anc_ms2, p.wind_angle_deg, p.speed_kmh, p.mark, result.cwc_ms, task.rcwc_ms, margin,
-                    result.simulations, result.bogie, result.status, time.perf_counter() - t0)
+                    result.simulations, result.bogie, result.status, time.perf_counter() - t0, why)
+
+
+def simulator_for(job: CwcJob):
+    """The job's simulator: the compiled model's (cached per process), or an FMU's."""
+    if isinstance(job.vehicle, FmuVehicle):
+        return FmuSimulator(job.vehicle, job.env, job.wind, job.settings)
+    return cached_simulator(job.vehicle, job.env, job.wind, job.settings)
 
 
 def anchor(points: list[GridPoint]) -> GridPoint:

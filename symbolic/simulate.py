@@ -29,6 +29,10 @@ class OutOfRange(ValueError):
     """An operating point outside what the model or its data cover."""
 
 
+class Unrepresentable(OutOfRange):
+    """A point a vehicle model cannot be set to (an FMU without the speed or curve parameter): refused."""
+
+
 class BeyondTable(OutOfRange):
     """The relative wind's yaw angle passes the end of the coefficient table (the point is not assessed)."""
 

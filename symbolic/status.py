@@ -30,6 +30,8 @@ class CwcStatus(_Text):
     FAILED = "simulation failed"
     #: the relative wind's yaw angle passes the end of the coefficient table (line-risk surfaces)
     BEYOND_TABLE = "beyond the coefficient table"
+    #: a point the vehicle cannot be set to (an FMU without the speed or curve parameter): never computed
+    REFUSED = "refused"
 
 
 #: ΔQ/Q0 assigned to a point without equilibrium under the mean wind: total unloading (calibration.md §2)

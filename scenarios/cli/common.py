@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 from crosswind.optimise.log import LogMismatch
 from crosswind.symbolic.arguments import InputError, number
+from crosswind.symbolic.fmi import FmuRefused
 from crosswind.symbolic.parameters import OperatingPoint
 from crosswind.symbolic.simulate import OutOfRange
 
@@ -22,7 +23,7 @@ from ..outputs.results import ResumeMismatch
 #: exit 2, "error: ..."
 USAGE_ERRORS = (UsageError, OutOfRange, ResumeMismatch, LogMismatch)
 #: exit 2, "error in input file: ..."
-INPUT_ERRORS = (ScenarioError,)
+INPUT_ERRORS = (ScenarioError, FmuRefused)
 #: exit 1, the results so far kept
 RUN_FAILURES = (ClusterLost,)
 

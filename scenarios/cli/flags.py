@@ -15,7 +15,8 @@ from crosswind.symbolic.arguments import InputError, choice, number, seed, whole
 #: fewest bootstrap replicates of a 95 % interval: optimise.probabilistic.MIN_REPLICATES (this module imports
 #: only the standard library, so that --help stays fast)
 MIN_REPLICATES = 20
-VEHICLE_HELP = "vehicle YAML (default: embedded hs-baseline)"
+VEHICLE_HELP = ("vehicle YAML, or a vehicle FMU (FILE.fmu, FMI 2.0/3.0, Model Exchange or Co-Simulation; its "
+                "code runs in a separate process) (default: embedded hs-baseline)")
 WIND_HELP = "wind-model YAML (default: embedded en14067-6-reconstructed)"
 
 
@@ -92,6 +93,13 @@ def vehicle(p: argparse.ArgumentParser, what: str = VEHICLE_HELP, positional: bo
     p.add_argument("--vehicle", type=Path, default=None, help=what)
     if positional:
         p.add_argument("vehicle_positional", nargs="?", type=Path, metavar="VEHICLE", help=argparse.SUPPRESS)
+
+
+def binding(p: argparse.ArgumentParser) -> None:
+    """``--binding FILE``: which variable of a vehicle FMU fills which role (crosswind schema binding)."""
+    p.add_argument("--binding", type=Path, default=None,
+                   help="binding YAML of a vehicle FMU: its wind or load inputs, wheel-load outputs and parameters "
+                        "(default: crosswind's own names, as crosswind export fmu writes them)")
 
 
 def wind(p: argparse.ArgumentParser, what: str = WIND_HELP) -> None:

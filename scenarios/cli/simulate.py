@@ -25,6 +25,7 @@ def register(p: argparse.ArgumentParser) -> None:
                      "unloading ΔQ/Q0 per bogie (2 Hz filtered maximum). Without --vehicle the embedded baseline "
                      "'hs-baseline' is used. " + PROVENANCE_NOTE)
     flags.vehicle(p, positional=True)
+    flags.binding(p)
     flags.wind(p)
     flags.operating_point(p)
     p.add_argument("--gust-peak-ms", dest="gust_peak_ms", type=flags.quantity_text, default=None,
@@ -52,7 +53,7 @@ class SimulateRequest:
 def request(args) -> SimulateRequest:
     if args.gust_peak_ms is None:  # not argparse's required: the earlier spelling --gust-ms counts too
         raise UsageError("the following arguments are required: --gust-peak-ms")
-    scenario = api.load_scenario(vehicle_file(args), args.wind)
+    scenario = api.load_scenario(vehicle_file(args), args.wind, binding_file=args.binding)
     op = operating_point(args, scenario.env.default_cant_m)
     within("--gust-peak-ms", args.gust_peak_ms, "gust_peak_ms")
     if args.out is not None and args.model == "quasi-static":

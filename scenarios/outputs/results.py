@@ -27,7 +27,7 @@ from . import verified
 
 #: the columns of cwc.csv; ``cwc_unrounded_ms`` keeps full precision so that a resumed run is exact
 COLUMNS = ("anc_ms2", "wind_angle_deg", "speed_kmh", "mark", "cwc_ms", "rcwc_ms", "margin_ms", "simulations",
-           "bogie", "status", "wall_s", "cwc_unrounded_ms")
+           "bogie", "status", "wall_s", "reason", "cwc_unrounded_ms")
 KEY_PREFIX = "# crosswind-inputs "  # the first line of results files of earlier versions
 
 
@@ -80,7 +80,8 @@ def _parse(row: dict) -> CwcPoint | None:
                         speed_kmh=float(row["speed_kmh"]), mark=row["mark"], cwc_ms=cwc,
                         rcwc_ms=num("rcwc_ms"), margin_ms=num("margin_ms"),  # no target: a surface node
                         simulations=int(row["simulations"]), bogie=int(row["bogie"]),
-                        status=CwcStatus(row["status"]), wall_s=float(row.get("wall_s") or 0.0))
+                        status=CwcStatus(row["status"]), wall_s=float(row.get("wall_s") or 0.0),
+                        reason=row.get("reason") or "")
     except (KeyError, TypeError, ValueError):
         return None
 

@@ -7,7 +7,9 @@ holds the results).
 
 from .binding import CROSSWIND_BINDING, Binding, BogieLoads, LoadInputs, WindInputs
 from .description import FmuInfo, FmuRefused, read_fmu
-from .vehicle import FmuVehicle, SettleSettings
+from .scenario import FmuScenario
+from .simulator import FmuSimulator
+from .vehicle import FmuVehicle, SettleSettings, load_fmu_vehicle
 
-__all__ = ["CROSSWIND_BINDING", "Binding", "BogieLoads", "FmuInfo", "FmuRefused", "FmuVehicle", "LoadInputs",
-           "SettleSettings", "WindInputs", "read_fmu"]
+__all__ = ["CROSSWIND_BINDING", "Binding", "BogieLoads", "FmuInfo", "FmuRefused", "FmuScenario", "FmuSimulator", "FmuVehicle", "LoadInputs",
+           "SettleSettings", "WindInputs", "load_fmu_vehicle", "read_fmu"]

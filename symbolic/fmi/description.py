@@ -13,8 +13,6 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmpy import read_model_description
-
 from .binding import UNITS, Binding
 
 FMI_VERSIONS = ("2.0", "3.0")
@@ -60,6 +58,15 @@ class FmuInfo:
                 "FMU FMI version": self.fmi_version, "FMU kind": kind, "FMU sha256": self.sha256[:16]}
 
 
+def fmpy_module():
+    """FMPy, imported when an FMU is first used (it is an extra: ``pip install crosswind[fmi]``)."""
+    try:
+        import fmpy
+    except ImportError:
+        raise FmuRefused("crosswind", "FMPy to load an FMU (pip install fmpy)", "it is not installed") from None
+    return fmpy
+
+
 def platform_folder(fmi_version: str) -> str:
     """The binaries/ folder of this machine: FMI 2 names (linux64) or FMI 3 names (x86_64-linux)."""
     machine = {"AMD64": "x86_64", "arm64": "aarch64"}.get(platform.machine(), platform.machine())
@@ -94,7 +101,7 @@ def read_fmu(path: Path) -> FmuInfo:
     path = Path(path).resolve()
     names = _archive(path)
     try:
-        md = read_model_description(str(path), validate=False)
+        md = fmpy_module().read_model_description(str(path), validate=False)
     except Exception as exc:  # fmpy raises plain Exceptions for a malformed description
         raise FmuRefused(path, "a readable modelDescription.xml", f"{type(exc).__name__}: {exc}"[:200]) from None
     if md.fmiVersion not in FMI_VERSIONS:

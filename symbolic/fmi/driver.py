@@ -16,10 +16,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from fmpy import instantiate_fmu, read_model_description
-from fmpy.sundials import CVodeSolver
 
-from .description import FmuInfo
+from .description import FmuInfo, fmpy_module
 
 Inputs = Callable[[float], np.ndarray]  # time [s] -> input values in the FMU's units
 
@@ -41,9 +39,10 @@ class FmuInstance:
                  cs_substeps: int):
         self.info, self.kind = info, kind
         self.fmi3 = info.fmi_version.startswith("3")
-        self.md = read_model_description(str(unpacked(info) / "modelDescription.xml"), validate=False)
+        fmpy = fmpy_module()
+        self.md = fmpy.read_model_description(str(unpacked(info) / "modelDescription.xml"), validate=False)
         fmi_type = "ModelExchange" if kind == "model-exchange" else "CoSimulation"
-        self.fmu = instantiate_fmu(str(unpacked(info)), self.md, fmi_type)
+        self.fmu = fmpy.instantiate_fmu(str(unpacked(info)), self.md, fmi_type)
         self._in = [info.variables[n].value_reference for n in inputs]
         self._out = [info.variables[n].value_reference for n in outputs]
         self._set = self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal
@@ -86,6 +85,7 @@ class FmuInstance:
             if terminate:
                 raise RuntimeError("the FMU asked to terminate during its initial event update")
         self.fmu.enterContinuousTimeMode()
+        from fmpy.sundials import CVodeSolver  # CVode's library: loaded for Model Exchange FMUs only
         def set_time(t):
             self.fmu.setTime(t)
             self._apply(t)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..assessment import governing, lowpass
 from ..parameters import Environment, OperatingPoint
-from ..simulate import GustResult, OutOfRange, check_operating_point, sample_times_s
+from ..simulate import GustResult, Unrepresentable, check_operating_point, sample_times_s
 from ..status import SimulationStatus
 from ..wind import WindModel, evaluation_offsets_m
 from .binding import WHEELS_PER_OUTPUT
@@ -32,7 +32,7 @@ class NotSteady(RuntimeError):
 
 
 def representable(vehicle: FmuVehicle, op: OperatingPoint) -> None:
-    """OutOfRange, in one line, for a point the FMU cannot be set to (no parameter, another fixed point)."""
+    """Unrepresentable, in one line, for a point the FMU cannot be set to (no parameter, another fixed point)."""
     b, fixed = vehicle.binding, vehicle.binding.fixed
     for role, key, value, unit in (("train_speed", "speed_kmh", op.speed_kmh, "km/h"),
                                    ("anc", "anc_ms2", op.anc_ms2, "m/s²")):
@@ -40,7 +40,7 @@ def representable(vehicle: FmuVehicle, op: OperatingPoint) -> None:
             continue
         if key not in fixed or abs(fixed[key] - value) > 1e-6:
             built = f"built for {fixed[key]:g} {unit}" if key in fixed else "its binding states no fixed value"
-            raise OutOfRange(f"{vehicle.info.path.name} cannot be set to {key} {value:g} {unit}: it has no "
+            raise Unrepresentable(f"{vehicle.info.path.name} cannot be set to {key} {value:g} {unit}: it has no "
                              f"{role} parameter ({built})")
 
 

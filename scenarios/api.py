@@ -33,6 +33,7 @@ from .inputs import (
     DEFAULT_WHEEL,
     ProbabilisticSettings,
     Scenario,
+    is_fmu,
     load_calibration,
     load_grid,
     load_line,
@@ -137,21 +138,24 @@ def probabilistic_cwc_table(scenario: Scenario | None = None, points: str = "cal
 def cwc_file(run_file: Path | None = None, out: Path | None = None, points: str = "all",
              executor: Executor | None = None, resume: bool = False, report: bool | None = None,
              progress: bool = False, vehicle: Path | None = None, wind: Path | None = None,
-             settings: ProbabilisticSettings | None = None) -> CwcRun | ProbabilisticCwcRun:
-    """The CWC table of a run file; ``vehicle`` replaces its vehicle (which then keeps its own coefficients),
-    ``wind`` its wind.  A turbulent wind gives the probabilistic table (``settings`` replaces the run file's
-    ``probabilistic:`` block)."""
+             settings: ProbabilisticSettings | None = None, binding: Path | None = None
+             ) -> CwcRun | ProbabilisticCwcRun:
+    """The CWC table of a run file; ``vehicle`` replaces its vehicle (which then keeps its own coefficients;
+    a FILE.fmu is a vehicle FMU, ``binding`` mapping its variables), ``wind`` its wind.  A turbulent wind gives
+    the probabilistic table (``settings`` replaces the run file's ``probabilistic:`` block)."""
     run = load_run(run_file or DEFAULT_RUN)
     if vehicle is not None:  # its own coefficient table: the run file's override is for the run file's vehicle
         run = dataclasses.replace(run, vehicle=Path(vehicle).resolve(), coefficients=None)
     if wind is not None:
         run = dataclasses.replace(run, wind=Path(wind).resolve())
     out = run.output_dir if out is None else out
-    if load_scenario(run.vehicle, run.wind, run.coefficients).wind.stochastic:
+    if load_scenario(run.vehicle, run.wind, run.coefficients, binding).wind.stochastic:
+        if is_fmu(run.vehicle):
+            raise ValueError(f"a vehicle FMU is assessed in a deterministic gust; {run.wind} is turbulent")
         return probabilistic_run.run_probabilistic(run, out, points, executor, resume, progress, report, settings)
     if settings is not None:
         raise ValueError(f"probabilistic settings apply to a turbulent wind only; {run.wind} is deterministic")
-    return cwc_run.run_cwc(run, out, points, executor, resume, progress, report)
+    return cwc_run.run_cwc(run, out, points, executor, resume, progress, report, binding)
 
 
 @gated(requests.ScreenRequest)

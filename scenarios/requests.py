@@ -215,6 +215,7 @@ class CwcFileRequest(Request):
     vehicle: Path | None = _optional_path()
     wind: Path | None = _optional_path()
     settings: ProbabilisticSettings | None = arg(probabilistic, default=None, optional=True)
+    binding: Path | None = _optional_path()
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,7 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("run", nargs="?", type=Path, help="run YAML (default: embedded cwc-baseline)")
     flags.vehicle(p, "vehicle YAML replacing the run file's (it keeps its own coefficient table: the run file's "
                      "coefficients override does not apply to it)")
+    flags.binding(p)
     flags.wind(p, "wind-model YAML replacing the run file's; a turbulent one (model: turbulent, e.g. the embedded "
                   "turbulent-reconstructed.yaml) gives probabilistic CWCs: fragility curves per point, U_p with "
                   "bootstrap intervals, its gust equivalent beside the deterministic CWC of the same A, I_u, C")
@@ -59,6 +60,7 @@ class CwcRequest:
     report: bool | None  # None: the run file's choice
     wind: Path | None
     settings: ProbabilisticSettings | None  # None: a deterministic wind
+    binding: Path | None = None
 
 
 PROBABILISTIC_FLAGS = {"probability": "--probability", "realisations_per_point": "--realisations-per-point",
@@ -87,14 +89,14 @@ def request(args) -> CwcRequest:
     run_file = args.run or DEFAULT_RUN
     spec = load_run(run_file)
     return CwcRequest(run_file, spec.name, args.vehicle, args.points, args.out or spec.output_dir, args.resume,
-                      False if args.no_report else None, args.wind, probabilistic_settings(args, spec))
+                      False if args.no_report else None, args.wind, probabilistic_settings(args, spec), args.binding)
 
 
 def run(args) -> int:
     req = request(args)
     with claimed(req.out, command_line()), executor_for(args) as executor:
         result = api.cwc_file(req.run_file, req.out, req.points, executor, req.resume, req.report,
-                              progress_wanted(args), req.vehicle, req.wind, req.settings)
+                              progress_wanted(args), req.vehicle, req.wind, req.settings, req.binding)
         where = executor_name(executor)
     if isinstance(result, ProbabilisticCwcRun):
         show_probabilistic(result, req.name, where)

@@ -15,6 +15,7 @@ from crosswind.reports import figures
 from crosswind.reports.cwc_report import coefficients_figure, cwc_report, cwc_report_data, cwc_table_figure
 from crosswind.reports.latex import ReportFiles, build
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint, cwc_points
+from crosswind.symbolic.fmi import FmuScenario
 from crosswind.symbolic.grid import Grid, TargetSet
 
 from ..execution.executors import SerialExecutor, executor_name
@@ -109,14 +110,16 @@ def compute_table(job: CwcJob, points: list, targets: TargetSet, csv_path: Path 
 
 
 def run_cwc(run: RunSpec, out_dir: Path | None, which: str = "all", executor: Executor | None = None,
-            resume: bool = False, progress: bool = False, report: bool | None = None) -> CwcRun:
-    """The CWC table of a run file's vehicle at the ``which`` points of its grid, against its targets."""
-    scenario = load_scenario(run.vehicle, run.wind, run.coefficients)
+            resume: bool = False, progress: bool = False, report: bool | None = None,
+            binding: Path | None = None) -> CwcRun:
+    """The CWC table of a run file's vehicle (or vehicle FMU, with ``binding``) at the ``which`` points of its
+    grid, against its targets."""
+    scenario = load_scenario(run.vehicle, run.wind, run.coefficients, binding)
     grid = load_grid(run.grid)
     targets = load_targets(run.targets, grid)
+    files = run_files(run) + ([("binding file", str(binding))] if binding is not None else [])
     return cwc_table(scenario, grid, targets, which, out_dir, executor, resume, progress,
-                     run.report if report is None else report, run.tolerance_ms, run.bracket_top_ms, run.name,
-                     run_files(run))
+                     run.report if report is None else report, run.tolerance_ms, run.bracket_top_ms, run.name, files)
 
 
 @owns_output()
@@ -136,10 +139,13 @@ def cwc_table(scenario: Scenario, grid: Grid, targets: TargetSet, which: str = "
     csv_path = None if out_dir is None else Path(out_dir) / "cwc.csv"
     if out_dir is not None:
         clear_other_kind(Path(out_dir), PROBABILISTIC_ONLY, "deterministic CWC")
+        if isinstance(scenario, FmuScenario):
+            clear_other_kind(Path(out_dir), DETERMINISTIC_ONLY, "vehicle FMU's")
     ordered, computed = compute_table(job, points, targets, csv_path, executor, resume, progress)
     wall = time.perf_counter() - t0
-    figs = {} if out_dir is None else {"cwc": cwc_table_figure(scenario.vehicle.name, rows_of(ordered), Path(out_dir)),
-                                       "coefficients": coefficient_figure(scenario, Path(out_dir))}
+    figs = {} if out_dir is None else {"cwc": cwc_table_figure(scenario.vehicle.name, rows_of(ordered), Path(out_dir))}
+    if out_dir is not None and not isinstance(scenario, FmuScenario):  # an FMU's aerodynamics are its own
+        figs["coefficients"] = coefficient_figure(scenario, Path(out_dir))
     result = CwcRun(ordered, csv_path, figs, None, wall, sum(p.simulations for p in ordered), computed,
                     f"{targets.name} ({targets.provenance.status})", scenario.vehicle.name)
     if out_dir is not None and report:

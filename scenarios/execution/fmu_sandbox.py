@@ -22,6 +22,8 @@ from crosswind.symbolic.simulate import GustResult
 
 #: wall-clock seconds one simulation (settling and gust) may take before its process is stopped
 DEFAULT_TIME_LIMIT_S = 300.0
+#: wall-clock seconds a new FMU process may take to start (imports), before any simulation is timed
+START_LIMIT_S = 120.0
 
 
 def _death(code: int | None) -> str:
@@ -58,6 +60,8 @@ class FmuSandbox:
             self._process.start()
             child.close()
             self._conn = parent
+            if not parent.poll(START_LIMIT_S) or parent.recv() != "ready":
+                raise OSError(f"the FMU process did not start within {START_LIMIT_S:g} s")
         return self._conn
 
     def close(self) -> None:

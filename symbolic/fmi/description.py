@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import platform
 import sys
+import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,8 +92,15 @@ def _archive(path: Path) -> list[str]:
         raise FmuRefused(path, "an FMU (a zip archive)", "a file that is not a zip archive")
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
-    if "modelDescription.xml" not in names:
-        raise FmuRefused(path, "modelDescription.xml at the top of the archive", "none")
+        if "modelDescription.xml" not in names:
+            raise FmuRefused(path, "modelDescription.xml at the top of the archive", "none")
+        text = z.read("modelDescription.xml")
+    try:  # the version first: FMPy reads other versions' descriptions differently, or not at all
+        version = ET.fromstring(text).get("fmiVersion")
+    except ET.ParseError as exc:
+        raise FmuRefused(path, "a well-formed modelDescription.xml", f"XML error: {exc}") from None
+    if version not in FMI_VERSIONS:
+        raise FmuRefused(path, f"FMI {' or '.join(FMI_VERSIONS)}", f"FMI {version}")
     return names
 
 

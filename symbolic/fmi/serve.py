@@ -14,6 +14,7 @@ from .gust import simulate_gust
 def serve(conn, parent_pid: int) -> None:
     """Answer ``(vehicle, args)`` requests with ``simulate_gust(vehicle, *args)`` until None or the pipe ends."""
     worker_start(parent_pid)  # dies with the parent, ignores the terminal's Ctrl-C
+    conn.send("ready")  # the time limit of a simulation starts after the process has started
     while True:
         try:
             request = conn.recv()

@@ -1,0 +1,167 @@
+"""Importing a vehicle FMU (issue 26): refusals before anything runs, the drive, the failures of a bad FMU.
+
+The toy FMU (tests/fmi/toy_fmu.c, FMI 2.0 Co-Simulation, quasi-static) runs in milliseconds; crosswind's own
+FMU (FMI 3.0 Model Exchange) is built once per machine and code version (tests/fmi/toys.py).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from crosswind.scenarios.execution.fmu_sandbox import FmuSandbox
+from crosswind.scenarios.inputs import DATA, load_binding
+from crosswind.symbolic import OperatingPoint
+from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point
+from crosswind.symbolic.fmi import FmuRefused, load_fmu_vehicle
+from crosswind.symbolic.fmi.gust import simulate_gust
+from crosswind.symbolic.grid import GridPoint
+from crosswind.symbolic.simulate import Unrepresentable, sample_times_s
+from crosswind.symbolic.status import CwcStatus
+
+from tests.fmi.toys import OUTPUTS, crosswind_fmu, edited, renamed_xml, toy_fmu
+
+pytest.importorskip("fmpy", reason="fmpy is needed to import an FMU")
+OP = OperatingPoint.from_kmh(300, 90)
+own = DATA / "bindings" / "crosswind.yaml"
+
+
+@pytest.fixture(scope="module")
+def toys(tmp_path_factory):
+    return tmp_path_factory.mktemp("toys")
+
+
+@pytest.fixture(scope="session")
+def own_fmu():
+    return crosswind_fmu(Path(os.environ["CROSSWIND_CACHE"]))
+
+
+def _vehicle(path, scenario, binding=None, **kw):
+    return load_fmu_vehicle(path, binding, scenario.vehicle, **kw)
+
+
+def _refusal(path, scenario, binding=None) -> str:
+    with pytest.raises(FmuRefused) as caught:
+        _vehicle(path, scenario, binding)
+    text = str(caught.value)
+    assert len(text.splitlines()) == 1
+    return text
+
+
+def test_bad_archives_are_refused_in_one_line(toys, scenario):
+    text = toys / "text.fmu"
+    text.write_text("not an archive")
+    assert "expected an FMU (a zip archive), found a file that is not a zip archive" in _refusal(text, scenario)
+    bare = edited(toy_fmu(toys), toys / "bare.fmu", drop=("modelDescription.xml",))
+    assert "expected modelDescription.xml at the top of the archive, found none" in _refusal(bare, scenario)
+    old = edited(toy_fmu(toys), toys / "fmi1.fmu", lambda x: x.replace('fmiVersion="2.0"', 'fmiVersion="1.0"'))
+    assert "expected FMI 2.0 or 3.0, found FMI 1.0" in _refusal(old, scenario)
+    nobin = edited(toy_fmu(toys), toys / "nobin.fmu", drop=("binaries/",))
+    assert "expected a binary for this platform (binaries/linux64/toy.so), found none" in _refusal(nobin, scenario)
+
+
+def test_wrong_interfaces_are_refused_naming_the_variable(toys, scenario, tmp_path):
+    blind = edited(toy_fmu(toys), toys / "blind.fmu", lambda x: renamed_xml(x, "other_", OUTPUTS))
+    assert "wheel-load outputs under crosswind's names" in _refusal(blind, scenario)
+    grams = edited(toy_fmu(toys), toys / "grams.fmu", lambda x: x.replace(
+        'name="wheel_load_2_n" valueReference="3" causality="output" variability="continuous" initial="calculated">'
+        '<Real unit="N"', 'name="wheel_load_2_n" valueReference="3" causality="output" variability="continuous" '
+        'initial="calculated"><Real unit="kg"'))
+    assert "variable 'wheel_load_2_n' (outputs.bogies[0].windward[0]) in N or kN, found unit 'kg'" in \
+        _refusal(grams, scenario)
+    binding_file = tmp_path / "binding.yaml"
+    binding_file.write_text(own.read_text().replace("wind_speed: wind_speed_ms", "wind_speed: wind_ms"))
+    with pytest.raises(FmuRefused, match=r"binding.yaml: inputs.wind_speed: expected a variable of toy-none.fmu, "
+                                         r"found 'wind_ms', which it does not have"):
+        load_fmu_vehicle(toy_fmu(toys), load_binding(binding_file), scenario.vehicle, str(binding_file))
+
+
+def _toy_peak(wind, gust_peak_ms: float, h_s: float = 0.01, substeps: int = 10) -> float:
+    """The toy's own arithmetic (toy_fmu.c) on the gust grid: s += (A·u² - s)(1 - exp(-dt/τ)), u at midpoints."""
+    history = wind.history(gust_peak_ms, OP.speed_ms, 20.0)
+    t = sample_times_s(history, h_s)
+    u = history.wind_ms(t, np.zeros(1))
+    s = 0.00144 * history.equilibrium_wind_ms ** 2
+    peak, dt = s, h_s / substeps
+    for k in range(len(t) - 1):
+        for j in range(substeps):
+            mid = float(np.interp(t[k] + (j + 0.5) * dt, t, u))
+            s += (0.00144 * mid * mid - s) * (1.0 - math.exp(-dt / 0.1))
+        peak = max(peak, s)
+    return peak
+
+
+def test_a_toy_co_simulation_fmu_is_driven_as_its_own_arithmetic_says(toys, scenario):
+    """FMI 2.0 Co-Simulation: unfiltered, the assessed peak is the toy's own lagged A·û² on crosswind's gust grid
+    (the settling, the alignment of the gust and the midpoint inputs all enter); filtered, the CWC search runs."""
+    vehicle = _vehicle(toy_fmu(toys), scenario)
+    raw = simulate_gust(vehicle, dataclasses.replace(scenario.env, filter_hz=None), scenario.wind, OP, 25.0)
+    assert raw.status == "ok" and raw.max_dq_q0 == pytest.approx(_toy_peak(scenario.wind, 25.0), abs=1e-9)
+    job = CwcJob(vehicle, scenario.env, scenario.wind)
+    found = solve_point(PointTask(job, GridPoint(0.0, 90.0, 300.0, "C*"), 30.0, 24.0))
+    assert found.status == CwcStatus.OK and found.simulations <= 6 and 25.5 < found.cwc_ms < 26.5, found
+
+
+@pytest.mark.parametrize("fault, words", [("nan", "returned non-finite wheel loads at t = 1.26 s of the gust"),
+                                          ("error", "fmi2DoStep failed with status 3")])
+def test_a_failing_fmu_fails_the_simulation_with_its_reason(toys, scenario, fault, words):
+    r = simulate_gust(_vehicle(toy_fmu(toys, fault), scenario), scenario.env, scenario.wind, OP, 25.0)
+    assert r.status == "failed" and math.isnan(r.max_dq_q0) and words in r.reason, r.reason
+
+
+@pytest.mark.parametrize("fault, words", [("segv", "died during the simulation (signal 11, SIGSEGV)"),
+                                          ("hang", "no result within the time limit of 2 s per simulation")])
+def test_a_crashing_or_hanging_fmu_costs_one_simulation_not_the_process(toys, scenario, fault, words):
+    vehicle = _vehicle(toy_fmu(toys, fault), scenario, runner=FmuSandbox(time_limit_s=2.0))
+    r = vehicle.runner(vehicle, scenario.env, scenario.wind, OP, 25.0, 0.01, 1)
+    assert r.status == "failed" and words in r.reason, r.reason
+    if fault == "segv":  # the next simulation gets a new process
+        good = dataclasses.replace(vehicle, info=_vehicle(toy_fmu(toys), scenario).info)
+        assert vehicle.runner(good, scenario.env, scenario.wind, OP, 25.0, 0.01, 1).status == "ok"
+
+
+def test_points_an_fmu_cannot_be_set_to_are_refused(toys, scenario, tmp_path):
+    binding_file = tmp_path / "fixed.yaml"
+    text = own.read_text().split("parameters:")[0] + "fixed:\n  speed_kmh: 300\n  anc_ms2: 0\n"
+    binding_file.write_text(text)
+    vehicle = _vehicle(toy_fmu(toys), scenario, load_binding(binding_file))
+    job = CwcJob(vehicle, scenario.env, scenario.wind)
+    refused = solve_point(PointTask(job, GridPoint(0.5, 90.0, 250.0, "C*"), 30.0, 24.0))
+    assert refused.status == CwcStatus.REFUSED and refused.simulations == 0
+    assert refused.reason == "toy-none.fmu cannot be set to speed_kmh 250 km/h: it has no train_speed parameter " \
+                             "(built for 300 km/h)"
+    with pytest.raises(Unrepresentable, match="anc_ms2 0.5"):
+        simulate_gust(vehicle, scenario.env, scenario.wind, OperatingPoint.from_kmh(300, 90, 0.5), 25.0)
+
+
+def test_crosswind_own_fmu_round_trips_a_calibration_point(own_fmu, scenario):
+    """Model Exchange, FMI 3.0: the CWC at 0.5 m/s², 90°, 280 km/h within 0.05 m/s of the native one (seen:
+    over all 16 calibration points at most 0.0013 m/s, benchmarks/b12_fmu.py)."""
+    point = GridPoint(0.5, 90.0, 280.0, "C*")
+    native_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings)
+    fmu_job = dataclasses.replace(native_job, vehicle=_vehicle(own_fmu, scenario))
+    native = solve_point(PointTask(native_job, point, 30.0, math.nan, 1.0))
+    fmu = solve_point(PointTask(fmu_job, point, 30.0, math.nan, 1.0))
+    assert fmu.status == native.status == CwcStatus.OK
+    assert abs(fmu.cwc_ms - native.cwc_ms) <= 0.05, (fmu.cwc_ms, native.cwc_ms)
+
+
+def test_a_binding_that_renames_every_variable_drives_the_same_fmu(own_fmu, scenario, tmp_path):
+    names = ("wind_speed_ms", "wind_angle_rad", *OUTPUTS, "op.speed_ms", "op.anc_ms2", "op.cant_m")
+    renamed = edited(own_fmu, tmp_path / "renamed.fmu", lambda x: renamed_xml(x, "veh_", names))
+    text = own.read_text()
+    for n in names:
+        text = text.replace(f" {n}", f" veh_{n.replace('.', '_')}").replace(f"[{n}", f"[veh_{n}")
+    (tmp_path / "renamed.yaml").write_text(text.replace("name: crosswind", "name: renamed"))
+    binding = load_binding(tmp_path / "renamed.yaml")
+    assert not set(names) & {v for v, _ in binding.roles().values()}
+    length = {"car_body_length_m": 20.48}
+    vehicle = _vehicle(renamed, scenario, dataclasses.replace(binding, **length))
+    op = OperatingPoint.from_kmh(250, 90, 0.5, scenario.env.default_cant_m)
+    a = simulate_gust(vehicle, scenario.env, scenario.wind, op, 28.0)
+    b = simulate_gust(_vehicle(own_fmu, scenario), scenario.env, scenario.wind, op, 28.0)
+    assert a.status == "ok" and a.max_dq_q0 == b.max_dq_q0

@@ -60,6 +60,7 @@ bench: setup
 	$(PY) benchmarks/b9_probabilistic_cwc.py --dask --split
 	$(PY) benchmarks/b10_fragility_risk.py
 	$(PY) benchmarks/b11_adversary.py
+	$(PY) benchmarks/b12_fmu.py
 
 # every benchmark's quick mode (tiny grids and budgets, the same code path): what the suite runs
 bench-quick: setup

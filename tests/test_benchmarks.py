@@ -27,6 +27,7 @@ QUICK = {
     "b9_probabilistic_cwc": (["--split"], {"benchmark", "simulations", "widest_half_width_ms", "rows", "split"}),
     "b10_fragility_risk": ([], {"benchmark", "cold_s", "warm_s", "resumed_csv_equal", "nodes_with_curves"}),
     "b11_adversary": ([], {"benchmark", "wall_s", "outcome", "rounds"}),
+    "b12_fmu": ([], {"benchmark", "points", "max_abs_diff_ms", "within_target", "fmu_s_per_sim", "gust"}),
 }
 
 
@@ -50,6 +51,8 @@ def test_the_quick_mode_runs_and_ends_with_its_json_line(name, tmp_path):
     assert keys <= set(summary), keys - set(summary)
     if name == "b2_cwc_table":  # one worker and two give the same CWCs bit for bit (each point is a pure function)
         assert summary["same_cwcs"] is True
+    if name == "b12_fmu":  # crosswind's own FMU: the native CWC within 0.05 m/s
+        assert summary["within_target"] is True
     if name == "b10_fragility_risk":  # the rerun reads every node back: the same risk.csv
         assert summary["resumed_csv_equal"] is True
     if name == "b11_adversary":  # one whole robust round: the whole-table reference, a search that stays compliant

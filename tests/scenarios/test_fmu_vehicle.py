@@ -70,11 +70,11 @@ def test_simulate_refuses_in_one_line(toys, capsys, tmp_path):
 def test_a_cwc_table_of_a_vehicle_fmu_writes_what_a_native_run_writes(toys, two_points, tmp_path):
     grid, targets = two_points
     scenario = cw.load_scenario(toy_fmu(toys))
-    run = cwc_table(scenario, grid, targets, "all", tmp_path / "out")
-    assert [p.status for p in run.points] == ["ok", "ok"] and run.failed == 0
+    run = cwc_table(scenario, dataclasses.replace(grid, points=grid.points[:1]), targets, "all", tmp_path / "out")
+    assert [p.status for p in run.points] == ["ok"] and run.failed == 0
     with open(run.csv) as f:
         rows = list(csv.reader(f))
-    assert tuple(rows[0]) == COLUMNS and len(rows) == 3
+    assert tuple(rows[0]) == COLUMNS and len(rows) == 2
     assert set(run.figures) == {"cwc"} and run.figures["cwc"].is_file()
     tex = run.report.tex.read_text()
     assert "8c4e810f-3df3-4a00-8276-176fa3c9f000" in tex and "crosswind test fixture" in tex

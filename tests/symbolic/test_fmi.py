@@ -1,7 +1,8 @@
 """Importing a vehicle FMU (issue 26): refusals before anything runs, the drive, the failures of a bad FMU.
 
 The toy FMU (tests/fmi/toy_fmu.c, FMI 2.0 Co-Simulation, quasi-static) runs in milliseconds; crosswind's own
-FMU (FMI 3.0 Model Exchange) is built once per machine and code version (tests/fmi/toys.py).
+FMU (FMI 3.0 Model Exchange) is built once per machine and code version (tests/fmi/toys.py).  Its round trip
+(a calibration point's CWC within 0.05 m/s of the native one) is B12's quick mode, which the suite runs.
 """
 
 from __future__ import annotations
@@ -114,9 +115,9 @@ def test_a_failing_fmu_fails_the_simulation_with_its_reason(toys, scenario, faul
 
 
 @pytest.mark.parametrize("fault, words", [("segv", "died during the simulation (signal 11, SIGSEGV)"),
-                                          ("hang", "no result within the time limit of 2 s per simulation")])
+                                          ("hang", "no result within the time limit of 1.5 s per simulation")])
 def test_a_crashing_or_hanging_fmu_costs_one_simulation_not_the_process(toys, scenario, fault, words):
-    vehicle = _vehicle(toy_fmu(toys, fault), scenario, runner=FmuSandbox(time_limit_s=2.0))
+    vehicle = _vehicle(toy_fmu(toys, fault), scenario, runner=FmuSandbox(time_limit_s=1.5))
     r = vehicle.runner(vehicle, scenario.env, scenario.wind, OP, 25.0, 0.01, 1)
     assert r.status == "failed" and words in r.reason, r.reason
     if fault == "segv":  # the next simulation gets a new process
@@ -136,18 +137,6 @@ def test_points_an_fmu_cannot_be_set_to_are_refused(toys, scenario, tmp_path):
                              "(built for 300 km/h)"
     with pytest.raises(Unrepresentable, match="anc_ms2 0.5"):
         simulate_gust(vehicle, scenario.env, scenario.wind, OperatingPoint.from_kmh(300, 90, 0.5), 25.0)
-
-
-def test_crosswind_own_fmu_round_trips_a_calibration_point(own_fmu, scenario):
-    """Model Exchange, FMI 3.0: the CWC at 0.5 m/s², 90°, 280 km/h within 0.05 m/s of the native one (seen:
-    over all 16 calibration points at most 0.0013 m/s, benchmarks/b12_fmu.py)."""
-    point = GridPoint(0.5, 90.0, 280.0, "C*")
-    native_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings)
-    fmu_job = dataclasses.replace(native_job, vehicle=_vehicle(own_fmu, scenario))
-    native = solve_point(PointTask(native_job, point, 30.0, math.nan, 1.0))
-    fmu = solve_point(PointTask(fmu_job, point, 30.0, math.nan, 1.0))
-    assert fmu.status == native.status == CwcStatus.OK
-    assert abs(fmu.cwc_ms - native.cwc_ms) <= 0.05, (fmu.cwc_ms, native.cwc_ms)
 
 
 def test_a_binding_that_renames_every_variable_drives_the_same_fmu(own_fmu, scenario, tmp_path):

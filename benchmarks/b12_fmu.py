@@ -1,0 +1,131 @@
+"""B12 — a vehicle FMU against the native model: crosswind's own Model Exchange FMU (FMI 3.0, wind inputs) at the
+16 calibration points, CWC by CWC, with the time per simulation and FMPy's per-step overhead apart from the
+model's own time (issue 26).
+
+Both run serially in this process (the FMU without its sandbox, so the IPC is not timed; the sandbox adds
+one pipe round trip per simulation).  The model's own time is the derivative calls the CVode integration
+made, timed directly on the FMU's C function; the rest of an FMU simulation is FMPy, CVode and Python.
+Prints a table, then one JSON line (the last line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import json
+import math
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # the tests' cached build of the FMU
+
+from crosswind.scenarios.inputs import load_grid, load_run, load_scenario, load_targets  # noqa: E402
+from crosswind.symbolic import OperatingPoint  # noqa: E402
+from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point  # noqa: E402
+from crosswind.symbolic.fmi import driver as fmu_driver  # noqa: E402
+from crosswind.symbolic.fmi import load_fmu_vehicle  # noqa: E402
+from crosswind.symbolic.fmi.gust import simulate_gust  # noqa: E402
+
+from tests.fmi.toys import crosswind_fmu  # noqa: E402
+
+TARGET = 0.05  # m/s: the round trip's CWC agreement (issue 26)
+
+
+def _table(native_job, fmu_job, points, targets):
+    rows = []
+    for p in points:
+        out = {}
+        for kind, job in (("native", native_job), ("fmu", fmu_job)):
+            t0 = time.perf_counter()
+            r = solve_point(PointTask(job, p, targets.target(p), math.nan, 1.0))
+            out[kind] = (r, time.perf_counter() - t0)
+        (n, tn), (f, tf) = out["native"], out["fmu"]
+        diff = abs(f.cwc_ms - n.cwc_ms) if f.cwc_ms is not None and n.cwc_ms is not None else None
+        rows.append({"point": [p.anc_ms2, p.wind_angle_deg, p.speed_kmh], "native_cwc_ms": n.cwc_ms,
+                     "fmu_cwc_ms": f.cwc_ms, "abs_diff_ms": diff, "native_sims": n.simulations,
+                     "fmu_sims": f.simulations, "native_s": tn, "fmu_s": tf})
+    return rows
+
+
+def _overhead(vehicle, scenario):
+    """One gust at 300 km/h, 90°, 30 m/s: wall time, derivative calls and their time in the model's own C."""
+    calls = {"n": 0}
+    original = fmu_driver.FmuInstance._enter_continuous_time
+
+    def counting(self):
+        original(self)
+        get_dx = self.solver.get_dx
+
+        def counted(dx, nx):
+            calls["n"] += 1
+            return get_dx(dx, nx)
+
+        self.solver.get_dx = counted
+        calls["fmu"] = self.fmu
+
+    fmu_driver.FmuInstance._enter_continuous_time = counting
+    try:
+        t0 = time.perf_counter()
+        simulate_gust(vehicle, scenario.env, scenario.wind, OperatingPoint.from_kmh(300, 90), 30.0)
+        wall = time.perf_counter() - t0
+    finally:
+        fmu_driver.FmuInstance._enter_continuous_time = original
+    run = fmu_driver.FmuInstance(vehicle.info, vehicle.kind, ["wind_speed_ms", "wind_angle_rad"], [], 1e-8, 1)
+    run.start({}, lambda t: [0.0, math.pi / 2])
+    nx = run.md.numberOfContinuousStates
+    x, dx = (ctypes.c_double * nx)(), (ctypes.c_double * nx)()
+    run.fmu.fmi3GetContinuousStates(run.fmu.component, x, nx)
+    set_x, get_dx = run.fmu.fmi3SetContinuousStates, run.fmu.fmi3GetContinuousStateDerivatives
+    n = 2000
+    t0 = time.perf_counter()
+    for k in range(n):  # new states each call, as CVode's: the FMU may cache derivatives of unchanged states
+        x[0] += 1e-12 * (1 if k % 2 else -1)
+        set_x(run.fmu.component, x, nx)
+        get_dx(run.fmu.component, dx, nx)
+    per_call = (time.perf_counter() - t0) / n
+    run.close()
+    return {"wall_s": wall, "rhs_calls": calls["n"], "model_s": calls["n"] * per_call,
+            "overhead_s": wall - calls["n"] * per_call, "model_us_per_call": per_call * 1e6}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="one calibration point (the suite's smoke run)")
+    args = ap.parse_args()
+    scenario = load_scenario()
+    cache = Path(os.environ.get("CROSSWIND_CACHE", Path(tempfile.gettempdir()) / "crosswind-test-cache"))
+    vehicle = load_fmu_vehicle(crosswind_fmu(cache), None, scenario.vehicle)
+    run = load_run()
+    grid = load_grid(run.grid)
+    targets = load_targets(run.targets, grid)
+    points = grid.select("calibration")[:1 if args.quick else None]
+    native_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings)
+    fmu_job = CwcJob(vehicle, scenario.env, scenario.wind, scenario.settings)
+    rows = _table(native_job, fmu_job, points, targets)
+    cost = _overhead(vehicle, scenario)
+    per_sim = {k: sum(r[f"{k}_s"] for r in rows) / max(sum(r[f"{k}_sims"] for r in rows), 1)
+               for k in ("native", "fmu")}
+    diffs = [r["abs_diff_ms"] for r in rows if r["abs_diff_ms"] is not None]
+    print(f"B12 — crosswind's own FMU ({vehicle.info.fmi_version} {vehicle.kind}) against the native model")
+    for r in rows:
+        a, b, v = r["point"]
+        print(f"  a_nc {a:g} β_w {b:g}° {v:g} km/h: native {r['native_cwc_ms']:.4f} m/s ({r['native_sims']} sims, "
+              f"{r['native_s']:.2f} s)  FMU {r['fmu_cwc_ms']:.4f} m/s ({r['fmu_sims']} sims, {r['fmu_s']:.2f} s)  "
+              f"|Δ| {r['abs_diff_ms']:.4f} m/s")
+    print(f"  per simulation: native {per_sim['native']:.3f} s, FMU {per_sim['fmu']:.3f} s "
+          f"({per_sim['fmu'] / per_sim['native']:.1f}×); max |ΔCWC| {max(diffs):.4f} m/s (target {TARGET:g})")
+    print(f"  one FMU gust: {cost['wall_s']:.3f} s, {cost['rhs_calls']} derivative calls, model's own time "
+          f"{cost['model_s']:.3f} s ({cost['model_us_per_call']:.1f} µs a call), FMPy/CVode/Python "
+          f"{cost['overhead_s']:.3f} s")
+    print(json.dumps({"benchmark": "B12", "points": len(rows), "rows": rows, "max_abs_diff_ms": max(diffs),
+                      "within_target": max(diffs) <= TARGET, "native_s_per_sim": per_sim["native"],
+                      "fmu_s_per_sim": per_sim["fmu"], "ratio": per_sim["fmu"] / per_sim["native"],
+                      "median_fmu_s": statistics.median(r["fmu_s"] for r in rows), "gust": cost}))
+
+
+if __name__ == "__main__":
+    main()

@@ -9,6 +9,7 @@ a train-speed or curve parameter represents only the point it was built for, and
 
 from __future__ import annotations
 
+import pickle
 from dataclasses import dataclass, field
 
 from ..parameters import AeroCoefficients
@@ -96,9 +97,8 @@ class Binding:
             out[f"parameters.{role}"] = (name, PARAMETER_ROLES[role])
         return out
 
-    def __hash__(self) -> int:  # the parameters mapping: hash what it holds
-        return hash((self.name, self.inputs, self.bogies, self.per, tuple(sorted(self.parameters.items())),
-                     self.car_body_length_m, self.static_wheel_load_n, tuple(sorted(self.fixed.items()))))
+    def __hash__(self) -> int:  # mappings inside (parameters, a coefficient table): hash what they hold
+        return hash(pickle.dumps(self))
 
 
 #: crosswind's own FMU (``crosswind export fmu``): an FMU using these names needs no binding file

@@ -121,7 +121,7 @@ def static_wheel_load_n(vehicle: FmuVehicle, env: Environment, h_s: float) -> fl
         run = Run(vehicle, env)
         try:
             op = OperatingPoint(float(vehicle.binding.fixed.get("speed_kmh", 300.0)) / 3.6, 90.0)
-            still = load_inputs(vehicle, env, op, lambda t: np.zeros_like(np.atleast_1d(t)))
+            still = load_inputs(vehicle, env, op, lambda t: np.zeros_like(np.atleast_1d(t)), 1.0)
             params = {n: v for n, v in parameters_si(vehicle, op, env.gravity_ms2).items()
                       if n != b.parameters.get("train_speed")}
             run.fmu.start(params, still)
@@ -170,7 +170,8 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
 
     run = Run(vehicle, env)
     try:
-        run.fmu.start(parameters_si(vehicle, op, env.gravity_ms2), load_inputs(vehicle, env, op, wind_ms))
+        feed = load_inputs(vehicle, env, op, wind_ms, float(max(np.max(gust), mean)))
+        run.fmu.start(parameters_si(vehicle, op, env.gravity_ms2), feed)
         state["t_gust"] = run.settle(h_s, q0)
         n_wheels = np.array([len(r) * WHEELS_PER_OUTPUT[vehicle.binding.per] for r in run.windward])
         loads = [run.loads_n()]

@@ -34,13 +34,23 @@ def aero_loads(inputs: LoadInputs, env: Environment, op: OperatingPoint, wind_ms
     return np.vstack([out[load] for load in LOAD_ROLES])
 
 
+#: wind speeds the loads are tabulated at, from 0 to just above the top of a run (linear interpolation between:
+#: the loads go as the wind squared, so the spacing of top/4000 leaves a relative error below 1e-6)
+LOAD_TABLE_POINTS = 4001
+
+
 def load_inputs(vehicle: FmuVehicle, env: Environment, op: OperatingPoint,
-                wind_ms: Callable[[float], np.ndarray]) -> Callable[[float], np.ndarray]:
-    """time [s] -> the FMU's input values in its own units, from the wind at the train ``wind_ms(t)``."""
+                wind_ms: Callable[[float], np.ndarray], top_wind_ms: float = 80.0) -> Callable[[float], np.ndarray]:
+    """time [s] -> the FMU's input values in its own units, from the wind at the train ``wind_ms(t)``.
+
+    Load inputs are read from a table over the wind speed (0 to ``top_wind_ms``): every step of an FMU asks
+    for them, and the table turns a spline evaluation per step into one interpolation."""
     b, f = vehicle.binding, vehicle.factors
     names = list(b.inputs.roles().values())
     scale = np.array([1.0 / f[n] for n in names])
     if b.kind == "wind":
         angle_rad = math.radians(op.wind_angle_deg)
         return lambda t: np.array([float(wind_ms(t)[0]), angle_rad]) * scale
-    return lambda t: aero_loads(b.inputs, env, op, np.atleast_1d(wind_ms(t)))[:, 0] * scale
+    speeds = np.linspace(0.0, 1.05 * max(top_wind_ms, 1.0), LOAD_TABLE_POINTS)
+    table = aero_loads(b.inputs, env, op, speeds) * scale[:, None]
+    return lambda t: np.array([np.interp(float(wind_ms(t)[0]), speeds, row) for row in table])

@@ -3,7 +3,8 @@
  * Wheel loads: the windward ones Q0 (1 - s), the leeward ones Q0 (1 + s), where the unloading s follows
  * A * wind^2 with a first-order lag (TAU_S): quasi-static, so its CWC is known in closed form.  The file
  * resources/fault.txt picks a misbehaviour once t > FAULT_T_S: nan (NaN loads), segv (a segfault), hang
- * (a step that never returns), error (fmi2Error from fmi2DoStep).
+ * (a step that never returns), error (fmi2Error from fmi2DoStep).  Value reference 0 is the wind speed, or, in
+ * the load-input variant (toys.toy_loads_xml), M_x; 14-17 hold the other four loads, unused.
  */
 #include <math.h>
 #include <stdio.h>
@@ -15,7 +16,7 @@
 #define A_PER_MS2 0.00144
 #define TAU_S 0.1
 #define FAULT_T_S 4.0
-enum { V_WIND, V_ANGLE, V_Q1, V_Q8 = V_Q1 + 7, V_SPEED, V_ANC, V_CANT, V_LENGTH, N_VARS };
+enum { V_WIND, V_ANGLE, V_Q1, V_Q8 = V_Q1 + 7, V_SPEED, V_ANC, V_CANT, V_LENGTH, V_LOADS, N_VARS = V_LOADS + 4 };
 
 typedef struct { double v[N_VARS]; double s, t; char fault[16]; } Toy;
 

@@ -48,6 +48,24 @@ def _toy_xml(fmi_version: str = "2.0") -> str:
             '<InitialUnknowns>' + outputs + '</InitialUnknowns></ModelStructure></fmiModelDescription>\n')
 
 
+#: the load-input variant: vr 0 takes M_x [kN.m] (the toy unloads as 0.00144·M_x²), 14-17 the other loads
+LOAD_INPUTS = (("carbody_M_x", 0, "kN.m"), ("carbody_F_y", 14, "N"), ("carbody_F_z", 15, "N"),
+               ("carbody_M_y", 16, "N.m"), ("carbody_M_z", 17, "N.m"))
+
+
+def toy_loads_xml() -> str:
+    xml = _toy_xml().replace('<ScalarVariable name="wind_angle_rad" valueReference="1" causality="input" '
+                             'variability="continuous"><Real unit="rad" start="1.5707963"/></ScalarVariable>', "")
+    xml = xml.replace('name="wind_speed_ms" valueReference="0" causality="input" variability="continuous"><Real '
+                      'unit="m/s"', 'name="carbody_M_x" valueReference="0" causality="input" variability='
+                      '"continuous"><Real unit="kN.m"')
+    extra = "".join(f'<ScalarVariable name="{n}" valueReference="{vr}" causality="input" variability="continuous">'
+                    f'<Real unit="{u}" start="0"/></ScalarVariable>' for n, vr, u in LOAD_INPUTS[1:])
+    xml = xml.replace("</ModelVariables>", extra + "</ModelVariables>")
+    xml = xml.replace('<Unit name="N"/>', '<Unit name="N"/><Unit name="N.m"/><Unit name="kN.m"/>')
+    return re.sub(r'<Unknown index="\d+"/>', "", xml)  # indices moved: the structure is optional to crosswind
+
+
 def toy_library(folder: Path) -> Path:
     lib = folder / "toy.so"
     if not lib.is_file():
@@ -68,7 +86,8 @@ def toy_fmu(folder: Path, fault: str = "none", xml: str | None = None, name: str
 
 def _crosswind_key() -> str:
     h = hashlib.sha256()
-    for path in sorted([*(ROOT / "symbolic").rglob("*.py"), ROOT / "scenarios" / "data" / "vehicles" /
+    shaping = [p for p in (ROOT / "symbolic").rglob("*.py") if "fmi" not in p.relative_to(ROOT).parts]
+    for path in sorted([*shaping, ROOT / "scenarios" / "data" / "vehicles" /
                         "hs-baseline.yaml", *(ROOT / "scenarios" / "data" / "coefficients").glob("*.yaml")]):
         h.update(path.read_bytes())
     import casadi
@@ -110,4 +129,4 @@ def renamed_xml(xml: str, prefix: str, names) -> str:
     return xml
 
 
-__all__ = ["OUTPUTS", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu"]
+__all__ = ["LOAD_INPUTS", "OUTPUTS", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]

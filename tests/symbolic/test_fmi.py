@@ -18,13 +18,14 @@ from crosswind.scenarios.execution.fmu_sandbox import FmuSandbox
 from crosswind.scenarios.inputs import DATA, load_binding
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point
-from crosswind.symbolic.fmi import FmuRefused, load_fmu_vehicle
+from crosswind.symbolic.fmi import FmuRefused, LoadInputs, load_fmu_vehicle
 from crosswind.symbolic.fmi.gust import simulate_gust
+from crosswind.symbolic.fmi.loads import aero_loads
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.simulate import Unrepresentable, sample_times_s
 from crosswind.symbolic.status import CwcStatus
 
-from tests.fmi.toys import OUTPUTS, crosswind_fmu, edited, renamed_xml, toy_fmu
+from tests.fmi.toys import LOAD_INPUTS, OUTPUTS, crosswind_fmu, edited, renamed_xml, toy_fmu, toy_loads_xml
 
 pytest.importorskip("fmpy", reason="fmpy is needed to import an FMU")
 OP = OperatingPoint.from_kmh(300, 90)
@@ -81,17 +82,20 @@ def test_wrong_interfaces_are_refused_naming_the_variable(toys, scenario, tmp_pa
         load_fmu_vehicle(toy_fmu(toys), load_binding(binding_file), scenario.vehicle, str(binding_file))
 
 
-def _toy_peak(wind, gust_peak_ms: float, h_s: float = 0.01, substeps: int = 10) -> float:
-    """The toy's own arithmetic (toy_fmu.c) on the gust grid: s += (A·u² - s)(1 - exp(-dt/τ)), u at midpoints."""
+def _toy_peak(wind, gust_peak_ms: float, h_s: float = 0.01, substeps: int = 10, signal=lambda u: u) -> float:
+    """The toy's own arithmetic (toy_fmu.c) on the gust grid: s += (A·x² - s)(1 - exp(-dt/τ)), x = signal(u) at
+    each step's midpoint (the wind, or what the FMU is fed from it; ``signal`` takes arrays)."""
     history = wind.history(gust_peak_ms, OP.speed_ms, 20.0)
     t = sample_times_s(history, h_s)
     u = history.wind_ms(t, np.zeros(1))
-    s = 0.00144 * history.equilibrium_wind_ms ** 2
-    peak, dt = s, h_s / substeps
-    for k in range(len(t) - 1):
-        for j in range(substeps):
-            mid = float(np.interp(t[k] + (j + 0.5) * dt, t, u))
-            s += (0.00144 * mid * mid - s) * (1.0 - math.exp(-dt / 0.1))
+    dt = h_s / substeps
+    mids = (t[:-1, None] + (np.arange(substeps) + 0.5) * dt).ravel()
+    x = signal(np.interp(mids, t, u)).reshape(len(t) - 1, substeps)
+    s = 0.00144 * float(signal(np.array([history.equilibrium_wind_ms]))[0]) ** 2
+    peak, gain = s, 1.0 - math.exp(-dt / 0.1)
+    for row in x:
+        for mid in row:
+            s += (0.00144 * mid * mid - s) * gain
         peak = max(peak, s)
     return peak
 
@@ -154,3 +158,36 @@ def test_a_binding_that_renames_every_variable_drives_the_same_fmu(own_fmu, scen
     a = simulate_gust(vehicle, scenario.env, scenario.wind, op, 28.0)
     b = simulate_gust(_vehicle(own_fmu, scenario), scenario.env, scenario.wind, op, 28.0)
     assert a.status == "ok" and a.max_dq_q0 == b.max_dq_q0
+
+
+def test_load_inputs_are_the_native_models_loads(scenario, sim, tmp_path):
+    """crosswind's loads for an FMU with load inputs: the native model's own aerodynamic loads (same spline,
+    same signs) at the top of rail, moved up to the binding's reference height."""
+    table = scenario.vehicle.final_coefficients()
+    op = OperatingPoint.from_kmh(250, 60)
+    wind = np.array([0.0, 15.0, 30.0])
+    native = np.hstack([np.asarray(sim.model.calls["aero"](w, sim.parameters(op))[0]) for w in wind])
+    ours = aero_loads(LoadInputs("a", "b", "c", "d", "e", table), scenario.env, op, wind)
+    assert np.allclose(ours, native, rtol=1e-12, atol=1e-6)
+    raised = aero_loads(LoadInputs("a", "b", "c", "d", "e", table, height_m=2.0), scenario.env, op, wind)
+    assert np.allclose(raised[2], ours[2] + 2.0 * ours[0]) and np.array_equal(raised[[0, 1, 3, 4]], ours[[0, 1, 3, 4]])
+
+
+def test_a_load_input_fmu_is_fed_crosswinds_loads_in_its_units(toys, scenario, tmp_path):
+    fmu = toy_fmu(toys, xml=toy_loads_xml(), name="toy-loads.fmu")
+    text = (DATA / "bindings" / "loads-example.yaml").read_text()
+    for name, _, _ in LOAD_INPUTS:
+        text = text.replace(f"carbody_{'moment' if name[-3] == 'M' else 'force'}_{name[-1].lower()}", name)
+    text = text.replace("per: bogie", "per: wheelset").replace("../coefficients/", str(DATA / "coefficients") + "/")
+    text = text.split("  bogies:")[0] + "  bogies:\n" + "".join(
+        f"    - windward: [{OUTPUTS[j + 1]}, {OUTPUTS[j + 3]}]\n      leeward: [{OUTPUTS[j]}, {OUTPUTS[j + 2]}]\n"
+        for j in (0, 4)) + "fixed: {speed_kmh: 300, anc_ms2: 0}\ncar_body_length_m: 20\n"
+    (tmp_path / "loads.yaml").write_text(text)
+    binding = load_binding(tmp_path / "loads.yaml")
+    vehicle = _vehicle(fmu, scenario, binding)
+    env = dataclasses.replace(scenario.env, filter_hz=None)
+    r = simulate_gust(vehicle, env, scenario.wind, OP, 25.0)
+    moment_knm = lambda u: aero_loads(binding.inputs, env, OP, u)[2] / 1000.0  # noqa: E731
+    assert r.status == "ok", r.reason
+    # crosswind tabulates the loads over the wind speed (relative error below 1e-6)
+    assert r.max_dq_q0 == pytest.approx(_toy_peak(scenario.wind, 25.0, signal=moment_knm), rel=1e-5)

@@ -24,6 +24,7 @@ from crosswind.symbolic.contact_geometry import WheelsetOnTrack
 from crosswind.symbolic.parameters import OperatingPoint
 
 from . import requests
+from .errors import UsageError
 from .execution.executors import LocalExecutor, SerialExecutor
 from .inputs import (
     DEFAULT_CALIBRATION,
@@ -151,7 +152,7 @@ def cwc_file(run_file: Path | None = None, out: Path | None = None, points: str 
     out = run.output_dir if out is None else out
     if load_scenario(run.vehicle, run.wind, run.coefficients, binding).wind.stochastic:
         if is_fmu(run.vehicle):
-            raise ValueError(f"a vehicle FMU is assessed in a deterministic gust; {run.wind} is turbulent")
+            raise UsageError(f"a vehicle FMU is assessed in a deterministic gust; {run.wind} is turbulent")
         return probabilistic_run.run_probabilistic(run, out, points, executor, resume, progress, report, settings)
     if settings is not None:
         raise ValueError(f"probabilistic settings apply to a turbulent wind only; {run.wind} is deterministic")

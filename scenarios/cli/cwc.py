@@ -118,7 +118,8 @@ def show(r: CwcRun, name: str, where: str) -> None:
           f"at or above); below the RCWC: {below} (the interoperable reference vehicle's side)")
     for p in r.points:
         if p.status != "ok":
-            print(f"  no CWC at a_nc {p.anc_ms2:g}, β_w {p.wind_angle_deg:g}°, {p.speed_kmh:g} km/h: {p.status}")
+            why = f" ({p.reason})" if p.reason else ""
+            print(f"  no CWC at a_nc {p.anc_ms2:g}, β_w {p.wind_angle_deg:g}°, {p.speed_kmh:g} km/h: {p.status}{why}")
     print(f"  results: {r.csv}")
     _files(r)
 

@@ -91,3 +91,12 @@ def test_a_failing_fmu_fails_its_points_with_the_reason_in_the_csv(toys, two_poi
         (row,) = list(csv.DictReader(f))
     assert row["status"] == "simulation failed" and row["cwc_ms"] == ""
     assert row["reason"].startswith("the FMU returned non-finite wheel loads at t = ")
+
+
+def test_cwc_refuses_in_one_line(toys, capsys, tmp_path):
+    binding = str(DATA / "bindings" / "crosswind.yaml")
+    assert "expected a binding only with a vehicle FMU" in _one_line_error(
+        capsys, ["cwc", "--binding", binding, "--out", str(tmp_path / "a")])
+    turbulent = str(DATA / "wind" / "turbulent-reconstructed.yaml")
+    assert "a vehicle FMU is assessed in a deterministic gust" in _one_line_error(
+        capsys, ["cwc", "--vehicle", str(toy_fmu(toys)), "--wind", turbulent, "--out", str(tmp_path / "b")])

@@ -259,6 +259,13 @@ class CalibrateRequest(Request):
                 self.options[name] = rule(name, value, *params)
 
 
+def no_fmu(name: str, value: Path | None, command: str) -> None:
+    """A vehicle FMU where a command takes crosswind's own vehicles only (simulate and cwc take FMUs)."""
+    if value is not None and Path(value).suffix.lower() == ".fmu":
+        raise InputError(name, f"a vehicle YAML ({command} does not take a vehicle FMU yet; simulate and cwc do)",
+                         str(value))
+
+
 @dataclass(frozen=True)
 class RiskRequest(Request):
     line: Path | None = _optional_path()
@@ -271,6 +278,10 @@ class RiskRequest(Request):
     report: bool = _flag(True)
     progress: bool = _flag(False)
     fragility: FragilitySettings | None = arg(fragility, default=None, optional=True)
+
+    def check(self) -> None:
+        no_fmu("vehicle", self.vehicle, "risk")
+        no_fmu("compare", self.compare, "risk")
 
 
 def _variants():
@@ -295,6 +306,9 @@ class ReferenceCheckRequest(Request):
     progress: bool = _flag(False)
     adversaries: int = _adversaries()
     say: Callable | None = arg(callback, default=None, optional=True)
+
+    def check(self) -> None:
+        no_fmu("reference", self.reference, "reference-check")
 
 
 @dataclass(frozen=True)

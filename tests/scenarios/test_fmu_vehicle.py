@@ -100,3 +100,13 @@ def test_cwc_refuses_in_one_line(toys, capsys, tmp_path):
     turbulent = str(DATA / "wind" / "turbulent-reconstructed.yaml")
     assert "a vehicle FMU is assessed in a deterministic gust" in _one_line_error(
         capsys, ["cwc", "--vehicle", str(toy_fmu(toys)), "--wind", turbulent, "--out", str(tmp_path / "b")])
+
+
+@pytest.mark.parametrize("argv, flag", [(["risk", "--vehicle", "x.fmu"], "--vehicle"),
+                                        (["risk", "--compare", "x.fmu"], "--compare"),
+                                        (["reference-check", "--reference", "x.fmu"], "--reference")])
+def test_commands_without_fmu_support_yet_refuse_one_in_one_line(toys, capsys, tmp_path, monkeypatch, argv, flag):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.fmu").write_bytes(toy_fmu(toys).read_bytes())
+    err = _one_line_error(capsys, argv)
+    assert f"{flag}: expected a vehicle YAML" in err and "does not take a vehicle FMU yet" in err

@@ -85,14 +85,14 @@ class Binding:
 
     def roles(self) -> dict[str, tuple[str, str]]:
         """role -> (variable, quantity kind) of every variable the binding names."""
-        out = {}
-        kinds = WIND_ROLES if self.kind == "wind" else LOAD_ROLES
-        for role, name in self.inputs.roles().items():
-            out[f"inputs.{role}"] = (name, kinds[role])
+        out = {}  # the wheel loads first: an FMU without them is no vehicle, whatever else it has
         for j, bogie in enumerate(self.bogies):
             for side in ("windward", "leeward"):
                 for k, name in enumerate(getattr(bogie, side)):
                     out[f"outputs.bogies[{j}].{side}[{k}]"] = (name, "force")
+        kinds = WIND_ROLES if self.kind == "wind" else LOAD_ROLES
+        for role, name in self.inputs.roles().items():
+            out[f"inputs.{role}"] = (name, kinds[role])
         for role, name in self.parameters.items():
             out[f"parameters.{role}"] = (name, PARAMETER_ROLES[role])
         return out

@@ -84,6 +84,21 @@ def toy_fmu(folder: Path, fault: str = "none", xml: str | None = None, name: str
     return path
 
 
+def bouncing_ball(folder: Path) -> Path:
+    """The Modelica Reference FMU BouncingBall (FMI 3.0, ME and CS), built from its sources (reference_fmus/)."""
+    src = HERE / "reference_fmus"
+    path = folder / "BouncingBall.fmu"
+    if not path.is_file():
+        lib = folder / "BouncingBall.so"
+        subprocess.run(["gcc", "-shared", "-fPIC", "-O1", "-DFMI_VERSION=3", f"-I{src}", f"-I{src / 'BouncingBall'}",
+                        f"-I{fmi_headers()}", str(src / "fmi3Functions.c"), str(src / "cosimulation.c"),
+                        str(src / "BouncingBall" / "model.c"), "-o", str(lib), "-lm"], check=True, capture_output=True)
+        with zipfile.ZipFile(path, "w") as z:
+            z.write(src / "BouncingBall" / "FMI3.xml", "modelDescription.xml")
+            z.write(lib, "binaries/x86_64-linux/BouncingBall.so")
+    return path
+
+
 def _crosswind_key() -> str:
     h = hashlib.sha256()
     shaping = [p for p in (ROOT / "symbolic").rglob("*.py") if "fmi" not in p.relative_to(ROOT).parts]
@@ -129,4 +144,4 @@ def renamed_xml(xml: str, prefix: str, names) -> str:
     return xml
 
 
-__all__ = ["LOAD_INPUTS", "OUTPUTS", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]
+__all__ = ["LOAD_INPUTS", "OUTPUTS", "bouncing_ball", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]

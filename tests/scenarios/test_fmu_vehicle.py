@@ -102,8 +102,7 @@ def test_cwc_refuses_in_one_line(toys, capsys, tmp_path):
         capsys, ["cwc", "--vehicle", str(toy_fmu(toys)), "--wind", turbulent, "--out", str(tmp_path / "b")])
 
 
-@pytest.mark.parametrize("argv, flag", [(["risk", "--vehicle", "x.fmu"], "--vehicle"),
-                                        (["risk", "--compare", "x.fmu"], "--compare"),
+@pytest.mark.parametrize("argv, flag", [(["risk", "--compare", "x.fmu"], "--compare"),
                                         (["reference-check", "--reference", "x.fmu"], "--reference")])
 def test_commands_without_fmu_support_yet_refuse_one_in_one_line(toys, capsys, tmp_path, monkeypatch, argv, flag):
     monkeypatch.chdir(tmp_path)

@@ -18,14 +18,23 @@ from crosswind.scenarios.execution.fmu_sandbox import FmuSandbox
 from crosswind.scenarios.inputs import DATA, load_binding
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point
-from crosswind.symbolic.fmi import FmuRefused, LoadInputs, load_fmu_vehicle
+from crosswind.symbolic.fmi import FmuRefused, LoadInputs, load_fmu_vehicle, read_fmu
 from crosswind.symbolic.fmi.gust import simulate_gust
 from crosswind.symbolic.fmi.loads import aero_loads
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.simulate import Unrepresentable, sample_times_s
 from crosswind.symbolic.status import CwcStatus
 
-from tests.fmi.toys import LOAD_INPUTS, OUTPUTS, crosswind_fmu, edited, renamed_xml, toy_fmu, toy_loads_xml
+from tests.fmi.toys import (
+    LOAD_INPUTS,
+    OUTPUTS,
+    bouncing_ball,
+    crosswind_fmu,
+    edited,
+    renamed_xml,
+    toy_fmu,
+    toy_loads_xml,
+)
 
 pytest.importorskip("fmpy", reason="fmpy is needed to import an FMU")
 OP = OperatingPoint.from_kmh(300, 90)
@@ -98,6 +107,22 @@ def _toy_peak(wind, gust_peak_ms: float, h_s: float = 0.01, substeps: int = 10, 
             s += (0.00144 * mid * mid - s) * gain
         peak = max(peak, s)
     return peak
+
+
+def test_a_third_party_fmu_with_an_unrelated_interface_is_refused(toys, scenario, tmp_path):
+    """The Modelica Reference FMU BouncingBall (FMI 3.0 ME and CS, built from its sources) reads as an FMU, but
+    has no wheel loads; bound anyway, its height in m is no wheel load."""
+    ball = bouncing_ball(toys)
+    info = read_fmu(ball)
+    assert info.fmi_version == "3.0" and set(info.kinds) == {"model-exchange", "co-simulation"}
+    assert "wheel-load outputs under crosswind's names" in _refusal(ball, scenario)
+    text = own.read_text()
+    for k in range(1, 9):
+        text = text.replace(f"wheel_load_{k}_n", "h")
+    (tmp_path / "ball.yaml").write_text(text)
+    with pytest.raises(FmuRefused, match=r"BouncingBall.fmu: expected variable 'h' \(outputs.bogies\[0\]"
+                                         r".windward\[0\]\) in N or kN, found unit 'm'"):
+        _vehicle(ball, scenario, load_binding(tmp_path / "ball.yaml"))
 
 
 def test_a_toy_co_simulation_fmu_is_driven_as_its_own_arithmetic_says(toys, scenario):

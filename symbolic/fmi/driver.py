@@ -102,14 +102,7 @@ class FmuInstance:
     def advance(self, t_end_s: float) -> None:
         """From the current time to ``t_end_s``; the outputs are then those at ``t_end_s``."""
         if self.kind == "model-exchange":
-            _, _, t = self.solver.step(self.time_s, t_end_s)
-            self.fmu.setTime(t)
-            self._apply(t)
-            if self.md.modelExchange.needsCompletedIntegratorStep:
-                _, terminate = self.fmu.completedIntegratorStep()
-                if terminate:
-                    raise RuntimeError(f"the FMU asked to terminate at t = {t:.3f} s")
-            self.time_s = t
+            self._integrate(t_end_s)
             return
         h = (t_end_s - self.time_s) / self.cs_substeps
         for k in range(self.cs_substeps):
@@ -119,6 +112,32 @@ class FmuInstance:
             if self.fmi3 and result[1]:
                 raise RuntimeError(f"the FMU asked to terminate at t = {t:.3f} s")
         self.time_s = t_end_s
+
+    def _integrate(self, t_end_s: float) -> None:
+        """CVode to ``t_end_s``, through the FMU's state and step events (event mode, then on)."""
+        while self.time_s < t_end_s - 1e-12:
+            state_event, _, t = self.solver.step(self.time_s, t_end_s)
+            self.fmu.setTime(t)
+            self._apply(t)
+            step_event = False
+            if self.md.modelExchange.needsCompletedIntegratorStep:
+                step_event, terminate = self.fmu.completedIntegratorStep()
+                if terminate:
+                    raise RuntimeError(f"the FMU asked to terminate at t = {t:.3f} s")
+            self.time_s = t
+            if state_event or step_event:
+                self._event(t)
+
+    def _event(self, t_s: float) -> None:
+        self.fmu.enterEventMode()
+        update = self.fmu.updateDiscreteStates if self.fmi3 else self.fmu.newDiscreteStates
+        needed = True
+        while needed:
+            needed, terminate, *_ = update()
+            if terminate:
+                raise RuntimeError(f"the FMU asked to terminate at an event at t = {t_s:.3f} s")
+        self.fmu.enterContinuousTimeMode()
+        self.solver.reset(t_s)
 
     def close(self) -> None:
         for call in (self.fmu.terminate, self.fmu.freeInstance):

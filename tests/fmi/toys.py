@@ -90,7 +90,7 @@ def bouncing_ball(folder: Path) -> Path:
     path = folder / "BouncingBall.fmu"
     if not path.is_file():
         lib = folder / "BouncingBall.so"
-        subprocess.run(["gcc", "-shared", "-fPIC", "-O1", "-DFMI_VERSION=3", f"-I{src}", f"-I{src / 'BouncingBall'}",
+        subprocess.run(["gcc", "-shared", "-fPIC", "-O1", "-DFMI_VERSION=3", "-DDISABLE_PREFIX", f"-I{src}", f"-I{src / 'BouncingBall'}",
                         f"-I{fmi_headers()}", str(src / "fmi3Functions.c"), str(src / "cosimulation.c"),
                         str(src / "BouncingBall" / "model.c"), "-o", str(lib), "-lm"], check=True, capture_output=True)
         with zipfile.ZipFile(path, "w") as z:

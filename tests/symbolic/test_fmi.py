@@ -19,6 +19,7 @@ from crosswind.scenarios.inputs import DATA, load_binding
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point
 from crosswind.symbolic.fmi import FmuRefused, LoadInputs, load_fmu_vehicle, read_fmu
+from crosswind.symbolic.fmi.driver import FmuInstance
 from crosswind.symbolic.fmi.gust import simulate_gust
 from crosswind.symbolic.fmi.loads import aero_loads
 from crosswind.symbolic.grid import GridPoint
@@ -216,3 +217,22 @@ def test_a_load_input_fmu_is_fed_crosswinds_loads_in_its_units(toys, scenario, t
     assert r.status == "ok", r.reason
     # crosswind tabulates the loads over the wind speed (relative error below 1e-6)
     assert r.max_dq_q0 == pytest.approx(_toy_peak(scenario.wind, 25.0, signal=moment_knm), rel=1e-5)
+
+
+@pytest.mark.parametrize("kind", ["model-exchange", "co-simulation"])
+def test_the_driver_runs_a_third_party_fmi3_fmu_through_its_events(toys, kind):
+    """BouncingBall from 1 m (g = 9.81, e = 0.7): free fall until it bounces at 0.4515 s; after the bounce
+    (a state event in Model Exchange) it rises again (FMI 3.0 ME and CS paths of the driver)."""
+    info = read_fmu(bouncing_ball(toys))
+    run = FmuInstance(info, kind, [], ["h", "v"], 1e-8, 10)
+    run.start({}, lambda t: np.zeros(0))
+    try:
+        run.advance(0.3)
+        h, v = run.outputs()
+        # its Co-Simulation integrates with forward Euler at 1 ms: 1.5e-3 m off at 0.3 s
+        assert h == pytest.approx(1.0 - 9.81 * 0.3 ** 2 / 2, abs=3e-3) and v == pytest.approx(-9.81 * 0.3, abs=1e-3)
+        run.advance(0.6)
+        h, v = run.outputs()
+        assert 0.0 < h < 0.6 and v > 0.0, (h, v)
+    finally:
+        run.close()

@@ -71,6 +71,16 @@ def points_table(points: list[CwcPoint], caption: str = "All computed points") -
         "rrrlrrrrll")
 
 
+def reasons_table(points: list[CwcPoint]) -> list[Table]:
+    """Why points have no CWC, where the run said (a failed simulation, a refused point); none: no table."""
+    rows = [[f"{p.anc_ms2:g}", f"{p.wind_angle_deg:g}", f"{p.speed_kmh:g}", str(p.status), p.reason]
+            for p in points if getattr(p, "reason", "")]
+    if not rows:
+        return []
+    return [Table("Points without a CWC, and why", ["a_nc", "β_w", "speed", "status", "reason"], rows,
+                  "rrrlp{9cm}")]
+
+
 def assessment_rows(env: Environment, wind: WindModel, integration: Integration, tolerance_ms: float,
                     bracket_top_ms: float) -> list[list[str]]:
     """The settings of the assessment: limit, filter, gust, root search, cant, integration."""
@@ -144,7 +154,7 @@ def cwc_report(d: CwcReportData) -> Report:
                                               provenance_table(prov_rows)]),
             ("Vehicle", [fmu_table(v)] if isinstance(v, FmuVehicle) else
                         [vehicle_table(v), (d.figures["coefficients"], _coefficients_caption(v))]),
-            ("All points", [points_table(d.points)]),
+            ("All points", [points_table(d.points), *reasons_table(d.points)]),
             ("Run information", [Table("Run", ["item", "value"], run, "lp{12cm}")]),
         ])
 

@@ -123,6 +123,18 @@ class ReferenceCheckReportData:
     wall_s: float
     extra_run_rows: dict[str, str] = field(default_factory=dict)
     adversary: AdversaryReportData | None = None  # `--adversary N`: the weakest compliant train found
+    fleet: list[dict] = field(default_factory=list)  # `--fleet FILE...`: each user vehicle's compliance check
+
+
+def fleet_blocks(d: ReferenceCheckReportData) -> list:
+    """Each user vehicle's compliance at the required points: only the compliant ones are in the comparison."""
+    joined = sum(f["compliant"] == "yes" for f in d.fleet)
+    return [f"{len(d.fleet)} user vehicles checked at the {d.required_points} required points (CWC ≥ RCWC at every "
+            f"one): {joined} compliant, in the comparison beside the variants; {len(d.fleet) - joined} not compliant, "
+            "counted for nothing.",
+            Table("User vehicles", ["vehicle", "compliant", "passing", "worst margin [m/s]", "failing points"],
+                  [[f["vehicle"], f["compliant"], f"{f['passing']} of {f['required_points']}",
+                    f["worst_margin_ms"] or "--", f["failing_points"] or "--"] for f in d.fleet], "llrrp{6cm}")]
 
 
 def summary_blocks(d: ReferenceCheckReportData) -> list:
@@ -207,6 +219,7 @@ def reference_check_report(d: ReferenceCheckReportData) -> Report:
         "compliant variants", warnings=warnings,
         sections=[("Summary", summary_blocks(d)), ("Figures", figures),
                   *([("The weakest compliant train found", adversary_blocks(d.adversary))] if d.adversary else []),
+                  *([("User vehicles (--fleet)", fleet_blocks(d))] if d.fleet else []),
                   ("Where variants are weaker", [weaker_table(d)]),
                   ("What the check shows and what it does not", limits()),
                   ("Inputs and data provenance", [Table("Input files", ["item", "path"], [list(f) for f in d.files],

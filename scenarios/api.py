@@ -212,10 +212,11 @@ def reference_check(line: Path | None = None, reference: Path | None = None, var
                     out: Path = Path("out/reference-check"), executor: Executor | None = None,
                     calibration: Path | None = None, seed: int = reference_check_run.DEFAULT_SEED,
                     resume: bool = False, report: bool = True, progress: bool = False,
-                    adversaries: int = reference_check_run.DEFAULT_ADVERSARIES, say=None):
+                    adversaries: int = reference_check_run.DEFAULT_ADVERSARIES, say=None, fleet: tuple = ()):
     """Line risk of a reference vehicle against ``variants`` compliant variants on a line (issue 16), and
     ``adversaries`` searches for the compliant vehicle it bounds worst (issue 24; 0: none; ``say`` gets one line
-    per search).
+    per search); ``fleet``: user vehicle files, each checked for compliance at the required points first (the
+    compliant ones join the variants).
 
     Without ``reference``: the gradient method's whole-table vehicle (``constrain="all"``), computed (or
     resumed) in ``out/gradient`` first.
@@ -228,7 +229,8 @@ def reference_check(line: Path | None = None, reference: Path | None = None, var
                                 resume=True, report=report)
         reference = whole_table.files["vehicle"]
     return reference_check_run.run_reference_check(line, out, Path(reference), variants, executor, calibration,
-                                                   seed, progress, report, resume, adversaries=adversaries, say=say)
+                                                   seed, progress, report, resume, adversaries=adversaries, say=say,
+                                                   fleet_files=tuple(Path(f) for f in fleet))
 
 
 @gated(requests.RobustReferenceCheckRequest)

@@ -307,8 +307,13 @@ class ReferenceCheckRequest(Request):
     adversaries: int = _adversaries()
     say: Callable | None = arg(callback, default=None, optional=True)
 
+    fleet: tuple = arg(instance, (tuple, list), "a list of vehicle files", default=())
+
     def check(self) -> None:
         no_fmu("reference", self.reference, "reference-check")
+        object.__setattr__(self, "fleet", tuple(path(f"fleet[{k}]", f) for k, f in enumerate(self.fleet)))
+        for k, f in enumerate(self.fleet):
+            no_fmu(f"fleet[{k}]", f, "reference-check --fleet")
 
 
 @dataclass(frozen=True)

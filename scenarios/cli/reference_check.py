@@ -49,15 +49,22 @@ def register(p: argparse.ArgumentParser) -> None:
                    help=f"with --robust: the cap of rounds (default {DEFAULT_ROUNDS})")
     p.add_argument("--seed", type=flags.seed_arg, default=DEFAULT_SEED,
                    help=f"seed of the draws (default {DEFAULT_SEED})")
+    p.add_argument("--fleet", type=Path, nargs="+", default=None, metavar="VEHICLE",
+                   help="user vehicle YAMLs joining the variants: each is checked for compliance at the required "
+                        "points first (CWC >= RCWC at every one) and only the compliant ones count towards the bound; "
+                        "all are in OUT/reference-check-fleet.csv and the report")
     flags.execution(p)
     flags.output(p, DEFAULT_OUT, "output folder", resume="continue from the variants log and the surfaces on disk")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    for path, what in ((args.line, "line file"), (args.reference, "--reference file")):
+    for path, what in ((args.line, "line file"), (args.reference, "--reference file"),
+                       *((f, "--fleet file") for f in args.fleet or ())):
         if path is not None and not Path(path).is_file():
             raise UsageError(f"{what} {path}: no such file")
+    if args.robust and args.fleet:
+        raise UsageError("--fleet applies to the plain check (not --robust)")
     if args.robust:
         return _robust(args)
     if args.rounds is not None:
@@ -65,7 +72,7 @@ def run(args) -> int:
     with claimed(args.out, command_line()), executor_for(args) as executor:
         result = api.reference_check(args.line, args.reference, args.variants, args.out, executor, args.calibration,
                                      args.seed, args.resume, not args.no_report, progress_wanted(args),
-                                     args.adversary, say=_say)
+                                     args.adversary, say=_say, fleet=tuple(args.fleet or ()))
     show(result)
     if args.json:
         print_json(result.to_json())

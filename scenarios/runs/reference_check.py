@@ -42,6 +42,7 @@ from ..outputs.progress import progress_bar
 from ..outputs.writer import calibration_record, derived_coefficients, write_run, write_vehicle
 from .adversary import ADVERSARY_COLUMNS, Adversary, FleetContext, run_adversaries, vehicle_ratios
 from .adversary import report_data as adversary_report_data
+from .fleet_check import FleetCheck, check_fleet, write_fleet_checks
 from .risk import VehicleRisk, vehicle_risk
 
 DEFAULT_VARIANTS = 20
@@ -146,6 +147,8 @@ class ReferenceCheckRun:
     adversary_csv: Path | None = None
     random_worst_ratio: float = math.nan  # the random variants' worst ratio by the adversary's rule
     level: object = None  # the probability per passage from which a section-direction's risk matters
+    fleet_checks: tuple[FleetCheck, ...] = ()  # `--fleet FILE...`: each user vehicle's compliance
+    fleet_csv: Path | None = None
 
     @property
     def fleet_risks(self) -> tuple[VehicleRisk, ...]:
@@ -216,7 +219,8 @@ class ReferenceCheckRun:
                 "report": str(self.report.pdf) if self.report and self.report.pdf else None,
                 "report_reason": None if self.report is None else self.report.reason,
                 "figures": {k: str(v) for k, v in self.figures.items()}, "wall_s": round(self.wall_s, 3),
-                **self.adversary_json()}
+                **self.adversary_json(), **({"fleet": [c.row() for c in self.fleet_checks],
+                                             "fleet_csv": str(self.fleet_csv)} if self.fleet_checks else {})}
 
 
 def _json_ratio(r: float):
@@ -366,7 +370,8 @@ def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], o
         run.variant_set.requested, summary["bounded_fraction"],
         None if summary["worst_ratio"] is None else float(summary["worst_ratio"]), summary["worst_section"],
         summary["unassessed"], _weaker_rows(run), run.figures, run.margin_ms,
-        len(spec.grid.select("required")), run.wall_s, adversary=adversary_report_data(run, spec, out))
+        len(spec.grid.select("required")), run.wall_s, adversary=adversary_report_data(run, spec, out),
+        fleet=[c.row() for c in run.fleet_checks])
     return build(report_mod.reference_check_report(data), out, "reference-check-report")
 
 
@@ -377,13 +382,15 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
                         progress: bool = False, report: bool = True, resume: bool = False,
                         settings: VariantSettings | None = None, adversaries: int = DEFAULT_ADVERSARIES,
                         adversary_settings: AdversarySettings | None = None, say=None,
-                        variants_dir: Path | None = None, extra_fleet: tuple[FleetMember, ...] = ()
-                        ) -> ReferenceCheckRun:
+                        variants_dir: Path | None = None, extra_fleet: tuple[FleetMember, ...] = (),
+                        fleet_files: tuple[Path, ...] = ()) -> ReferenceCheckRun:
     """The whole check; ``settings`` overrides the variant settings (seed and limit are set here);
     ``adversaries``: searches from the worst fleet members for the worst compliant vehicle (0: none); ``say``: a
     callable given one line per adversary as it finishes; ``variants_dir``: a variants folder shared with other
     checks (default OUT/variants; its surfaces beside it), the adversaries then in OUT/adversaries;
-    ``extra_fleet``: compliant vehicles from files joining the variants (e.g. earlier adversaries)."""
+    ``extra_fleet``: compliant vehicles from files joining the variants (e.g. earlier adversaries);
+    ``fleet_files``: user vehicles, each checked for compliance at the required points first (only the compliant
+    ones join the variants; every one is in reference-check-fleet.csv and the report)."""
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     shared = variants_dir is not None
@@ -392,6 +399,10 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
     # every input file is read (and refused when bad) before the variants' minutes of work
     reference = load_scenario(reference_vehicle_file, spec.run.wind)
     line = load_line(line_file or DEFAULT_LINE, reference.wind, reference.env.default_cant_m)
+    for path in fleet_files:
+        load_scenario(path, spec.run.wind)
+    checks = check_fleet(fleet_files, spec, executor)
+    extra_fleet = tuple(extra_fleet) + tuple(FleetMember(c.name, c.file) for c in checks if c.compliant)
     s = dataclasses.replace(settings or VariantSettings(), seed=seed, limit=spec.scenario.env.unloading_limit)
     vset = draw_variants(spec, variants, executor, s, variants_dir, resume, progress)
     written = write_variants(spec, vset, s, variants_dir, len(spec.grid.select("required")))
@@ -418,7 +429,8 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
     run = ReferenceCheckRun(line, sections, ref_risk, risks + extra, vset, tuple((p, r) for _, p, r in written),
                             comparison, weaker, files["csv"], variants_dir, files["figures"], None,
                             time.perf_counter() - t0, s.margin_ms, files["weaker_csv"], found, files["adversary_csv"],
-                            random_worst(ref_risk, risks, ctx.level), ctx.level)
+                            random_worst(ref_risk, risks, ctx.level), ctx.level, checks,
+                            write_fleet_checks(out_dir / "reference-check-fleet.csv", checks) if checks else None)
     if report:
         run = dataclasses.replace(run, report=report_of(run, spec, rows, out_dir))
         run = dataclasses.replace(run, wall_s=time.perf_counter() - t0)

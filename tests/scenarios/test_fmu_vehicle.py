@@ -1,4 +1,5 @@
-"""``--vehicle FILE.fmu``: the commands and the CWC table of a vehicle FMU, its failures in the CSV (issue 26)."""
+"""``--vehicle FILE.fmu``: the commands and the CWC table of a vehicle FMU, its failures in the CSV; the commands
+that take no FMU yet; ``reference-check --fleet``'s compliance check of a user vehicle (issue 26)."""
 
 from __future__ import annotations
 
@@ -9,9 +10,11 @@ import json
 import crosswind as cw
 import pytest
 from crosswind.scenarios.cli import main
+from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
 from crosswind.scenarios.outputs.results import COLUMNS
 from crosswind.scenarios.runs.cwc import cwc_table
+from crosswind.scenarios.runs.fleet_check import check_fleet
 
 from tests.fmi.toys import toy_fmu
 
@@ -103,9 +106,20 @@ def test_cwc_refuses_in_one_line(toys, capsys, tmp_path):
 
 
 @pytest.mark.parametrize("argv, flag", [(["risk", "--compare", "x.fmu"], "--compare"),
-                                        (["reference-check", "--reference", "x.fmu"], "--reference")])
+                                        (["reference-check", "--fleet", "x.fmu"], "--fleet[0]")])
 def test_commands_without_fmu_support_yet_refuse_one_in_one_line(toys, capsys, tmp_path, monkeypatch, argv, flag):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "x.fmu").write_bytes(toy_fmu(toys).read_bytes())
     err = _one_line_error(capsys, argv)
     assert f"{flag}: expected a vehicle YAML" in err and "does not take a vehicle FMU yet" in err
+
+
+def test_a_fleet_vehicle_is_checked_at_the_required_points_before_it_joins(tmp_path, calibration):
+    """reference-check --fleet: a vehicle 10 % lighter in C_Fy and C_Mx than the baseline passes every required point
+    (the baseline itself passes none: its CWCs lie 0.3-0.7 m/s below the illustrative targets)."""
+    text = (DATA / "vehicles" / "hs-baseline.yaml").read_text().replace("name: hs-baseline", "name: hs-strong")
+    text = text.replace("aerodynamics: ../coefficients/", f"aerodynamics: {DATA / 'coefficients'}/")
+    (tmp_path / "strong.yaml").write_text(text + "\naero_scale: {C_Mx: 0.9, C_Fy: 0.9}\n")
+    (check,) = check_fleet([tmp_path / "strong.yaml"], calibration, SerialExecutor())
+    assert check.compliant and check.passing == check.required == len(calibration.grid.select("required"))
+    assert check.worst_margin_ms > 0 and check.row()["compliant"] == "yes" and check.failing == ()

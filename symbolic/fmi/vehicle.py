@@ -27,8 +27,10 @@ class SettleSettings:
     time_limit_s: float = 30.0
     #: Co-Simulation: communication steps per output sample (the input is held over each at its midpoint)
     cs_substeps: int = 10
-    #: Model Exchange: CVode's relative tolerance (the wind input is interpolated inside its steps)
-    relative_tolerance: float = 1e-8
+    #: Model Exchange: CVode's relative tolerance (the wind input is interpolated inside its steps); on crosswind's
+    #: own FMU 1e-6 and 1e-8 give the same max ΔQ/Q0 within 1.5e-5 (both within 6e-5 of the native model's), 1e-6
+    #: in 0.44 of the time
+    relative_tolerance: float = 1e-6
 
 
 @dataclass(frozen=True)

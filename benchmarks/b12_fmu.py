@@ -1,6 +1,8 @@
-"""B12 — a vehicle FMU against the native model: crosswind's own Model Exchange FMU (FMI 3.0, wind inputs) at the
-16 calibration points, CWC by CWC, with the time per simulation and FMPy's per-step overhead apart from the
-model's own time (issue 26).
+"""B12 — vehicle FMUs against the native model at the 16 calibration points, CWC by CWC (issue 26): crosswind's
+own Model Exchange FMU (FMI 3.0, wind inputs; of the linearised-contact vehicle, which settles once disturbed)
+and its Co-Simulation FMUs (FMI 3.0, the baseline) with wind inputs and with load inputs (bound by
+data/bindings/crosswind-loads.yaml), each against the native model of its own vehicle, with the time per
+simulation and, for Model Exchange, FMPy's per-step overhead apart from the model's own time.
 
 Both run serially in this process (the FMU without its sandbox, so the IPC is not timed; the sandbox adds
 one pipe round trip per simulation).  The model's own time is the derivative calls the CVode integration
@@ -15,7 +17,6 @@ import ctypes
 import json
 import math
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -23,14 +24,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # the tests' cached build of the FMU
 
-from crosswind.scenarios.inputs import load_grid, load_run, load_scenario, load_targets  # noqa: E402
+from crosswind.scenarios.inputs import DATA, load_binding, load_grid, load_run, load_scenario, load_targets  # noqa: E402
 from crosswind.symbolic import OperatingPoint  # noqa: E402
 from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point  # noqa: E402
 from crosswind.symbolic.fmi import driver as fmu_driver  # noqa: E402
 from crosswind.symbolic.fmi import load_fmu_vehicle  # noqa: E402
 from crosswind.symbolic.fmi.gust import simulate_gust  # noqa: E402
 
-from tests.fmi.toys import crosswind_fmu  # noqa: E402
+from tests.fmi.toys import BASELINE, ME_VEHICLE, crosswind_fmu  # noqa: E402
 
 TARGET = 0.05  # m/s: the round trip's CWC agreement (issue 26)
 
@@ -92,39 +93,67 @@ def _overhead(vehicle, scenario):
             "overhead_s": wall - calls["n"] * per_call, "model_us_per_call": per_call * 1e6}
 
 
+#: (label, kind, inputs, vehicle, binding file or None); --quick runs the first only
+FMUS = (("ME wind", "model-exchange", "wind", ME_VEHICLE, None),
+        ("CS wind", "co-simulation", "wind", BASELINE, None),
+        ("CS loads", "co-simulation", "loads", BASELINE, DATA / "bindings" / "crosswind-loads.yaml"))
+
+
+def _one(label, kind, inputs, vehicle_file, binding_file, points, targets, cache):
+    scenario = load_scenario(vehicle_file)
+    binding = None if binding_file is None else load_binding(binding_file)
+    vehicle = load_fmu_vehicle(crosswind_fmu(cache, kind, inputs), binding, scenario.vehicle)
+    native_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings)
+    fmu_job = CwcJob(vehicle, scenario.env, scenario.wind, scenario.settings)
+    rows = _table(native_job, fmu_job, points, targets)
+    per_sim = {k: sum(r[f"{k}_s"] for r in rows) / max(sum(r[f"{k}_sims"] for r in rows), 1)
+               for k in ("native", "fmu")}
+    diffs = [r["abs_diff_ms"] for r in rows if r["abs_diff_ms"] is not None]
+    out = {"fmu": label, "vehicle": scenario.vehicle.name, "points": len(rows), "complete": len(diffs) == len(rows),
+           "max_abs_diff_ms": max(diffs) if diffs else None, "native_s_per_sim": per_sim["native"],
+           "fmu_s_per_sim": per_sim["fmu"], "ratio": per_sim["fmu"] / per_sim["native"], "rows": rows}
+    if kind == "model-exchange":
+        out["gust"] = _overhead(vehicle, scenario)
+    return out
+
+
+def _print(r) -> None:
+    print(f"B12 — {r['fmu']} FMU of {r['vehicle']} against the native model")
+    for row in r["rows"]:
+        a, b, v = row["point"]
+        print(f"  a_nc {a:g} β_w {b:g}° {v:g} km/h: native {row['native_cwc_ms']:.4f} m/s ({row['native_sims']} sims)"
+              f"  FMU {_f(row['fmu_cwc_ms'])} m/s ({row['fmu_sims']} sims, {row['fmu_s']:.2f} s)  |Δ| "
+              f"{_f(row['abs_diff_ms'])} m/s")
+    print(f"  per simulation: native {r['native_s_per_sim']:.3f} s, FMU {r['fmu_s_per_sim']:.3f} s "
+          f"({r['ratio']:.1f}×); max |ΔCWC| {_f(r['max_abs_diff_ms'])} m/s (target {TARGET:g})")
+    if "gust" in r:
+        g = r["gust"]
+        print(f"  one FMU gust: {g['wall_s']:.3f} s, {g['rhs_calls']} derivative calls, model's own time "
+              f"{g['model_s']:.3f} s ({g['model_us_per_call']:.1f} µs a call), FMPy/CVode/Python {g['overhead_s']:.3f} s")
+
+
+def _f(v) -> str:
+    return "--" if v is None else f"{v:.4f}"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="one calibration point (the suite's smoke run)")
+    ap.add_argument("--quick", action="store_true", help="one calibration point, the ME FMU only (the suite's smoke run)")
     args = ap.parse_args()
-    scenario = load_scenario()
     cache = Path(os.environ.get("CROSSWIND_CACHE", Path(tempfile.gettempdir()) / "crosswind-test-cache"))
-    vehicle = load_fmu_vehicle(crosswind_fmu(cache), None, scenario.vehicle)
     run = load_run()
     grid = load_grid(run.grid)
     targets = load_targets(run.targets, grid)
     points = grid.select("calibration")[:1 if args.quick else None]
-    native_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings)
-    fmu_job = CwcJob(vehicle, scenario.env, scenario.wind, scenario.settings)
-    rows = _table(native_job, fmu_job, points, targets)
-    cost = _overhead(vehicle, scenario)
-    per_sim = {k: sum(r[f"{k}_s"] for r in rows) / max(sum(r[f"{k}_sims"] for r in rows), 1)
-               for k in ("native", "fmu")}
-    diffs = [r["abs_diff_ms"] for r in rows if r["abs_diff_ms"] is not None]
-    print(f"B12 — crosswind's own FMU ({vehicle.info.fmi_version} {vehicle.kind}) against the native model")
-    for r in rows:
-        a, b, v = r["point"]
-        print(f"  a_nc {a:g} β_w {b:g}° {v:g} km/h: native {r['native_cwc_ms']:.4f} m/s ({r['native_sims']} sims, "
-              f"{r['native_s']:.2f} s)  FMU {r['fmu_cwc_ms']:.4f} m/s ({r['fmu_sims']} sims, {r['fmu_s']:.2f} s)  "
-              f"|Δ| {r['abs_diff_ms']:.4f} m/s")
-    print(f"  per simulation: native {per_sim['native']:.3f} s, FMU {per_sim['fmu']:.3f} s "
-          f"({per_sim['fmu'] / per_sim['native']:.1f}×); max |ΔCWC| {max(diffs):.4f} m/s (target {TARGET:g})")
-    print(f"  one FMU gust: {cost['wall_s']:.3f} s, {cost['rhs_calls']} derivative calls, model's own time "
-          f"{cost['model_s']:.3f} s ({cost['model_us_per_call']:.1f} µs a call), FMPy/CVode/Python "
-          f"{cost['overhead_s']:.3f} s")
-    print(json.dumps({"benchmark": "B12", "points": len(rows), "rows": rows, "max_abs_diff_ms": max(diffs),
-                      "within_target": max(diffs) <= TARGET, "native_s_per_sim": per_sim["native"],
-                      "fmu_s_per_sim": per_sim["fmu"], "ratio": per_sim["fmu"] / per_sim["native"],
-                      "median_fmu_s": statistics.median(r["fmu_s"] for r in rows), "gust": cost}))
+    results = [_one(*f, points, targets, cache) for f in FMUS[:1 if args.quick else None]]
+    for r in results:
+        _print(r)
+    worst = [r["max_abs_diff_ms"] for r in results]
+    print(json.dumps({"benchmark": "B12", "points": len(points), "fmus": results,
+                      "max_abs_diff_ms": None if None in worst else max(worst),
+                      "within_target": all(r["complete"] for r in results) and None not in worst
+                      and max(worst) <= TARGET, "fmu_s_per_sim": {r["fmu"]: r["fmu_s_per_sim"] for r in results},
+                      "gust": results[0].get("gust")}))
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ QUICK = {
     "b9_probabilistic_cwc": (["--split"], {"benchmark", "simulations", "widest_half_width_ms", "rows", "split"}),
     "b10_fragility_risk": ([], {"benchmark", "cold_s", "warm_s", "resumed_csv_equal", "nodes_with_curves"}),
     "b11_adversary": ([], {"benchmark", "wall_s", "outcome", "rounds"}),
-    "b12_fmu": ([], {"benchmark", "points", "max_abs_diff_ms", "within_target", "fmu_s_per_sim", "gust"}),
+    "b12_fmu": ([], {"benchmark", "points", "fmus", "max_abs_diff_ms", "within_target", "fmu_s_per_sim", "gust"}),
 }
 
 

@@ -164,7 +164,7 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
 
     def wind_ms(tau):  # the ramp and hold, then the gust from the settled time on
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
-        held = mean * np.clip(tau / ramp, 0.0, 1.0)
+        held = mean * np.clip(tau / ramp, 0.0, 1.0) if ramp > 0 else np.full(tau.shape, mean)
         into = tau - state["t_gust"] + t[0]
         return np.where(into >= t[0], np.interp(into, t, gust, left=mean), held)
 

@@ -16,14 +16,16 @@ class SettleSettings:
     """The FMU's own start: it runs under the mean wind until its wheel loads are steady.
 
     Steady: over the last ``window_s`` no bogie's windward ΔQ/Q0 moved by more than ``tolerance`` (0.002 of
-    ΔQ/Q0 is about 0.05 m/s of CWC; the default is twenty times finer).  The mean wind is ramped in over
-    ``ramp_s`` (the standard's ramp and hold) so that the FMU is not kicked by a step.  Not steady after
-    ``time_limit_s`` of simulated time: the simulation fails, saying so.
+    ΔQ/Q0 is about 0.05 m/s of CWC; the default is twenty times finer).  The mean wind is there from the
+    start (``ramp_s`` 0), so an FMU that solves its own rest under its start inputs (crosswind's Co-Simulation
+    FMU does) is steady at once; ``ramp_s`` > 0 ramps it in (the standard's ramp and hold), which only helps an
+    FMU that is stable once disturbed.  Not steady after ``time_limit_s`` of simulated time: the simulation
+    fails, saying so.
     """
 
     tolerance: float = 1e-4
     window_s: float = 1.0
-    ramp_s: float = 1.0
+    ramp_s: float = 0.0
     time_limit_s: float = 30.0
     #: Co-Simulation: communication steps per output sample (the input is held over each at its midpoint)
     cs_substeps: int = 10

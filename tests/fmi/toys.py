@@ -99,11 +99,18 @@ def bouncing_ball(folder: Path) -> Path:
     return path
 
 
-def _crosswind_key() -> str:
-    h = hashlib.sha256()
-    shaping = [p for p in (ROOT / "symbolic").rglob("*.py") if "fmi" not in p.relative_to(ROOT).parts]
-    for path in sorted([*shaping, ROOT / "scenarios" / "data" / "vehicles" /
-                        "hs-baseline.yaml", *(ROOT / "scenarios" / "data" / "coefficients").glob("*.yaml")]):
+#: the vehicle of crosswind's own Model Exchange FMU in the tests: the linearised contact, stable once disturbed
+#: (the ME FMU starts at the export's rest, so it must settle; the profile-pair baseline keeps hunting at 300 km/h
+#: once kicked, as the native march does from a ramp, and never settles)
+ME_VEHICLE = ROOT / "scenarios" / "data" / "vehicles" / "hs-baseline-linear.yaml"
+BASELINE = ROOT / "scenarios" / "data" / "vehicles" / "hs-baseline.yaml"
+
+
+def _crosswind_key(*parts: str) -> str:
+    h = hashlib.sha256("/".join(parts).encode())
+    shaping = [p for p in (ROOT / "symbolic").rglob("*.[ch]*") if "fmi" not in p.relative_to(ROOT).parts]
+    for path in sorted([*shaping, *(ROOT / "scenarios" / "data" / "vehicles").glob("*.yaml"),
+                        *(ROOT / "scenarios" / "data" / "coefficients").glob("*.yaml")]):
         h.update(path.read_bytes())
     import casadi
 
@@ -111,15 +118,18 @@ def _crosswind_key() -> str:
     return h.hexdigest()[:20]
 
 
-def crosswind_fmu(cache: Path) -> Path:
-    """crosswind's own Model Exchange FMU of the embedded baseline (export defaults), built once per key."""
-    path = cache / "test-fmu" / _crosswind_key() / "vehicle.fmu"
+def crosswind_fmu(cache: Path, kind: str = "model-exchange", inputs: str = "wind") -> Path:
+    """crosswind's own FMU (export defaults; Model Exchange of ME_VEHICLE, Co-Simulation of the baseline), built
+    once per kind, inputs and code version."""
+    path = cache / "test-fmu" / _crosswind_key(kind, inputs) / f"{kind}-{inputs}.fmu"
     if not path.is_file():
         from crosswind.scenarios.cli import main
 
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name("building.fmu")
-        assert main(["export", "fmu", "--out", str(tmp)]) == 0
+        vehicle = ME_VEHICLE if kind == "model-exchange" else BASELINE
+        extra = [] if kind == "model-exchange" else ["--kind", kind, "--inputs", inputs]
+        assert main(["export", "fmu", "--vehicle", str(vehicle), "--out", str(tmp), *extra]) == 0
         tmp.replace(path)
     return path
 
@@ -144,4 +154,4 @@ def renamed_xml(xml: str, prefix: str, names) -> str:
     return xml
 
 
-__all__ = ["LOAD_INPUTS", "OUTPUTS", "bouncing_ball", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]
+__all__ = ["BASELINE", "LOAD_INPUTS", "ME_VEHICLE", "OUTPUTS", "bouncing_ball", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]

@@ -115,10 +115,10 @@ def test_commands_without_fmu_support_yet_refuse_one_in_one_line(toys, capsys, t
 
 
 def test_a_fleet_vehicle_is_checked_at_the_required_points_before_it_joins(tmp_path, calibration):
-    """reference-check --fleet: a vehicle 10 % lighter in C_Fy and C_Mx than the baseline passes every required point
-    (the baseline itself passes none: its CWCs lie 0.3-0.7 m/s below the illustrative targets)."""
+    """reference-check --fleet: a vehicle with 10 % less C_Fy and C_Mx than the baseline passes every required point
+    (the baseline itself passes none: its CWCs lie below the illustrative targets)."""
     text = (DATA / "vehicles" / "hs-baseline.yaml").read_text().replace("name: hs-baseline", "name: hs-strong")
-    text = text.replace("aerodynamics: ../coefficients/", f"aerodynamics: {DATA / 'coefficients'}/")
+    text = text.replace(" ../", f" {DATA}/")  # the files it names, from the copy's folder
     (tmp_path / "strong.yaml").write_text(text + "\naero_scale: {C_Mx: 0.9, C_Fy: 0.9}\n")
     (check,) = check_fleet([tmp_path / "strong.yaml"], calibration, SerialExecutor())
     assert check.compliant and check.passing == check.required == len(calibration.grid.select("required"))

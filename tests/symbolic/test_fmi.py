@@ -137,7 +137,7 @@ def test_a_toy_co_simulation_fmu_is_driven_as_its_own_arithmetic_says(toys, scen
     assert found.status == CwcStatus.OK and found.simulations <= 6 and 25.5 < found.cwc_ms < 26.5, found
 
 
-@pytest.mark.parametrize("fault, words", [("nan", "returned non-finite wheel loads at t = 1.26 s of the gust"),
+@pytest.mark.parametrize("fault, words", [("nan", "returned non-finite wheel loads at t = "),
                                           ("error", "fmi2DoStep failed with status 3")])
 def test_a_failing_fmu_fails_the_simulation_with_its_reason(toys, scenario, fault, words):
     r = simulate_gust(_vehicle(toy_fmu(toys, fault), scenario), scenario.env, scenario.wind, OP, 25.0)

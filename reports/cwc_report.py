@@ -98,10 +98,11 @@ def fmu_rows(v: FmuVehicle, integration: Integration) -> list[list[str]]:
     drive = (f"CVode (FMPy), relative tolerance {s.relative_tolerance:g}, inputs interpolated inside its steps"
              if v.kind == "model-exchange" else f"{s.cs_substeps} communication steps per sample, inputs at "
                                                  "each step's midpoint")
+    ramp = f"ramped in over {s.ramp_s:g} s" if s.ramp_s > 0 else "from its start"
     return [["model", f"vehicle FMU {v.info.path.name} (FMI {v.info.fmi_version} {v.kind}), {drive}; outputs "
                       f"sampled every {integration.macro_dt_s * 1e3:g} ms; its native code ran in a separate "
                       "process"],
-            ["start", f"the FMU's own settling under the mean wind (ramped in over {s.ramp_s:g} s), steady when "
+            ["start", f"the FMU's own settling under the mean wind ({ramp}), steady when "
                       f"no bogie's ΔQ/Q0 moves by more than {s.tolerance:g} over {s.window_s:g} s, at most "
                       f"{s.time_limit_s:g} s"],
             ["binding", f"{v.binding.name}: {v.binding.kind} inputs, wheel loads per {v.binding.per}"]]

@@ -27,8 +27,10 @@ class SettleSettings:
     window_s: float = 1.0
     ramp_s: float = 0.0
     time_limit_s: float = 30.0
-    #: Co-Simulation: communication steps per output sample (the input is held over each at its midpoint)
-    cs_substeps: int = 10
+    #: Co-Simulation: communication steps per output sample (the input is held over each at its midpoint); on
+    #: crosswind's CS FMU one step per 10 ms sample is closest to the native march (max ΔQ/Q0 within 3e-5; ten
+    #: 1 ms steps make it take 1 ms RK4 steps, 2e-4 off the native 10 ms ones) and ten times faster
+    cs_substeps: int = 1
     #: Model Exchange: CVode's relative tolerance (the wind input is interpolated inside its steps); on crosswind's
     #: own FMU 1e-6 and 1e-8 give the same max ΔQ/Q0 within 1.5e-5 (both within 6e-5 of the native model's), 1e-6
     #: in 0.44 of the time

@@ -92,7 +92,7 @@ def test_wrong_interfaces_are_refused_naming_the_variable(toys, scenario, tmp_pa
         load_fmu_vehicle(toy_fmu(toys), load_binding(binding_file), scenario.vehicle, str(binding_file))
 
 
-def _toy_peak(wind, gust_peak_ms: float, h_s: float = 0.01, substeps: int = 10, signal=lambda u: u) -> float:
+def _toy_peak(wind, gust_peak_ms: float, h_s: float = 0.01, substeps: int = 1, signal=lambda u: u) -> float:
     """The toy's own arithmetic (toy_fmu.c) on the gust grid: s += (A·x² - s)(1 - exp(-dt/τ)), x = signal(u) at
     each step's midpoint (the wind, or what the FMU is fed from it; ``signal`` takes arrays)."""
     history = wind.history(gust_peak_ms, OP.speed_ms, 20.0)

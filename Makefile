@@ -61,6 +61,7 @@ bench: setup
 	$(PY) benchmarks/b10_fragility_risk.py
 	$(PY) benchmarks/b11_adversary.py
 	$(PY) benchmarks/b12_fmu.py
+	$(PY) benchmarks/b13_contact.py
 
 # every benchmark's quick mode (tiny grids and budgets, the same code path): what the suite runs
 bench-quick: setup

@@ -9,13 +9,14 @@ import numpy as np
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.elements.contact import WHEEL_LOAD_NOTE
 from crosswind.symbolic.fmi import FmuVehicle
+from crosswind.symbolic.model import describe_contact
 from crosswind.symbolic.parameters import Environment, Provenance, Vehicle
 from crosswind.symbolic.structure import Integration
 from crosswind.symbolic.wind import WindModel
 
 from . import figures
 from .latex import Report, Table
-from .provenance import provenance_rows, provenance_table, run_rows, vehicle_table
+from .provenance import provenance_rows, provenance_table, run_rows, vehicle_data, vehicle_table
 
 BOGIE_NAMES = {1: "front", 2: "rear"}
 
@@ -133,6 +134,8 @@ def cwc_report(d: CwcReportData) -> Report:
         d.env, d.wind, d.integration, d.tolerance_ms, d.bracket_top_ms)
     if isinstance(v, FmuVehicle):
         scenario_rows = scenario_rows[:-1] + fmu_rows(v, d.integration)
+    else:
+        scenario_rows += [["wheel-rail contact", describe_contact(v)]]
     n = max(len(d.points), 1)
     run = run_rows({
         "executor": d.executor,
@@ -162,12 +165,8 @@ def cwc_report(d: CwcReportData) -> Report:
 
 def input_provenance(vehicle, wind, grid, targets) -> list[tuple]:
     """(kind, name, provenance) of every data set a CWC table used."""
-    if isinstance(vehicle, FmuVehicle):
-        return fmu_provenance(vehicle) + [("wind model", wind.name, wind.provenance),
-                                          ("grid", grid.name, grid.provenance),
-                                          ("target set", targets.name, targets.provenance)]
-    return [("vehicle", vehicle.name, vehicle.provenance),
-            ("coefficients", vehicle.aerodynamics.name, vehicle.aerodynamics.provenance),
+    head = fmu_provenance(vehicle) if isinstance(vehicle, FmuVehicle) else vehicle_data(vehicle)
+    return head + [
             ("wind model", wind.name, wind.provenance), ("grid", grid.name, grid.provenance),
             ("target set", targets.name, targets.provenance)]
 

@@ -12,7 +12,7 @@ from crosswind.optimise.results import column_tag, headline_probability
 from .. import api, requests
 from ..errors import UsageError
 from ..execution.executors import executor_name
-from ..inputs import DEFAULT_RUN, ProbabilisticSettings, RunSpec, load_run, load_wind
+from ..inputs import DEFAULT_RUN, ProbabilisticSettings, RunSpec, is_fmu, load_run, load_wind
 from ..outputs.outdir import claimed, command_line
 from ..runs.cwc import CwcRun
 from ..runs.probabilistic_cwc import ProbabilisticCwcRun
@@ -88,6 +88,10 @@ def probabilistic_settings(args, spec: RunSpec) -> ProbabilisticSettings | None:
 def request(args) -> CwcRequest:
     run_file = args.run or DEFAULT_RUN
     spec = load_run(run_file)
+    if args.binding is not None and not is_fmu(args.vehicle):  # before any worker starts
+        raise UsageError(f"--binding {args.binding} applies to a vehicle FMU only (--vehicle FILE.fmu)")
+    if is_fmu(args.vehicle) and load_wind(args.wind or spec.wind)[0].stochastic:
+        raise UsageError(f"a vehicle FMU is assessed in a deterministic gust; {args.wind or spec.wind} is turbulent")
     return CwcRequest(run_file, spec.name, args.vehicle, args.points, args.out or spec.output_dir, args.resume,
                       False if args.no_report else None, args.wind, probabilistic_settings(args, spec), args.binding)
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from crosswind.symbolic.cwc_table import CwcPoint
 from crosswind.symbolic.elements.contact import WHEEL_LOAD_NOTE
+from crosswind.symbolic.fmi import FmuVehicle
 from crosswind.symbolic.model import describe_contact
 from crosswind.symbolic.parameters import Environment, Provenance, Vehicle
 from crosswind.symbolic.structure import Integration
@@ -71,6 +72,16 @@ def points_table(points: list[CwcPoint], caption: str = "All computed points") -
         "rrrlrrrrll")
 
 
+def reasons_table(points: list[CwcPoint]) -> list[Table]:
+    """Why points have no CWC, where the run said (a failed simulation, a refused point); none: no table."""
+    rows = [[f"{p.anc_ms2:g}", f"{p.wind_angle_deg:g}", f"{p.speed_kmh:g}", str(p.status), p.reason]
+            for p in points if getattr(p, "reason", "")]
+    if not rows:
+        return []
+    return [Table("Points without a CWC, and why", ["a_nc", "β_w", "speed", "status", "reason"], rows,
+                  "rrrlp{9cm}")]
+
+
 def assessment_rows(env: Environment, wind: WindModel, integration: Integration, tolerance_ms: float,
                     bracket_top_ms: float) -> list[list[str]]:
     """The settings of the assessment: limit, filter, gust, root search, cant, integration."""
@@ -80,6 +91,30 @@ def assessment_rows(env: Environment, wind: WindModel, integration: Integration,
             ["root search", f"tolerance {tolerance_ms:g} m/s on the gust peak, bracket top {bracket_top_ms:g} m/s"],
             ["cant in curves", f"{env.default_cant_m * 1000:g} mm"],
             ["model", f"23-DOF multibody, {integration.describe()}, generated C; {WHEEL_LOAD_NOTE}"]]
+
+
+def fmu_rows(v: FmuVehicle, integration: Integration) -> list[list[str]]:
+    """The model row of a vehicle FMU: what it is, how it was driven and settled."""
+    s = v.settle
+    drive = (f"CVode (FMPy), relative tolerance {s.relative_tolerance:g}, inputs interpolated inside its steps"
+             if v.kind == "model-exchange" else f"{s.cs_substeps} communication steps per sample, inputs at "
+                                                 "each step's midpoint")
+    ramp = f"ramped in over {s.ramp_s:g} s" if s.ramp_s > 0 else "from its start"
+    return [["model", f"vehicle FMU {v.info.path.name} (FMI {v.info.fmi_version} {v.kind}), {drive}; outputs "
+                      f"sampled every {integration.macro_dt_s * 1e3:g} ms; its native code ran in a separate "
+                      "process"],
+            ["start", f"the FMU's own settling under the mean wind ({ramp}), steady when "
+                      f"no bogie's ΔQ/Q0 moves by more than {s.tolerance:g} over {s.window_s:g} s, at most "
+                      f"{s.time_limit_s:g} s"],
+            ["binding", f"{v.binding.name}: {v.binding.kind} inputs, wheel loads per {v.binding.per}"]]
+
+
+def fmu_table(v: FmuVehicle) -> Table:
+    info = v.info
+    rows = [["file", str(info.path)], ["GUID", info.guid], ["generating tool", info.generation_tool],
+            ["FMI version", info.fmi_version], ["kind", v.kind], ["sha256", info.sha256],
+            ["description", (info.description or "--")[:300]]]
+    return Table(f"Vehicle FMU '{v.name}'", ["item", "value"], rows, "lp{12cm}")
 
 
 def _coefficients_caption(v) -> str:
@@ -96,8 +131,11 @@ def cwc_report(d: CwcReportData) -> Report:
     required = [p for p in d.points if p.mark.endswith("*")]
     failed = sum(p.status != "ok" for p in d.points)
     scenario_rows = [[what, path] for what, path in d.files] + [["points", d.which]] + assessment_rows(
-        d.env, d.wind, d.integration, d.tolerance_ms, d.bracket_top_ms) + [["wheel-rail contact",
-                                                                          describe_contact(v)]]
+        d.env, d.wind, d.integration, d.tolerance_ms, d.bracket_top_ms)
+    if isinstance(v, FmuVehicle):
+        scenario_rows = scenario_rows[:-1] + fmu_rows(v, d.integration)
+    else:
+        scenario_rows += [["wheel-rail contact", describe_contact(v)]]
     n = max(len(d.points), 1)
     run = run_rows({
         "executor": d.executor,
@@ -118,15 +156,17 @@ def cwc_report(d: CwcReportData) -> Report:
                                              "points, grey: speeds required by the standard.")]),
             ("Scenario and data provenance", [Table("Scenario", ["item", "value"], scenario_rows, "lp{13cm}"),
                                               provenance_table(prov_rows)]),
-            ("Vehicle", [vehicle_table(v), (d.figures["coefficients"], _coefficients_caption(v))]),
-            ("All points", [points_table(d.points)]),
+            ("Vehicle", [fmu_table(v)] if isinstance(v, FmuVehicle) else
+                        [vehicle_table(v), (d.figures["coefficients"], _coefficients_caption(v))]),
+            ("All points", [points_table(d.points), *reasons_table(d.points)]),
             ("Run information", [Table("Run", ["item", "value"], run, "lp{12cm}")]),
         ])
 
 
 def input_provenance(vehicle, wind, grid, targets) -> list[tuple]:
     """(kind, name, provenance) of every data set a CWC table used."""
-    return vehicle_data(vehicle) + [
+    head = fmu_provenance(vehicle) if isinstance(vehicle, FmuVehicle) else vehicle_data(vehicle)
+    return head + [
             ("wind model", wind.name, wind.provenance), ("grid", grid.name, grid.provenance),
             ("target set", targets.name, targets.provenance)]
 
@@ -152,3 +192,16 @@ def coefficients_figure(beta_deg: np.ndarray, model_curves: dict, table, out_dir
         beta_deg, {f"{table.name} (model spline)": model_curves}, out_dir / "coefficients.png",
         {"beta_deg": table.beta_deg} | {c: np.asarray(v) for c, v in table.curves.items()},
         f"Aerodynamic coefficients ({table.provenance.status})")
+
+
+def fmu_provenance(v: FmuVehicle) -> list[tuple]:
+    """The FMU named in the provenance block: GUID, generating tool, FMI version, kind (its data: the maker's)."""
+    info = v.info
+    source = (f"FMU {info.path.name}: GUID {info.guid}, generated by {info.generation_tool}, FMI "
+              f"{info.fmi_version} {v.kind}, sha256 {info.sha256[:16]}; its data are its maker's, not checked "
+              "by crosswind")
+    rows = [("vehicle FMU", v.name, Provenance(source, "assumed"))]
+    if v.binding.kind == "loads":
+        table = v.binding.inputs.coefficients
+        rows.append(("coefficients", table.name, table.provenance))
+    return rows

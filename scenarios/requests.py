@@ -20,6 +20,7 @@ from crosswind.optimise.probabilistic import ProbabilisticSettings
 from crosswind.optimise.risk import Threshold
 from crosswind.symbolic.arguments import InputError, choice, flag, found, number, seed, whole
 from crosswind.symbolic.contact_geometry import WheelsetOnTrack
+from crosswind.symbolic.fmi import FmuScenario
 
 from .inputs import Scenario
 from .runs.export import FMU_KINDS, INPUT_KINDS
@@ -130,8 +131,13 @@ class Request:
         """Rules that tie fields together (none by default)."""
 
 
-def _scenario():
-    return arg(instance, Scenario, "a Scenario (cw.load_scenario(...)) or None", default=None, optional=True)
+def _scenario(fmu: bool = True):
+    """A scenario argument; ``fmu``: a vehicle FMU's scenario too (the exports take crosswind's own vehicles)."""
+    if not fmu:
+        return arg(instance, Scenario, "a Scenario of crosswind's own vehicle (cw.load_scenario(...)) or None",
+                   default=None, optional=True)
+    return arg(instance, (Scenario, FmuScenario), "a Scenario (cw.load_scenario(...)) or None", default=None,
+               optional=True)
 
 
 def _optional_path():
@@ -164,6 +170,8 @@ class SimulateRequest(Request):
     out: Path | None = _optional_path()
 
     def check(self) -> None:
+        if isinstance(self.scenario, FmuScenario) and self.model != "mbd":
+            raise InputError("model", "mbd with a vehicle FMU (it has no quasi-static model)", self.model)
         if self.out is not None and self.model == "quasi-static":
             raise InputError("out", "no output folder with model 'quasi-static' (only the multibody model has "
                                     "time series)", str(self.out))
@@ -208,6 +216,7 @@ class CwcFileRequest(Request):
     vehicle: Path | None = _optional_path()
     wind: Path | None = _optional_path()
     settings: ProbabilisticSettings | None = arg(probabilistic, default=None, optional=True)
+    binding: Path | None = _optional_path()
 
 
 @dataclass(frozen=True)
@@ -251,6 +260,13 @@ class CalibrateRequest(Request):
                 self.options[name] = rule(name, value, *params)
 
 
+def no_fmu(name: str, value: Path | None, command: str) -> None:
+    """A vehicle FMU where a command takes crosswind's own vehicles only (simulate and cwc take FMUs)."""
+    if value is not None and Path(value).suffix.lower() == ".fmu":
+        raise InputError(name, f"a vehicle YAML ({command} does not take a vehicle FMU yet; simulate and cwc do)",
+                         str(value))
+
+
 @dataclass(frozen=True)
 class RiskRequest(Request):
     line: Path | None = _optional_path()
@@ -263,6 +279,10 @@ class RiskRequest(Request):
     report: bool = _flag(True)
     progress: bool = _flag(False)
     fragility: FragilitySettings | None = arg(fragility, default=None, optional=True)
+
+    def check(self) -> None:
+        no_fmu("vehicle", self.vehicle, "risk")
+        no_fmu("compare", self.compare, "risk")
 
 
 def _variants():
@@ -288,6 +308,14 @@ class ReferenceCheckRequest(Request):
     adversaries: int = _adversaries()
     say: Callable | None = arg(callback, default=None, optional=True)
 
+    fleet: tuple = arg(instance, (tuple, list), "a list of vehicle files", default=())
+
+    def check(self) -> None:
+        no_fmu("reference", self.reference, "reference-check")
+        object.__setattr__(self, "fleet", tuple(path(f"fleet[{k}]", f) for k, f in enumerate(self.fleet)))
+        for k, f in enumerate(self.fleet):
+            no_fmu(f"fleet[{k}]", f, "reference-check --fleet")
+
 
 @dataclass(frozen=True)
 class RobustReferenceCheckRequest(Request):
@@ -311,14 +339,14 @@ def _command():
 
 @dataclass(frozen=True)
 class ExportCRequest(Request):
-    scenario: Scenario | None = _scenario()
+    scenario: Scenario | None = _scenario(fmu=False)
     out: Path = arg(path, default=Path("out/c-package"))
     command: str = _command()
 
 
 @dataclass(frozen=True)
 class ExportFmuRequest(Request):
-    scenario: Scenario | None = _scenario()
+    scenario: Scenario | None = _scenario(fmu=False)
     out: Path = arg(path, default=Path("out/vehicle.fmu"))
     speed_kmh: float = arg(number, "speed_kmh", default=300.0)
     wind_angle_deg: float = arg(number, "wind_angle_deg", default=90.0)

@@ -12,7 +12,7 @@ from crosswind.optimise.results import column_tag, headline_probability
 from .. import api, requests
 from ..errors import UsageError
 from ..execution.executors import executor_name
-from ..inputs import DEFAULT_RUN, ProbabilisticSettings, RunSpec, load_run, load_wind
+from ..inputs import DEFAULT_RUN, ProbabilisticSettings, RunSpec, is_fmu, load_run, load_wind
 from ..outputs.outdir import claimed, command_line
 from ..runs.cwc import CwcRun
 from ..runs.probabilistic_cwc import ProbabilisticCwcRun
@@ -35,6 +35,7 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("run", nargs="?", type=Path, help="run YAML (default: embedded cwc-baseline)")
     flags.vehicle(p, "vehicle YAML replacing the run file's (it keeps its own coefficient table: the run file's "
                      "coefficients override does not apply to it)")
+    flags.binding(p)
     flags.wind(p, "wind-model YAML replacing the run file's; a turbulent one (model: turbulent, e.g. the embedded "
                   "turbulent-reconstructed.yaml) gives probabilistic CWCs: fragility curves per point, U_p with "
                   "bootstrap intervals, its gust equivalent beside the deterministic CWC of the same A, I_u, C")
@@ -59,6 +60,7 @@ class CwcRequest:
     report: bool | None  # None: the run file's choice
     wind: Path | None
     settings: ProbabilisticSettings | None  # None: a deterministic wind
+    binding: Path | None = None
 
 
 PROBABILISTIC_FLAGS = {"probability": "--probability", "realisations_per_point": "--realisations-per-point",
@@ -86,15 +88,19 @@ def probabilistic_settings(args, spec: RunSpec) -> ProbabilisticSettings | None:
 def request(args) -> CwcRequest:
     run_file = args.run or DEFAULT_RUN
     spec = load_run(run_file)
+    if args.binding is not None and not is_fmu(args.vehicle):  # before any worker starts
+        raise UsageError(f"--binding {args.binding} applies to a vehicle FMU only (--vehicle FILE.fmu)")
+    if is_fmu(args.vehicle) and load_wind(args.wind or spec.wind)[0].stochastic:
+        raise UsageError(f"a vehicle FMU is assessed in a deterministic gust; {args.wind or spec.wind} is turbulent")
     return CwcRequest(run_file, spec.name, args.vehicle, args.points, args.out or spec.output_dir, args.resume,
-                      False if args.no_report else None, args.wind, probabilistic_settings(args, spec))
+                      False if args.no_report else None, args.wind, probabilistic_settings(args, spec), args.binding)
 
 
 def run(args) -> int:
     req = request(args)
     with claimed(req.out, command_line()), executor_for(args) as executor:
         result = api.cwc_file(req.run_file, req.out, req.points, executor, req.resume, req.report,
-                              progress_wanted(args), req.vehicle, req.wind, req.settings)
+                              progress_wanted(args), req.vehicle, req.wind, req.settings, req.binding)
         where = executor_name(executor)
     if isinstance(result, ProbabilisticCwcRun):
         show_probabilistic(result, req.name, where)
@@ -116,7 +122,8 @@ def show(r: CwcRun, name: str, where: str) -> None:
           f"at or above); below the RCWC: {below} (the interoperable reference vehicle's side)")
     for p in r.points:
         if p.status != "ok":
-            print(f"  no CWC at a_nc {p.anc_ms2:g}, β_w {p.wind_angle_deg:g}°, {p.speed_kmh:g} km/h: {p.status}")
+            why = f" ({p.reason})" if p.reason else ""
+            print(f"  no CWC at a_nc {p.anc_ms2:g}, β_w {p.wind_angle_deg:g}°, {p.speed_kmh:g} km/h: {p.status}{why}")
     print(f"  results: {r.csv}")
     _files(r)
 

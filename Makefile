@@ -14,8 +14,9 @@ TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra
 run: setup
 	$(VENV)/bin/crosswind cwc --out $(OUT)/cwc-baseline
 
+# two pytest workers: most tests are one process, so the suite's wall time on 2 cores nearly halves
 test: setup
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2 --dist loadfile
 
 setup: $(STAMP) tex cmake
 

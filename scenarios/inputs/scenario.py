@@ -18,19 +18,19 @@ from crosswind.symbolic.wind import DEFAULT_MODEL, WIND_MODELS, WindModel
 from pydantic import AfterValidator, BeforeValidator, create_model
 
 from ..errors import ScenarioError
-from .profiles import load_profile
+from .profiles import PROFILES, load_profile
 from .schema import (
     DataFile,
     Strict,
     choice,
     fail,
     file_or,
-    file_path,
     listof,
     model_of,
     num,
     read,
     renamed,
+    text,
     validate,
     whole,
 )
@@ -54,8 +54,18 @@ _aero = file_or(Coefficients, "a coefficient file path or an inline table",
 
 
 def _profile_file(kind: str):
-    """A wheel or rail profile file named by a vehicle (relative to it): read, with the path it came from."""
-    def load(path: Path):
+    """A wheel or rail profile named by a vehicle: a file (relative to the vehicle file) or the name of an
+    embedded profile (``s1002``, ``60e1``: a copy of a vehicle file then works anywhere); read, with the path
+    it came from."""
+    def load(value: str, info):
+        path = (Path(info.context["reading"]).parent / value).resolve()
+        if not path.is_file():
+            embedded = PROFILES / f"{value}.yaml"
+            if Path(value).name != value or not embedded.is_file():
+                names = ", ".join(sorted(p.stem for p in PROFILES.glob("*.yaml")))
+                fail(f"an existing {kind} profile file (relative to this file) or an embedded profile ({names})",
+                     f"{value} (looked for {path})")
+            path = embedded
         try:
             profile = load_profile(path)
         except ScenarioError as exc:
@@ -64,8 +74,8 @@ def _profile_file(kind: str):
             fail(f"a {kind} profile", f"the {profile.kind} profile {path.name}")
         return profile, str(path)
 
-    return Annotated[file_path(f"the path of a {kind} profile file (relative to this file)",
-                               f"an existing {kind} profile file"), AfterValidator(load)]
+    return Annotated[text(f"a {kind} profile file (relative to this file) or an embedded profile's name"),
+                     AfterValidator(load)]
 
 
 #: the contact group of a vehicle file: the linearised contact's fields, and optionally a profile pair

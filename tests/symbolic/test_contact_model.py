@@ -86,18 +86,18 @@ def test_the_profiles_unload_the_windward_wheels_more_than_the_linearised_contac
 def test_a_vehicle_names_both_profiles_or_neither(tmp_path):
     text = (DATA / "vehicles" / "hs-baseline.yaml").read_text()
     only_wheel = tmp_path / "v.yaml"
-    only_wheel.write_text(text.replace("  rail: ../profiles/60e1.yaml\n", "")
-                          .replace("../", f"{DATA}/").replace("aerodynamics: ../", f"aerodynamics: {DATA}/"))
+    rail_line = next(line for line in text.splitlines(True) if line.startswith("  rail:"))
+    only_wheel.write_text(text.replace(rail_line, "").replace("../", f"{DATA}/"))
     with pytest.raises(ScenarioError, match=r"contact.*a wheel and a rail profile, or neither.*only a wheel"):
         load_vehicle(only_wheel)
     swapped = tmp_path / "w.yaml"
-    swapped.write_text(text.replace("wheel: ../profiles/s1002.yaml", "wheel: ../profiles/60e1.yaml")
-                       .replace("../", f"{DATA}/"))
+    swapped.write_text(text.replace("wheel: s1002", "wheel: 60e1").replace("../", f"{DATA}/"))
     with pytest.raises(ScenarioError, match=r"w.yaml: contact\.wheel: expected a wheel profile, found the rail profile 60e1.yaml"):
         load_vehicle(swapped)
     missing = tmp_path / "x.yaml"
-    missing.write_text(text.replace("../profiles/s1002.yaml", "no-such.yaml").replace("../", f"{DATA}/"))
-    with pytest.raises(ScenarioError, match=r"contact\.wheel.*existing wheel profile file.*no-such"):
+    missing.write_text(text.replace("wheel: s1002", "wheel: no-such.yaml").replace("../", f"{DATA}/"))
+    with pytest.raises(ScenarioError, match=r"contact\.wheel.*existing wheel profile file.*embedded profile \(60e1, "
+                       r"s1002\).*no-such"):
         load_vehicle(missing)
 
 

@@ -75,8 +75,8 @@ contact:
   # 1360 mm), computed by crosswind's contact pre-processor (`crosswind contact`); the conicity, contact-angle
   # and flange-clearance values below are then not used (the geometry gives them; the flange stiffness is used
   # from the geometric clearance on). hs-baseline-linear.yaml is this vehicle with the linearised contact.
-  wheel: ../profiles/s1002.yaml
-  rail: ../profiles/60e1.yaml
+  wheel: s1002   # an embedded profile's name (scenarios/data/profiles/), or a file relative to this one
+  rail: "60e1"   # quoted: unquoted, YAML reads 60e1 as the number 600
   friction_coefficient: 0.30
   conicity: 0.15
   contact_angle_rad: 0.025

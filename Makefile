@@ -8,7 +8,7 @@ OUT    ?= out
 TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra \
                 texlive-fonts-recommended latexmk poppler-utils
 
-.PHONY: run test setup tex cmake bench bench-quick lint clean
+.PHONY: run test docs setup tex cmake bench bench-quick lint clean
 
 # the main job: CWCs of the embedded baseline over all 77 points, figures and the PDF report
 run: setup
@@ -18,6 +18,17 @@ test: setup
 	$(PY) -m pytest
 
 setup: $(STAMP) tex cmake
+
+# the documentation site: docs/_build/html, warnings as errors, every notebook page executed (a failing cell fails
+# the build); the crosswind of .venv is first on PATH so that the pages' commands run this checkout
+DOCS_STAMP := $(VENV)/.crosswind-docs-installed
+$(DOCS_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e ".[dev,docs]"
+	@touch $(DOCS_STAMP)
+
+docs: setup $(DOCS_STAMP)
+	rm -rf docs/_build/html docs/_build/doctrees
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)

@@ -28,7 +28,8 @@ $(DOCS_STAMP): $(STAMP)
 
 docs: setup $(DOCS_STAMP)
 	rm -rf docs/_build/html docs/_build/doctrees
-	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m sphinx -W --keep-going -b html $(SPHINXOPTS) docs docs/_build/html
+	$(PY) docs/_tools/check_site.py docs/_build/html
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)

@@ -10,24 +10,27 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent.parent
 
 
 def setup() -> None:
-    """Make ``%%bash`` cells strict (errexit, pipefail) and figures plain PNGs."""
+    """Make ``%%bash`` cells strict: run with errexit and pipefail, stdout and stderr shown in the order written,
+    and any non-zero status an error of the cell (so of the docs build)."""
     from IPython import get_ipython
 
     ip = get_ipython()
 
     def strict_bash(line, cell):
-        return ip.run_cell_magic("script", f"bash -eo pipefail {line}".strip(), cell)
+        done = subprocess.run(["bash", "-eo", "pipefail", "-c", cell], stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True)
+        print(done.stdout, end="")
+        if done.returncode:
+            raise subprocess.CalledProcessError(done.returncode, cell)
 
     ip.register_magic_function(strict_bash, "cell", "bash")
-    import matplotlib
-
-    matplotlib.use("Agg")
 
 
 def kinds() -> tuple[str, ...]:
@@ -230,7 +233,7 @@ OUTPUTS: dict[str, dict] = {
             ("margin_ms", "m/s", "gust equivalent − rcwc_ms"),
             ("ratio_to_deterministic", "1", "gust equivalent / cwc_deterministic_ms"),
             ("realisations", "1", "turbulent records simulated at this point"),
-            ("simulations", "1", "simulations, the deterministic search's included"),
+            ("simulations", "1", "simulations made for this point"),
             ("levels", "1", "mean-wind levels the records were spent at"),
             ("fit_accepted", "", "whether the pooled Kolmogorov–Smirnov test accepts the Gumbel fit at 5 %"),
             ("fit_p_value", "1", "that test's p-value"),

@@ -49,7 +49,7 @@ def test_every_public_name_has_a_docstring_and_an_api_entry():
     import crosswind as cw
 
     api = (DOCS / "api.md").read_text()
-    documented = set(re.findall(r"^```\{auto(?:function|class|exception)\} crosswind\.(\w+)\s*$", api, re.M))
+    documented = set(re.findall(r"^\.\. auto(?:function|class|exception):: crosswind\.(\w+)\s*$", api, re.M))
     public = set(cw.__all__)
     assert public == documented, {"not in api.md": sorted(public - documented),
                                   "in api.md, not public": sorted(documented - public)}

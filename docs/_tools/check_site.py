@@ -27,7 +27,8 @@ class _Page(HTMLParser):
 
 
 def check(site: Path) -> list[str]:
-    pages = {p: _Page() for p in site.rglob("*.html")}
+    # the theme's templates copied into _static and the page sources are not pages a reader opens
+    pages = {p: _Page() for p in site.rglob("*.html") if not {"_static", "_sources"} & set(p.relative_to(site).parts)}
     for path, page in pages.items():
         page.feed(path.read_text(encoding="utf-8", errors="replace"))
     problems = []
@@ -52,6 +53,6 @@ if __name__ == "__main__":
     found = check(site)
     for line in found:
         print(line)
-    pages = len(list(site.rglob("*.html")))
+    pages = len([p for p in site.rglob("*.html") if "_static" not in p.parts])
     print(f"check_site: {pages} pages, {len(found)} broken local links, images or anchors")
     sys.exit(1 if found else 0)

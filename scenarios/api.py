@@ -173,7 +173,7 @@ def calibrate(calibration: Path | None = None, method: str = "stages", stage: st
 
     ``options`` are the run functions' own (budget, batch, seed, iterations, resume, report, progress for the
     stages; variables, screening_file, jacobian, constrain, bound_fleet (a reference-check folder or its
-    ``FleetBound``s), resume, report for the gradient method).
+    ``FleetBound`` objects), resume, report for the gradient method).
     """
     spec = _calibration(calibration, vehicle)
     out, executor = Path(out), executor or _serial()

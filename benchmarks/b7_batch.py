@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 from crosswind.scenarios.inputs import load_scenario
+from crosswind.scenarios.inputs.scenario import DATA
 from crosswind.symbolic import OperatingPoint
 from crosswind.symbolic.assessment import governing, lowpass, unloading
 from crosswind.symbolic.ensemble import LANES, lane_march
@@ -59,7 +60,9 @@ def main() -> None:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core, as the issue asks
     except (AttributeError, OSError):
         pass
-    scenario = load_scenario()
+    # the lanes march the linearised contact (a profile pair's interpolant calls have no lane form: its
+    # histories march one by one, which is what this benchmark's single path times)
+    scenario = load_scenario(DATA / "vehicles" / "hs-baseline-linear.yaml")
     sim = scenario.simulator("compiled")
     op = OperatingPoint.from_kmh(300, 90)
     p = sim.parameters(op)

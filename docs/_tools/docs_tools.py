@@ -205,6 +205,7 @@ OUTPUTS: dict[str, dict] = {
             ("bogie", "1", "the governing bogie: 1 front, 2 rear"),
             ("status", "", "`ok`, or why there is no CWC (e.g. above the bracket top, beyond the coefficient table)"),
             ("wall_s", "s", "wall-clock time of the point"),
+            ("reason", "", "why a point has no CWC, in words (a failed simulation's reason, a refused point)"),
             ("cwc_unrounded_ms", "m/s", "the CWC at full precision (what `--resume` reads back)"),
         ]},
     "time_series.csv": {

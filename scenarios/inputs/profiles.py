@@ -35,7 +35,7 @@ from .schema import DataFile, choice, fail, file_path, listof, num, read
 
 PROFILES = Path(str(resources.files("crosswind.scenarios") / "data")) / "profiles"
 DEFAULT_WHEEL = PROFILES / "s1002.yaml"
-DEFAULT_RAIL = PROFILES / "60e1.yaml"
+DEFAULT_RAIL = PROFILES / "uic60.yaml"  # the 60E1 (UIC60) rail
 #: the point-list formats by suffix (anything else is read as a profile YAML file)
 SIMPACK = {".prw": "wheel", ".prr": "rail"}
 COLUMNS = (".dat", ".txt")

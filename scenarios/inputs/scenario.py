@@ -55,7 +55,7 @@ _aero = file_or(Coefficients, "a coefficient file path or an inline table",
 
 def _profile_file(kind: str):
     """A wheel or rail profile named by a vehicle: a file (relative to the vehicle file) or the name of an
-    embedded profile (``s1002``, ``60e1``: a copy of a vehicle file then works anywhere); read, with the path
+    embedded profile (``s1002``, ``uic60``: a copy of a vehicle file then works anywhere); read, with the path
     it came from."""
     def load(value: str, info):
         path = (Path(info.context["reading"]).parent / value).resolve()

@@ -91,13 +91,13 @@ def test_a_vehicle_names_both_profiles_or_neither(tmp_path):
     with pytest.raises(ScenarioError, match=r"contact.*a wheel and a rail profile, or neither.*only a wheel"):
         load_vehicle(only_wheel)
     swapped = tmp_path / "w.yaml"
-    swapped.write_text(text.replace("wheel: s1002", "wheel: 60e1").replace("../", f"{DATA}/"))
-    with pytest.raises(ScenarioError, match=r"w.yaml: contact\.wheel: expected a wheel profile, found the rail profile 60e1.yaml"):
+    swapped.write_text(text.replace("wheel: s1002", "wheel: uic60").replace("../", f"{DATA}/"))
+    with pytest.raises(ScenarioError, match=r"w.yaml: contact\.wheel: expected a wheel profile, found the rail profile uic60.yaml"):
         load_vehicle(swapped)
     missing = tmp_path / "x.yaml"
     missing.write_text(text.replace("wheel: s1002", "wheel: no-such.yaml").replace("../", f"{DATA}/"))
-    with pytest.raises(ScenarioError, match=r"contact\.wheel.*existing wheel profile file.*embedded profile \(60e1, "
-                       r"s1002\).*no-such"):
+    with pytest.raises(ScenarioError, match=r"contact\.wheel.*existing wheel profile file.*embedded profile \(s1002, "
+                       r"uic60\).*no-such"):
         load_vehicle(missing)
 
 

@@ -76,7 +76,7 @@ contact:
   # and flange-clearance values below are then not used (the geometry gives them; the flange stiffness is used
   # from the geometric clearance on). hs-baseline-linear.yaml is this vehicle with the linearised contact.
   wheel: s1002   # an embedded profile's name (scenarios/data/profiles/), or a file relative to this one
-  rail: "60e1"   # quoted: unquoted, YAML reads 60e1 as the number 600
+  rail: uic60    # the 60E1 (UIC60) rail (a name YAML cannot read as a number, as it reads 60e1: 600)
   friction_coefficient: 0.30
   conicity: 0.15
   contact_angle_rad: 0.025

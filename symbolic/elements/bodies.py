@@ -62,12 +62,12 @@ def make_bodies(P, x, geo: Geometry, contact: ContactTables | None = None) -> di
             cg = [geo.bogie_x[int(name[-1]) - 1], 0, P["bogie.cg_height_m"]]
         else:
             cg = [geo.wheelset_x[int(name[-1]) - 1], 0, geo.rolling_radius]
-            if contact is not None:
-                tables = contact.evaluate(function, u[1], ud[1])
+            tables = contact.evaluate(function, u[1], ud[1]) if contact is not None else None
+            if tables is not None:
                 u[2], th[0] = tables["rise"], tables["roll"]
                 ud[2], thd[0] = tables["rise_rate"], tables["roll_rate"]
         bodies[name] = Body(cg, u, th, ud, thd)
-        if name.startswith("wheelset") and contact is not None:
+        if name.startswith("wheelset"):
             bodies[name].contact = tables
     return bodies
 

@@ -27,6 +27,7 @@ class Body:
 
     def __init__(self, cg, u, th, ud, thd):
         self.cg, self.u, self.th, self.ud, self.thd = cg, u, th, ud, thd
+        self.contact: dict | None = None  # a wheelset's profile-pair tables at its displacement (bodies.make_bodies)
         self.force = [0, 0, 0]
         self.moment = [0, 0, 0]
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from crosswind.symbolic.parameters import Provenance
 
 from .latex import Report, ReportFiles, Table, build
-from .provenance import provenance_rows, provenance_table, run_rows, vehicle_data
+from .provenance import fmu_run_rows, provenance_rows, provenance_table, run_rows, vehicle_data
 
 #: rows of the summary's "worst sections" table
 WORST_ROWS = 8
@@ -319,7 +319,9 @@ def risk_report_files(run, rows: list[dict], out: Path) -> ReportFiles:
         floor_kmh=line.restriction_floor_kmh, bracket_top_ms=next(iter(main.surfaces.values())).bracket_top_ms,
         surface_nodes=main.nodes + (second.nodes if second else 0),
         computed=main.computed + (second.computed if second else 0), wall_s=run.wall_s, executor=run.executor,
-        fragility=None if run.fragility is None else fragility_data(run.fragility))
+        fragility=None if run.fragility is None else fragility_data(run.fragility),
+        extra_run_rows=fmu_run_rows([v.scenario.vehicle for v in (main, second) if v is not None],
+                                    main.scenario.settings.integration))
     return build(risk_report(data), out, "risk-report")
 
 

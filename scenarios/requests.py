@@ -261,10 +261,10 @@ class CalibrateRequest(Request):
 
 
 def no_fmu(name: str, value: Path | None, command: str) -> None:
-    """A vehicle FMU where a command takes crosswind's own vehicles only (simulate and cwc take FMUs)."""
+    """A vehicle FMU where a command takes crosswind's own vehicles only."""
     if value is not None and Path(value).suffix.lower() == ".fmu":
-        raise InputError(name, f"a vehicle YAML ({command} does not take a vehicle FMU yet; simulate and cwc do)",
-                         str(value))
+        raise InputError(name, f"a vehicle YAML ({command} runs crosswind's own model: its turbulent realisations "
+                         "are native simulations; without --fragility risk takes a vehicle FMU)", str(value))
 
 
 @dataclass(frozen=True)
@@ -281,8 +281,9 @@ class RiskRequest(Request):
     fragility: FragilitySettings | None = arg(fragility, default=None, optional=True)
 
     def check(self) -> None:
-        no_fmu("vehicle", self.vehicle, "risk")
-        no_fmu("compare", self.compare, "risk")
+        if self.fragility is not None:  # the turbulent realisations run crosswind's own model only
+            no_fmu("vehicle", self.vehicle, "risk --fragility")
+            no_fmu("compare", self.compare, "risk --fragility")
 
 
 def _variants():
@@ -311,10 +312,7 @@ class ReferenceCheckRequest(Request):
     fleet: tuple = arg(instance, (tuple, list), "a list of vehicle files", default=())
 
     def check(self) -> None:
-        no_fmu("reference", self.reference, "reference-check")
         object.__setattr__(self, "fleet", tuple(path(f"fleet[{k}]", f) for k, f in enumerate(self.fleet)))
-        for k, f in enumerate(self.fleet):
-            no_fmu(f"fleet[{k}]", f, "reference-check --fleet")
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from crosswind.symbolic.cwc_table import CwcJob, CwcPoint
+from crosswind.symbolic.fmi import FmuVehicle
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.parameters import MIN_SPEED_KMH, Provenance
 from crosswind.symbolic.status import CwcStatus
@@ -70,8 +71,11 @@ def surface_nodes(speeds_kmh, angles_deg, ancs_ms2) -> list[GridPoint]:
 def content_key(job: CwcJob, cant_m: float, version: str = "") -> str:
     """Key of a surface: the vehicle's and wind model's *values* (not their names), settings, cant, code version."""
     v = job.vehicle
-    aero = dataclasses.replace(v.aerodynamics, name="", provenance=_ANONYMOUS)
-    vehicle = dataclasses.replace(v, name="", provenance=_ANONYMOUS, calibration_factors={}, aerodynamics=aero)
+    if isinstance(v, FmuVehicle):  # an FMU's content: its bytes and how it is bound and driven
+        vehicle = v.content()
+    else:
+        aero = dataclasses.replace(v.aerodynamics, name="", provenance=_ANONYMOUS)
+        vehicle = dataclasses.replace(v, name="", provenance=_ANONYMOUS, calibration_factors={}, aerodynamics=aero)
     wind = dataclasses.replace(job.wind, name="", provenance=_ANONYMOUS)
     anonymous = dataclasses.replace(job, vehicle=vehicle, wind=wind)
     return hashlib.sha256(pickle.dumps(("cwc-surface", anonymous, round(float(cant_m), 9), version))).hexdigest()

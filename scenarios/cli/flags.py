@@ -16,7 +16,8 @@ from crosswind.symbolic.arguments import InputError, choice, number, seed, whole
 #: only the standard library, so that --help stays fast)
 MIN_REPLICATES = 20
 VEHICLE_HELP = ("vehicle YAML, or a vehicle FMU (FILE.fmu, FMI 2.0/3.0, Model Exchange or Co-Simulation; its "
-                "code runs in a separate process) (default: embedded hs-baseline)")
+                "code runs in a separate process; its binding: FILE.binding.yaml beside it, else crosswind's names) "
+                "(default: embedded hs-baseline)")
 WIND_HELP = "wind-model YAML (default: embedded en14067-6-reconstructed)"
 
 
@@ -99,7 +100,8 @@ def binding(p: argparse.ArgumentParser) -> None:
     """``--binding FILE``: which variable of a vehicle FMU fills which role (crosswind schema binding)."""
     p.add_argument("--binding", type=Path, default=None,
                    help="binding YAML of a vehicle FMU: its wind or load inputs, wheel-load outputs and parameters "
-                        "(default: crosswind's own names, as crosswind export fmu writes them)")
+                        "(default: FILE.binding.yaml beside FILE.fmu if there is one, else crosswind's own names, as "
+                        "crosswind export fmu writes them)")
 
 
 def wind(p: argparse.ArgumentParser, what: str = WIND_HELP) -> None:

@@ -31,7 +31,8 @@ def register(p: argparse.ArgumentParser) -> None:
         + PROVENANCE_NOTE)
     p.add_argument("line", nargs="?", type=Path, help="line YAML (default: embedded example-hs-line, illustrative)")
     p.add_argument("--reference", type=Path, metavar="VEHICLE",
-                   help="the reference vehicle YAML (default: the --constrain all gradient vehicle, computed)")
+                   help="the reference vehicle: YAML, or FMU (its binding FILE.binding.yaml beside it, else "
+                        "crosswind's names) (default: the --constrain all gradient vehicle, computed)")
     p.add_argument("--variants", type=flags.at_least(1, 500), default=20, help="compliant variants (default 20)")
     p.add_argument("--calibration", type=Path, help="calibration YAML whose bounds the variants are drawn in "
                    "(default: embedded interoperable.yaml)")
@@ -50,9 +51,10 @@ def register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=flags.seed_arg, default=DEFAULT_SEED,
                    help=f"seed of the draws (default {DEFAULT_SEED})")
     p.add_argument("--fleet", type=Path, nargs="+", default=None, metavar="VEHICLE",
-                   help="user vehicle YAMLs joining the variants: each is checked for compliance at the required "
-                        "points first (CWC >= RCWC at every one) and only the compliant ones count towards the bound; "
-                        "all are in OUT/reference-check-fleet.csv and the report")
+                   help="user vehicles (YAML, or FMU with its binding beside it) joining the variants: each is "
+                        "checked for compliance at the required points first (CWC >= RCWC at every one) and only the "
+                        "compliant ones count towards the bound; all are in OUT/reference-check-fleet.csv and the "
+                        "report")
     flags.execution(p)
     flags.output(p, DEFAULT_OUT, "output folder", resume="continue from the variants log and the surfaces on disk")
     p.set_defaults(func=run)

@@ -51,7 +51,7 @@ def register(p: argparse.ArgumentParser) -> None:
         "beside the gust-factor result; its node curves are reused the same way. " + PROVENANCE_NOTE)
     p.add_argument("line", nargs="?", type=Path, help="line YAML (default: embedded example-hs-line, illustrative)")
     flags.vehicle(p)
-    p.add_argument("--compare", type=Path, metavar="VEHICLE", help="a second vehicle YAML to compare with")
+    p.add_argument("--compare", type=Path, metavar="VEHICLE", help="a second vehicle (YAML, or FMU with its binding beside it) to compare with")
     flags.wind(p, flags.WIND_HELP + "; with --fragility a turbulent wind YAML (default: embedded "
                "turbulent-reconstructed), the gust-factor result then computed with its Chinese-hat twin")
     fragility_flags(p)

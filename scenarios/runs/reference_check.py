@@ -33,7 +33,7 @@ from crosswind.optimise.risk.inputs import SectionArrays
 from crosswind.optimise.variants import VariantSet, VariantSettings, compliant_variants, required_response_points
 from crosswind.reports import reference_check as report_mod
 from crosswind.reports.latex import ReportFiles, build
-from crosswind.reports.provenance import vehicle_data
+from crosswind.reports.provenance import fmu_run_rows, vehicle_data
 from crosswind.symbolic.parameters import Provenance
 
 from ..inputs import DEFAULT_CALIBRATION, DEFAULT_LINE, CalibrationSpec, load_calibration, load_line, load_scenario
@@ -44,7 +44,7 @@ from ..outputs.writer import calibration_record, derived_coefficients, write_run
 from .adversary import ADVERSARY_COLUMNS, Adversary, FleetContext, run_adversaries, vehicle_ratios
 from .adversary import report_data as adversary_report_data
 from .fleet_check import FleetCheck, check_fleet, write_fleet_checks
-from .risk import VehicleRisk, vehicle_risk
+from .risk import VehicleRisk, contact_half_distance_m, vehicle_risk
 
 DEFAULT_VARIANTS = 20
 DEFAULT_SEED = 2026
@@ -371,7 +371,9 @@ def report_of(run: ReferenceCheckRun, spec: CalibrationSpec, rows: list[dict], o
         None if summary["worst_ratio"] is None else float(summary["worst_ratio"]), summary["worst_section"],
         summary["unassessed"], _weaker_rows(run), run.figures, run.margin_ms,
         len(spec.grid.select("required")), run.wall_s, adversary=adversary_report_data(run, spec, out),
-        fleet=[c.row() for c in run.fleet_checks])
+        fleet=[c.row() for c in run.fleet_checks],
+        extra_run_rows=fmu_run_rows([ref] + [r.scenario.vehicle for r in run.fleet_risks],
+                                    run.reference.scenario.settings.integration))
     return build(report_mod.reference_check_report(data), out, "reference-check-report")
 
 
@@ -406,7 +408,7 @@ def run_reference_check(line_file: Path | None, out_dir: Path, reference_vehicle
     s = dataclasses.replace(settings or VariantSettings(), seed=seed, limit=spec.scenario.env.unloading_limit)
     vset = draw_variants(spec, variants, executor, s, variants_dir, resume, progress)
     written = write_variants(spec, vset, s, variants_dir, len(spec.grid.select("required")))
-    sections = line.arrays(reference.vehicle.wheelset.contact_half_distance_m)
+    sections = line.arrays(contact_half_distance_m(reference.vehicle))
     surfaces_dir = (variants_dir.parent if shared else out_dir) / "surfaces"
     ref_risk = vehicle_risk(reference, line, sections, surfaces_dir, executor, None, progress)
     # each variant as `crosswind cwc` sees it: loaded back from its written file

@@ -23,6 +23,7 @@ from crosswind.reports.latex import ReportFiles
 from crosswind.reports.risk_figures import risk_run_figures
 from crosswind.reports.risk_report import risk_report_files
 from crosswind.symbolic.cwc_table import CwcJob
+from crosswind.symbolic.fmi import FmuVehicle
 from crosswind.symbolic.wind.turbulent import TurbulentWind
 
 from ..errors import UsageError
@@ -172,6 +173,13 @@ def vehicle_risk(scenario: Scenario, line: Line, sections: SectionArrays, out_di
     return VehicleRisk(scenario, surfaces, files, nodes, computed, risk, without, *restricted)
 
 
+def contact_half_distance_m(vehicle) -> float:
+    """The vehicle's half distance between contact points (a line's cant as an angle): a native vehicle's own, a
+    vehicle FMU's assumed (``FmuVehicle.contact_half_distance_m``)."""
+    return vehicle.contact_half_distance_m if isinstance(vehicle, FmuVehicle) else \
+        vehicle.wheelset.contact_half_distance_m
+
+
 def deterministic(scenario: Scenario) -> Scenario:
     """A scenario whose wind is turbulent gets its Chinese-hat twin (the same A, I_u, C) for the CWC surface."""
     if getattr(scenario.wind, "stochastic", False):
@@ -201,7 +209,7 @@ def run_risk(line_file: Path | None = None, out_dir: Path = Path("out/risk"), ve
                                                                     DEFAULT_TURBULENT))) if compare_file else None
     line = load_line(line_file or DEFAULT_LINE, scenario.wind, scenario.env.default_cant_m)
     threshold = threshold or line.threshold
-    sections = line.arrays(scenario.vehicle.wheelset.contact_half_distance_m)
+    sections = line.arrays(contact_half_distance_m(scenario.vehicle))
     executor = executor or SerialExecutor()
     out_dir = Path(out_dir)
     main = vehicle_risk(scenario, line, sections, out_dir, executor, threshold, progress)

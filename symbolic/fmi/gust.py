@@ -47,7 +47,7 @@ def representable(vehicle: FmuVehicle, op: OperatingPoint) -> None:
 def parameters_si(vehicle: FmuVehicle, op: OperatingPoint, gravity_ms2: float) -> dict[str, float]:
     """The operating point as the FMU's parameters, in its units (straight track: level, no radius)."""
     b, f = vehicle.binding.parameters, vehicle.factors
-    b0 = vehicle.guess_vehicle.wheelset.contact_half_distance_m
+    b0 = vehicle.contact_half_distance_m
     values = {"train_speed": op.speed_ms, "anc": op.anc_ms2, "cant": op.cant_m if op.anc_ms2 else 0.0,
               "curve_radius": STRAIGHT_RADIUS_M if op.anc_ms2 == 0 else
               op.speed_ms ** 2 / (op.anc_ms2 + gravity_ms2 * op.cant_m / (2.0 * b0))}

@@ -62,8 +62,20 @@ class FmuVehicle:
                              "parameter car_body.length_m", "neither")
         return float(v.start)
 
+    @property
+    def contact_half_distance_m(self) -> float:
+        """Half the distance between the wheels' contact points, which turns a line's cant into its angle and a_nc
+        into a curve radius: an FMU states no gauge, so the guess vehicle's (standard gauge, 1.5 m between the
+        contact points) is taken."""
+        return self.guess_vehicle.wheelset.contact_half_distance_m
+
+    def content(self) -> tuple:
+        """What decides this vehicle's results (a cache key's part): the FMU's bytes, binding, interface and
+        settling, not its file name or path, nor the guess vehicle (first guesses only)."""
+        return ("fmu", self.info.sha256, self.binding, self.kind, self.settle)
+
     def __hash__(self) -> int:
-        return hash((self.name, self.info.sha256, self.binding, self.kind, self.settle))
+        return hash((self.name, *self.content()))
 
 
 def load_fmu_vehicle(path: Path, binding: Binding | None, guess_vehicle: Vehicle, binding_file: str = "",
@@ -76,7 +88,8 @@ def load_fmu_vehicle(path: Path, binding: Binding | None, guess_vehicle: Vehicle
         missing = [n for b in binding.bogies for n in (*b.windward, *b.leeward) if n not in info.variables]
         if missing:
             raise FmuRefused(info.path, "wheel-load outputs under crosswind's names (wheel_load_1_n ... "
-                             "wheel_load_8_n) or a binding file (--binding) naming its own",
+                             "wheel_load_8_n) or a binding naming its own (--binding FILE, or "
+                             f"{info.path.stem}.binding.yaml beside it)",
                              f"no {', '.join(missing[:2])}{' ...' if len(missing) > 2 else ''}")
     factors = check_binding(info, binding, binding_file)
     chosen = kind or ("co-simulation" if "co-simulation" in info.kinds else info.kinds[0])

@@ -1,5 +1,5 @@
 """``--vehicle FILE.fmu``: the commands and the CWC table of a vehicle FMU, its failures in the CSV; the commands
-that take no FMU yet; ``reference-check --fleet``'s compliance check of a user vehicle (issue 26)."""
+that take no FMU (``risk --fragility``); ``reference-check --fleet``'s compliance check of a user vehicle (issue 26)."""
 
 from __future__ import annotations
 
@@ -10,13 +10,14 @@ import json
 import crosswind as cw
 import pytest
 from crosswind.scenarios.cli import main
+from crosswind.symbolic.fmi import FmuRefused
 from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
 from crosswind.scenarios.outputs.results import COLUMNS
 from crosswind.scenarios.runs.cwc import cwc_table
 from crosswind.scenarios.runs.fleet_check import check_fleet
 
-from tests.fmi.toys import toy_fmu
+from tests.fmi.toys import OUTPUTS, edited, renamed_xml, toy_fmu
 
 pytest.importorskip("fmpy", reason="fmpy is needed to import an FMU")
 POINT = ("--speed-kmh", "300", "--wind-angle-deg", "90")
@@ -104,13 +105,14 @@ def test_cwc_refuses_in_one_line(toys, capsys, tmp_path):
         capsys, ["cwc", "--vehicle", str(toy_fmu(toys)), "--wind", turbulent, "--out", str(tmp_path / "b")])
 
 
-@pytest.mark.parametrize("argv, flag", [(["risk", "--compare", "x.fmu", "--workers", "1"], "--compare"),
-                                        (["reference-check", "--workers", "1", "--fleet", "x.fmu"], "--fleet[0]")])
-def test_commands_without_fmu_support_yet_refuse_one_in_one_line(toys, capsys, tmp_path, monkeypatch, argv, flag):
+@pytest.mark.parametrize("argv, flag", [(["risk", "--fragility", "--compare", "x.fmu", "--workers", "1"], "--compare"),
+                                        (["risk", "--fragility", "--vehicle", "x.fmu", "--workers", "1"], "--vehicle")])
+def test_risk_with_fragility_refuses_a_vehicle_fmu_in_one_line(toys, capsys, tmp_path, monkeypatch, argv, flag):
+    """The turbulent realisations are native simulations: `risk --fragility` takes crosswind's own vehicles only."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "x.fmu").write_bytes(toy_fmu(toys).read_bytes())
     err = _one_line_error(capsys, argv)
-    assert f"{flag}: expected a vehicle YAML" in err and "does not take a vehicle FMU yet" in err
+    assert f"{flag}: expected a vehicle YAML (risk --fragility runs crosswind's own model" in err
 
 
 def test_a_fleet_vehicle_is_checked_at_the_required_points_before_it_joins(tmp_path, calibration):
@@ -122,3 +124,48 @@ def test_a_fleet_vehicle_is_checked_at_the_required_points_before_it_joins(tmp_p
     (check,) = check_fleet([tmp_path / "strong.yaml"], calibration, SerialExecutor())
     assert check.compliant and check.passing == check.required == len(calibration.grid.select("required"))
     assert check.worst_margin_ms > 0 and check.row()["compliant"] == "yes" and check.failing == ()
+
+
+def test_the_line_risk_of_a_vehicle_fmu(toys, two_points, tmp_path):
+    """`crosswind risk --vehicle toy.fmu` on a two-section line (one curve): every surface node is the toy's CWC (it
+    ignores the wind angle, so each node equals the CWC table's at 300 km/h, 90°), the report names the FMU and how
+    its cant was set."""
+    climate = (DATA / "climates" / "example-westerly.yaml").resolve()
+    rows = [(0.0, 2.0, 0.0, "straight", 20), (2.0, 3.0, 0.5, "left", 100)]
+    line = tmp_path / "line.yaml"
+    line.write_text("name: fmu-line\nprovenance: {source: written for a test, status: illustrative}\n"
+                    f"restriction_floor_kmh: 300\nclimates:\n  westerly: {climate}\nsections:\n" + "\n".join(
+                        f"  - {{from_km: {a}, to_km: {b}, speed_kmh: 300, anc_ms2: {n}, curve: {c}, bearing_deg: {h},"
+                        " exposure: 1.0, climate: westerly, trains_per_year: 20000}" for a, b, n, c, h in rows) + "\n")
+    toy = toy_fmu(toys)
+    assert main(["risk", str(line), "--vehicle", str(toy), "--out", str(tmp_path / "out"), "--workers", "1",
+                 "--json"]) == 0
+    grid, targets = two_points
+    at_300 = tuple(p for p in grid.points if p.speed_kmh == 300.0)
+    (point,) = cwc_table(cw.load_scenario(toy), dataclasses.replace(grid, points=at_300), targets).points
+    surfaces = sorted((tmp_path / "out").glob("cwc-surface-*.csv"))
+    assert len(surfaces) == 1
+    with open(surfaces[0]) as f:
+        nodes = list(csv.DictReader(r for r in f if not r.startswith("#")))
+    assert len(nodes) == 2 * 17 and {r["anc_ms2"] for r in nodes} == {"0.0000", "0.5000"}
+    assert all(r["status"] == "ok" and abs(float(r["cwc_ms"]) - point.cwc_ms) < 0.05 for r in nodes)
+    tex = (tmp_path / "out" / "risk-report.tex").read_text()
+    assert "8c4e810f-3df3-4a00-8276-176fa3c9f000" in tex and "FMU 'toy-none' track" in tex
+
+
+def test_an_fmu_with_its_own_names_finds_its_binding_beside_it(toys, tmp_path):
+    """FILE.binding.yaml beside FILE.fmu binds it wherever no --binding is given (the commands with several
+    vehicles have none): without it the renamed toy is refused, with it the toy simulates as the original."""
+    fmu = edited(toy_fmu(toys), tmp_path / "renamed.fmu", lambda x: renamed_xml(x, "veh_", OUTPUTS))
+    with pytest.raises(FmuRefused, match="renamed.binding.yaml beside it"):
+        cw.load_scenario(fmu)
+    text = (DATA / "bindings" / "crosswind.yaml").read_text()
+    for n in OUTPUTS:
+        text = text.replace(f" {n}", f" veh_{n}").replace(f"[{n}", f"[veh_{n}")
+    (tmp_path / "renamed.binding.yaml").write_text(text.replace("name: crosswind", "name: renamed"))
+    scenario = cw.load_scenario(fmu)
+    assert scenario.vehicle.binding.name == "renamed" and scenario.binding_file.endswith("renamed.binding.yaml")
+    op = cw.OperatingPoint.from_kmh(300, 90)
+    a = scenario.simulator().simulate(op, 25.0)
+    b = cw.load_scenario(toy_fmu(toys)).simulator().simulate(op, 25.0)
+    assert a.status == "ok" and a.max_dq_q0 == b.max_dq_q0

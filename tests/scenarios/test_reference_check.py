@@ -266,3 +266,36 @@ def test_bound_fleet_holds_the_reference_below_a_weaker_vehicle(checked, executo
     for bd in cal.fleet:
         op = bd.response_point(0.0).operating_point(vehicle.env)
         assert sim.simulate(op, bd.vehicle_cwc_ms - 0.02).max_dq_q0 >= 0.9 - 1e-9
+
+
+def test_a_reference_fmu_and_a_fleet_of_one_native_and_one_fmu_vehicle(checked, executor):
+    """reference-check with vehicle FMUs (issue 26): crosswind's Co-Simulation FMU of the baseline as the reference
+    reproduces the native reference's surface (to the round trip's 0.05 m/s) and so its comparison; in the fleet a
+    native vehicle 10 % stronger in C_Fy and C_Mx (compliant: it joins) and the toy FMU (CWC about 25 m/s, below
+    every required RCWC: checked, reported, not counted) — both in reference-check-fleet.csv and the report."""
+    pytest.importorskip("fmpy", reason="fmpy is needed to import an FMU")
+    import os
+
+    from tests.fmi.toys import crosswind_fmu, toy_fmu
+
+    run, line, tmp = checked
+    fmu = crosswind_fmu(Path(os.environ["CROSSWIND_CACHE"]), "co-simulation", "wind")
+    text = (DATA / "vehicles" / "hs-baseline.yaml").read_text().replace("name: hs-baseline", "name: hs-strong")
+    (tmp / "strong.yaml").write_text(text.replace(" ../", f" {DATA}/") + "\naero_scale: {C_Mx: 0.9, C_Fy: 0.9}\n")
+    toy = toy_fmu(tmp)
+    got = run_reference_check(line, tmp / "fmu-reference", fmu, 2, executor, resume=True, adversaries=0,
+                              variants_dir=tmp / "out" / "variants", fleet_files=(tmp / "strong.yaml", toy))
+    native = next(iter(run.reference.surfaces.values())).cwc_ms
+    through_fmu = next(iter(got.reference.surfaces.values())).cwc_ms
+    assert np.array_equal(np.isnan(native), np.isnan(through_fmu))
+    assert np.nanmax(np.abs(through_fmu - native)) < 0.05
+    assert got.reference.name == fmu.stem and all(v.computed == 0 for v in got.variant_risks[:2])
+    strong, toy_check = got.fleet_checks
+    assert strong.compliant and not toy_check.compliant and toy_check.passing == 0
+    assert toy_check.required == strong.required == 17 and toy_check.worst_margin_ms < -1.0
+    assert len(got.fleet_risks) == 3 and got.fleet_risks[-1].name == "hs-strong"
+    rows = read_rows(got.fleet_csv)
+    assert [(r["vehicle"], r["compliant"]) for r in rows] == [("hs-strong", "yes"), (toy.stem, "no")]
+    tex = got.report.tex.read_text()
+    assert "reference vehicle FMU" in tex and "hs-strong" in tex and toy.stem in tex
+    assert "co-simulation" in tex and "separate process" in tex

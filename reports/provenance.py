@@ -106,9 +106,9 @@ def fmu_provenance(v: FmuVehicle, kind: str = "vehicle FMU") -> list[tuple]:
 def fmu_rows(v: FmuVehicle, integration) -> list[list[str]]:
     """The model rows of a vehicle FMU: what it is, how it was driven and settled, its binding."""
     s = v.settle
+    steps = f"{s.cs_substeps} communication step{'s' * (s.cs_substeps != 1)}"
     drive = (f"CVode (FMPy), relative tolerance {s.relative_tolerance:g}, inputs interpolated inside its steps"
-             if v.kind == "model-exchange" else f"{s.cs_substeps} communication steps per sample, inputs at "
-                                                 "each step's midpoint")
+             if v.kind == "model-exchange" else f"{steps} per sample, inputs at each step's midpoint")
     ramp = f"ramped in over {s.ramp_s:g} s" if s.ramp_s > 0 else "from its start"
     return [["model", f"vehicle FMU {v.info.path.name} (FMI {v.info.fmi_version} {v.kind}), {drive}; outputs "
                       f"sampled every {integration.macro_dt_s * 1e3:g} ms; its native code ran in a separate "

@@ -30,11 +30,15 @@ class Scenario:
 
     def provenance(self) -> dict[str, str]:
         """Name -> provenance status summary of every data set used."""
-        return {
-            f"vehicle {self.vehicle.name}": self.vehicle.provenance.summary(),
-            f"coefficients {self.vehicle.aerodynamics.name}": self.vehicle.aerodynamics.provenance.summary(),
-            f"wind model {self.wind.name}": self.wind.provenance.summary(),
-        }
+        out = {f"vehicle {self.vehicle.name}": self.vehicle.provenance.summary(),
+               f"coefficients {self.vehicle.aerodynamics.name}": self.vehicle.aerodynamics.provenance.summary()}
+        pair = self.vehicle.wheel_rail
+        if pair is not None:  # the profiles' own records (an embedded or file profile carries one)
+            for kind, profile in (("wheel profile", pair.wheel), ("rail profile", pair.rail)):
+                out[f"{kind} {profile.name}"] = (profile.provenance.summary() if profile.provenance is not None
+                                                 else "not recorded (assumed)")
+        out[f"wind model {self.wind.name}"] = self.wind.provenance.summary()
+        return out
 
     @property
     def settings(self) -> SimulationSettings:

@@ -2,13 +2,15 @@
 
 The wind (or load) inputs are a function of time.  Model Exchange integrates with FMPy's CVode and sets the
 inputs inside every right-hand-side evaluation (interpolated, as crosswind's own march takes its loads),
-so the output interval adds no hold error; Co-Simulation holds each input over a communication step at the
-step's midpoint (second order in the step).  This module loads native code: call it only in a process that
-may die (``scenarios.execution.fmu_sandbox``).
+so the output interval adds no hold error; given Newton settings, it starts from the FMU's own rest under its
+start inputs (``steady``: Newton on the continuous states) where that converges.  Co-Simulation holds each
+input over a communication step at the step's midpoint (second order in the step).  This module loads native
+code: call it only in a process that may die (``scenarios.execution.fmu_sandbox``).
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import tempfile
 import zipfile
@@ -18,8 +20,15 @@ from pathlib import Path
 import numpy as np
 
 from .description import FmuInfo, fmpy_module
+from .steady import NewtonSettings, SteadyStart, newton_rest
 
 Inputs = Callable[[float], np.ndarray]  # time [s] -> input values in the FMU's units
+#: CVode's largest step [s]: the output interval.  CVode (CV_NORMAL) steps past each output time and interpolates
+#: back, and the gust is switched on only once the settling has ended: unbounded, CVode's steps grow at rest and it
+#: is 2.8 s ahead when the settling ends (one gust on the profile-pair baseline's FMU: max ΔQ/Q0 0.64 for native's
+#: 0.87).  At 50 ms five gusts at calibration points are 7.9e-4 off native (1.2e-4 at 10 ms) for 10 % fewer
+#: derivative calls: not worth it
+CVODE_MAX_STEP_S = 0.01
 
 
 def unpacked(info: FmuInfo) -> Path:
@@ -62,9 +71,11 @@ class FmuInstance:
     def _apply(self, t_s: float) -> None:
         self._set(self._in, [float(v) for v in self.inputs(t_s)])
 
-    def start(self, parameters: dict[str, float], inputs: Inputs) -> None:
-        """Parameters set, initialised at t = 0 with ``inputs``, ready to advance."""
-        self.inputs = inputs
+    def start(self, parameters: dict[str, float], inputs: Inputs, newton: NewtonSettings | None = None) -> None:
+        """Parameters set, initialised at t = 0 with ``inputs``, ready to advance.  Model Exchange with ``newton``:
+        the continuous states then moved to the FMU's rest under ``inputs(0)`` where Newton converges, else left
+        at the FMU's own start (``steady_start`` says which)."""
+        self.inputs, self._newton = inputs, newton
         self.set_values(parameters)
         if self.fmi3:
             self.fmu.enterInitializationMode(startTime=0.0)
@@ -77,6 +88,10 @@ class FmuInstance:
         if self.kind == "model-exchange":
             self._enter_continuous_time()
 
+    #: Model Exchange: how the states the integration starts from were found (None: no Newton asked, or CS)
+    steady_start: SteadyStart | None = None
+    _newton: NewtonSettings | None = None
+
     def _enter_continuous_time(self) -> None:
         update = self.fmu.updateDiscreteStates if self.fmi3 else self.fmu.newDiscreteStates
         needed = True
@@ -85,19 +100,26 @@ class FmuInstance:
             if terminate:
                 raise RuntimeError("the FMU asked to terminate during its initial event update")
         self.fmu.enterContinuousTimeMode()
+        if self._newton is not None:  # before CVode is made: it takes the Newton's states as its initial values
+            states = _States(self.fmu, self.fmi3, self.md.numberOfContinuousStates)
+            self.steady_start = newton_rest(states, self._newton)
+        self.solver = self._cvode()
+
+    def _cvode(self):
         from fmpy.sundials import CVodeSolver  # CVode's library: loaded for Model Exchange FMUs only
+
         def set_time(t):
             self.fmu.setTime(t)
             self._apply(t)
 
         nx = self.md.numberOfContinuousStates
-        self.solver = CVodeSolver(nx=nx, nz=self.md.numberOfEventIndicators, get_x=self.fmu.getContinuousStates,
-                                  set_x=self.fmu.setContinuousStates,
-                                  get_dx=self.fmu.getContinuousStateDerivatives if self.fmi3 else
-                                  self.fmu.getDerivatives, get_z=self.fmu.getEventIndicators,
-                                  get_nominals=self.fmu.getNominalsOfContinuousStates, set_time=set_time,
-                                  input=_NoInput(), startTime=0.0, maxStep=0.01, relativeTolerance=self.rtol,
-                                  maxNumSteps=100_000)
+        solver = CVodeSolver(nx=nx, nz=self.md.numberOfEventIndicators, get_x=self.fmu.getContinuousStates,
+                             set_x=self.fmu.setContinuousStates,
+                             get_dx=self.fmu.getContinuousStateDerivatives if self.fmi3 else self.fmu.getDerivatives,
+                             get_z=self.fmu.getEventIndicators, get_nominals=self.fmu.getNominalsOfContinuousStates,
+                             set_time=set_time, input=_NoInput(), startTime=0.0, maxStep=CVODE_MAX_STEP_S,
+                             relativeTolerance=self.rtol, maxNumSteps=100_000)
+        return solver
 
     def advance(self, t_end_s: float) -> None:
         """From the current time to ``t_end_s``; the outputs are then those at ``t_end_s``."""
@@ -146,6 +168,33 @@ class FmuInstance:
             except Exception:  # noqa: BLE001 - an FMU that failed may refuse to terminate; free it anyway
                 pass
         self.solver = None
+
+
+class _States:
+    """The FMU's continuous states, their derivatives and nominals as numpy arrays (``steady.States``)."""
+
+    def __init__(self, fmu, fmi3: bool, nx: int):
+        self._fmu, self._nx = fmu, nx
+        self._buffer = np.zeros(nx)
+        self._pointer = self._buffer.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+        self._get_dx = fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives
+
+    def _read(self, call) -> np.ndarray:
+        call(self._pointer, self._nx)
+        return self._buffer.copy()
+
+    def get(self) -> np.ndarray:
+        return self._read(self._fmu.getContinuousStates)
+
+    def set(self, x: np.ndarray) -> None:
+        self._buffer[:] = x
+        self._fmu.setContinuousStates(self._pointer, self._nx)
+
+    def derivatives(self) -> np.ndarray:
+        return self._read(self._get_dx)
+
+    def nominals(self) -> np.ndarray:
+        return self._read(self._fmu.getNominalsOfContinuousStates)
 
 
 class _NoInput:

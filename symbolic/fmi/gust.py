@@ -81,6 +81,16 @@ class Run:
         self.fmu = FmuInstance(vehicle.info, vehicle.kind, _inputs(vehicle), self.names, s.relative_tolerance,
                                s.cs_substeps)
 
+    def start(self, parameters: dict[str, float], inputs) -> None:
+        """Initialised at t = 0; Model Exchange placed at its rest by Newton first (``SettleSettings.newton``)."""
+        self.fmu.start(parameters, inputs, self.vehicle.settle.newton if self.vehicle.kind == "model-exchange"
+                       else None)
+
+    def backend(self) -> str:
+        """``fmu <kind>``, and for Model Exchange how the settling started (Newton's rest or simulation)."""
+        start = self.fmu.steady_start
+        return f"fmu {self.vehicle.kind}" + ("" if start is None else f", {start.describe()}")
+
     def loads_n(self) -> np.ndarray:
         return self.fmu.outputs() * self.scale
 
@@ -104,8 +114,9 @@ class Run:
             if t >= s.ramp_s and len(recent) == window and \
                     np.max(np.ptp(recent, axis=0)) <= s.tolerance * reference_n:
                 return t
+        start = "" if self.fmu.steady_start is None else f"; {self.fmu.steady_start.describe()}"
         raise NotSteady(f"the wheel loads were not steady within {s.time_limit_s:g} s of settling "
-                        f"(tolerance {s.tolerance:g} of the static windward load over {s.window_s:g} s)")
+                        f"(tolerance {s.tolerance:g} of the static windward load over {s.window_s:g} s{start})")
 
     def close(self) -> None:
         self.fmu.close()
@@ -124,7 +135,7 @@ def static_wheel_load_n(vehicle: FmuVehicle, env: Environment, h_s: float) -> fl
             still = load_inputs(vehicle, env, op, lambda t: np.zeros_like(np.atleast_1d(t)), 1.0)
             params = {n: v for n, v in parameters_si(vehicle, op, env.gravity_ms2).items()
                       if n != b.parameters.get("train_speed")}
-            run.fmu.start(params, still)
+            run.start(params, still)
             q = run.loads_n()
             guess = float(q.sum()) / (len(q) * WHEELS_PER_OUTPUT[b.per])
             run.settle(h_s, guess)
@@ -171,7 +182,7 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
     run = Run(vehicle, env)
     try:
         feed = load_inputs(vehicle, env, op, wind_ms, float(max(np.max(gust), mean)))
-        run.fmu.start(parameters_si(vehicle, op, env.gravity_ms2), feed)
+        run.start(parameters_si(vehicle, op, env.gravity_ms2), feed)
         state["t_gust"] = run.settle(h_s, q0)
         n_wheels = np.array([len(r) * WHEELS_PER_OUTPUT[vehicle.binding.per] for r in run.windward])
         loads = [run.loads_n()]
@@ -188,8 +199,8 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
                                           "gust", backend)
     filtered = lowpass(raw, 1.0 / h_s, env.filter_hz, env.filter_order)
     peak, bogie, t_max = governing(filtered, t)
-    return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, backend, t, gust, filtered, raw,
-                      _crosswind_rows(vehicle, run.names, q))
+    return GustResult(peak, bogie, t_max, gust_peak_ms, mean, SimulationStatus.OK, run.backend(), t, gust, filtered,
+                      raw, _crosswind_rows(vehicle, run.names, q))
 
 
 def _crosswind_rows(vehicle: FmuVehicle, names: list[str], q: np.ndarray) -> np.ndarray:

@@ -9,11 +9,24 @@ from pathlib import Path
 from ..parameters import Vehicle
 from .binding import CROSSWIND_BINDING, Binding
 from .description import FmuInfo, FmuRefused, check_binding, read_fmu
+from .steady import NewtonSettings
 
 
 @dataclass(frozen=True)
 class SettleSettings:
     """The FMU's own start: it runs under the mean wind until its wheel loads are steady.
+
+    A Model Exchange FMU is first placed at its rest under the start inputs by Newton on its continuous states
+    (``newton``; ``steady.newton_rest``): where a stable rest lives beside a limit cycle (the profile-pair
+    baseline hunts at high speed once kicked), settling by simulation depends on where the FMU starts, and an
+    FMU built at another point is kicked onto the cycle.  The settling check below then runs from Newton's
+    states, so the rest is the FMU's own (its dynamics keep it there for the window).  Where Newton fails (no
+    isolated rest, no convergence) the settling runs by simulation from the FMU's own start; the result's
+    backend says which.  On by default: on crosswind's ME FMU of the real baseline it is what makes it settle
+    at all (B12: at none of the 16 calibration points without it; with it, CWCs within 0.005 m/s of native),
+    and on the linearised twin, which settles either way, its CWCs are within 0.0011 m/s of plain settling's,
+    in a fifth of the time (0.19 s per simulation against 0.92: no seconds of settling from the export's rest);
+    ``newton=None`` turns it off.
 
     Steady: over the last ``window_s`` no bogie's windward ΔQ/Q0 moved by more than ``tolerance`` (0.002 of
     ΔQ/Q0 is about 0.05 m/s of CWC; the default is twenty times finer).  The mean wind is there from the
@@ -35,6 +48,8 @@ class SettleSettings:
     #: own FMU 1e-6 and 1e-8 give the same max ΔQ/Q0 within 1.5e-5 (both within 6e-5 of the native model's), 1e-6
     #: in 0.44 of the time
     relative_tolerance: float = 1e-6
+    #: Model Exchange: Newton's settings for the rest the settling starts from; None: settle by simulation only
+    newton: NewtonSettings | None = NewtonSettings()
 
 
 @dataclass(frozen=True)

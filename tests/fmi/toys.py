@@ -99,11 +99,13 @@ def bouncing_ball(folder: Path) -> Path:
     return path
 
 
-#: the vehicle of crosswind's own Model Exchange FMU in the tests: the linearised contact, stable once disturbed
-#: (the ME FMU starts at the export's rest, so it must settle; the profile-pair baseline keeps hunting at 300 km/h
-#: once kicked, as the native march does from a ramp, and never settles)
-ME_VEHICLE = ROOT / "scenarios" / "data" / "vehicles" / "hs-baseline-linear.yaml"
 BASELINE = ROOT / "scenarios" / "data" / "vehicles" / "hs-baseline.yaml"
+#: the baseline's twin with the linearised contact (stable once disturbed: it settles by simulation too)
+LINEAR_TWIN = ROOT / "scenarios" / "data" / "vehicles" / "hs-baseline-linear.yaml"
+#: the vehicle of crosswind's own Model Exchange FMU in the tests: the baseline.  Its FMU starts at the export's
+#: rest and is placed at each point's rest by the importer's Newton start (symbolic.fmi.steady); settled by
+#: simulation alone, the profile pair keeps hunting at 300 km/h once kicked, as the native march does from a ramp
+ME_VEHICLE = BASELINE
 
 
 def _crosswind_key(*parts: str) -> str:
@@ -118,16 +120,16 @@ def _crosswind_key(*parts: str) -> str:
     return h.hexdigest()[:20]
 
 
-def crosswind_fmu(cache: Path, kind: str = "model-exchange", inputs: str = "wind") -> Path:
-    """crosswind's own FMU (export defaults; Model Exchange of ME_VEHICLE, Co-Simulation of the baseline), built
-    once per kind, inputs and code version."""
-    path = cache / "test-fmu" / _crosswind_key(kind, inputs) / f"{kind}-{inputs}.fmu"
+def crosswind_fmu(cache: Path, kind: str = "model-exchange", inputs: str = "wind", vehicle: Path | None = None) -> Path:
+    """crosswind's own FMU (export defaults) of ``vehicle`` (default: Model Exchange of ME_VEHICLE, Co-Simulation
+    of the baseline), built once per vehicle, kind, inputs and code version."""
+    vehicle = vehicle or (ME_VEHICLE if kind == "model-exchange" else BASELINE)
+    path = cache / "test-fmu" / _crosswind_key(kind, inputs, vehicle.stem) / f"{kind}-{inputs}.fmu"
     if not path.is_file():
         from crosswind.scenarios.cli import main
 
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name("building.fmu")
-        vehicle = ME_VEHICLE if kind == "model-exchange" else BASELINE
         extra = [] if kind == "model-exchange" else ["--kind", kind, "--inputs", inputs]
         assert main(["export", "fmu", "--vehicle", str(vehicle), "--out", str(tmp), *extra]) == 0
         tmp.replace(path)
@@ -154,4 +156,4 @@ def renamed_xml(xml: str, prefix: str, names) -> str:
     return xml
 
 
-__all__ = ["BASELINE", "LOAD_INPUTS", "ME_VEHICLE", "OUTPUTS", "bouncing_ball", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]
+__all__ = ["BASELINE", "LINEAR_TWIN", "LOAD_INPUTS", "ME_VEHICLE", "OUTPUTS", "bouncing_ball", "TOY_CWC_UNFILTERED_MS", "crosswind_fmu", "edited", "renamed_xml", "toy_fmu", "toy_loads_xml"]

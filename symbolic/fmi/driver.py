@@ -29,6 +29,11 @@ Inputs = Callable[[float], np.ndarray]  # time [s] -> input values in the FMU's 
 #: 0.87).  At 50 ms five gusts at calibration points are 7.9e-4 off native (1.2e-4 at 10 ms) for 10 % fewer
 #: derivative calls: not worth it
 CVODE_MAX_STEP_S = 0.01
+#: steps between CVode's Jacobian evaluations (its default: 51).  The Jacobian only serves CVode's Newton
+#: iteration (the local error test sets the accuracy), and CVode still re-evaluates it whenever that iteration
+#: fails to converge; each evaluation is nx derivative calls (46 on crosswind's FMU), half of all of them at 51.
+#: At 1000 the five gusts above took 17-30 % fewer derivative calls and moved max ΔQ/Q0 by under 3e-5.
+CVODE_JACOBIAN_STEPS = 1000
 
 
 def unpacked(info: FmuInfo) -> Path:
@@ -107,6 +112,7 @@ class FmuInstance:
 
     def _cvode(self):
         from fmpy.sundials import CVodeSolver  # CVode's library: loaded for Model Exchange FMUs only
+        from fmpy.sundials.cvode import sundials_cvode
 
         def set_time(t):
             self.fmu.setTime(t)
@@ -119,6 +125,10 @@ class FmuInstance:
                              get_z=self.fmu.getEventIndicators, get_nominals=self.fmu.getNominalsOfContinuousStates,
                              set_time=set_time, input=_NoInput(), startTime=0.0, maxStep=CVODE_MAX_STEP_S,
                              relativeTolerance=self.rtol, maxNumSteps=100_000)
+        jacobian_every = sundials_cvode.CVodeSetJacEvalFrequency
+        jacobian_every.argtypes, jacobian_every.restype = [ctypes.c_void_p, ctypes.c_long], ctypes.c_int
+        if jacobian_every(solver.cvode_mem, CVODE_JACOBIAN_STEPS) != 0:
+            raise RuntimeError("CVodeSetJacEvalFrequency failed")
         return solver
 
     def advance(self, t_end_s: float) -> None:

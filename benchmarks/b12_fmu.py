@@ -1,12 +1,14 @@
 """B12 — vehicle FMUs against the native model at the 16 calibration points, CWC by CWC (issue 26): crosswind's
-own Model Exchange FMU (FMI 3.0, wind inputs; of the linearised-contact vehicle, which settles once disturbed)
-and its Co-Simulation FMUs (FMI 3.0, the baseline) with wind inputs and with load inputs (bound by
-data/bindings/crosswind-loads.yaml), each against the native model of its own vehicle, with the time per
-simulation and, for Model Exchange, FMPy's per-step overhead apart from the model's own time.
+own Model Exchange FMU (FMI 3.0, wind inputs) of the baseline (the S1002 / 60E1 profile pair, a hunting limit
+cycle beside its rest at high speed: the importer's Newton start places the FMU at its rest) and of its
+linearised-contact twin, and its Co-Simulation FMUs (FMI 3.0, the baseline) with wind inputs and with load inputs
+(bound by data/bindings/crosswind-loads.yaml), each against the native model of its own vehicle, with the time
+per simulation and, for Model Exchange, FMPy's per-step overhead apart from the model's own time.
 
 Both run serially in this process (the FMU without its sandbox, so the IPC is not timed; the sandbox adds
-one pipe round trip per simulation).  The model's own time is the derivative calls the CVode integration
-made, timed directly on the FMU's C function; the rest of an FMU simulation is FMPy, CVode and Python.
+one pipe round trip per simulation).  The model's own time is the derivative calls the simulation made (the
+Newton start's and CVode's), timed directly on the FMU's C function; the rest of an FMU simulation is FMPy,
+CVode and Python.
 Prints a table, then one JSON line (the last line).
 """
 
@@ -30,8 +32,9 @@ from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point  # noqa:
 from crosswind.symbolic.fmi import driver as fmu_driver  # noqa: E402
 from crosswind.symbolic.fmi import load_fmu_vehicle  # noqa: E402
 from crosswind.symbolic.fmi.gust import simulate_gust  # noqa: E402
+from fmpy.fmi3 import FMU3Model  # noqa: E402
 
-from tests.fmi.toys import BASELINE, ME_VEHICLE, crosswind_fmu  # noqa: E402
+from tests.fmi.toys import BASELINE, LINEAR_TWIN, crosswind_fmu  # noqa: E402
 
 TARGET = 0.05  # m/s: the round trip's CWC agreement (issue 26)
 
@@ -53,28 +56,22 @@ def _table(native_job, fmu_job, points, targets):
 
 
 def _overhead(vehicle, scenario):
-    """One gust at 300 km/h, 90°, 30 m/s: wall time, derivative calls and their time in the model's own C."""
+    """One gust at 300 km/h, 90°, 30 m/s: wall time, derivative calls (Newton's among them) and their time in the
+    model's own C."""
     calls = {"n": 0}
-    original = fmu_driver.FmuInstance._enter_continuous_time
+    original = FMU3Model.getContinuousStateDerivatives
 
-    def counting(self):
-        original(self)
-        get_dx = self.solver.get_dx
+    def counted(self, *args):
+        calls["n"] += 1
+        return original(self, *args)
 
-        def counted(dx, nx):
-            calls["n"] += 1
-            return get_dx(dx, nx)
-
-        self.solver.get_dx = counted
-        calls["fmu"] = self.fmu
-
-    fmu_driver.FmuInstance._enter_continuous_time = counting
+    FMU3Model.getContinuousStateDerivatives = counted
     try:
         t0 = time.perf_counter()
-        simulate_gust(vehicle, scenario.env, scenario.wind, OperatingPoint.from_kmh(300, 90), 30.0)
+        r = simulate_gust(vehicle, scenario.env, scenario.wind, OperatingPoint.from_kmh(300, 90), 30.0)
         wall = time.perf_counter() - t0
     finally:
-        fmu_driver.FmuInstance._enter_continuous_time = original
+        FMU3Model.getContinuousStateDerivatives = original
     run = fmu_driver.FmuInstance(vehicle.info, vehicle.kind, ["wind_speed_ms", "wind_angle_rad"], [], 1e-8, 1)
     run.start({}, lambda t: [0.0, math.pi / 2])
     nx = run.md.numberOfContinuousStates
@@ -90,11 +87,12 @@ def _overhead(vehicle, scenario):
     per_call = (time.perf_counter() - t0) / n
     run.close()
     return {"wall_s": wall, "rhs_calls": calls["n"], "model_s": calls["n"] * per_call,
-            "overhead_s": wall - calls["n"] * per_call, "model_us_per_call": per_call * 1e6}
+            "overhead_s": wall - calls["n"] * per_call, "model_us_per_call": per_call * 1e6, "start": r.backend}
 
 
 #: (label, kind, inputs, vehicle, binding file or None); --quick runs the first only
-FMUS = (("ME wind", "model-exchange", "wind", ME_VEHICLE, None),
+FMUS = (("ME wind", "model-exchange", "wind", BASELINE, None),
+        ("ME wind, linearised twin", "model-exchange", "wind", LINEAR_TWIN, None),
         ("CS wind", "co-simulation", "wind", BASELINE, None),
         ("CS loads", "co-simulation", "loads", BASELINE, DATA / "bindings" / "crosswind-loads.yaml"))
 
@@ -102,7 +100,7 @@ FMUS = (("ME wind", "model-exchange", "wind", ME_VEHICLE, None),
 def _one(label, kind, inputs, vehicle_file, binding_file, points, targets, cache):
     scenario = load_scenario(vehicle_file)
     binding = None if binding_file is None else load_binding(binding_file)
-    vehicle = load_fmu_vehicle(crosswind_fmu(cache, kind, inputs), binding, scenario.vehicle)
+    vehicle = load_fmu_vehicle(crosswind_fmu(cache, kind, inputs, vehicle_file), binding, scenario.vehicle)
     native_job = CwcJob(scenario.vehicle, scenario.env, scenario.wind, scenario.settings)
     fmu_job = CwcJob(vehicle, scenario.env, scenario.wind, scenario.settings)
     rows = _table(native_job, fmu_job, points, targets)
@@ -129,7 +127,8 @@ def _print(r) -> None:
     if "gust" in r:
         g = r["gust"]
         print(f"  one FMU gust: {g['wall_s']:.3f} s, {g['rhs_calls']} derivative calls, model's own time "
-              f"{g['model_s']:.3f} s ({g['model_us_per_call']:.1f} µs a call), FMPy/CVode/Python {g['overhead_s']:.3f} s")
+              f"{g['model_s']:.3f} s ({g['model_us_per_call']:.1f} µs a call), FMPy/CVode/Python {g['overhead_s']:.3f} s"
+              f" ({g['start']})")
 
 
 def _f(v) -> str:

@@ -99,7 +99,9 @@ def fmu_rows(v: FmuVehicle, integration: Integration) -> list[list[str]]:
     drive = (f"CVode (FMPy), relative tolerance {s.relative_tolerance:g}, inputs interpolated inside its steps"
              if v.kind == "model-exchange" else f"{s.cs_substeps} communication steps per sample, inputs at "
                                                  "each step's midpoint")
-    ramp = f"ramped in over {s.ramp_s:g} s" if s.ramp_s > 0 else "from its start"
+    start = (f"its rest found by Newton on its states to {s.newton.step_tolerance:g} of their nominals, or its own "
+             "start where Newton fails" if v.kind == "model-exchange" and s.newton is not None else "its start")
+    ramp = f"ramped in over {s.ramp_s:g} s from {start}" if s.ramp_s > 0 else f"from {start}"
     return [["model", f"vehicle FMU {v.info.path.name} (FMI {v.info.fmi_version} {v.kind}), {drive}; outputs "
                       f"sampled every {integration.macro_dt_s * 1e3:g} ms; its native code ran in a separate "
                       "process"],

@@ -10,12 +10,12 @@ import json
 import crosswind as cw
 import pytest
 from crosswind.scenarios.cli import main
-from crosswind.symbolic.fmi import FmuRefused
 from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
 from crosswind.scenarios.outputs.results import COLUMNS
 from crosswind.scenarios.runs.cwc import cwc_table
 from crosswind.scenarios.runs.fleet_check import check_fleet
+from crosswind.symbolic.fmi import FmuRefused
 
 from tests.fmi.toys import OUTPUTS, edited, renamed_xml, toy_fmu
 

@@ -5,31 +5,39 @@ inputs inside every right-hand-side evaluation (interpolated, as crosswind's own
 so the output interval adds no hold error; Co-Simulation holds each input over a communication step at the
 step's midpoint (second order in the step).  This module loads native code: call it only in a process that
 may die (``scenarios.execution.fmu_sandbox``).
+
+The Co-Simulation steps and the inputs and outputs go straight to the FMU's C functions (``step_calls``);
+``march`` takes the whole input history of a run at once, so no Python function is called per step.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
-import zipfile
+import functools
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 
-from .description import FmuInfo, fmpy_module
+from .description import FmuInfo
+from .loaded import instantiate, model_description, release, unpacked
+from .step_calls import StepCalls
 
 Inputs = Callable[[float], np.ndarray]  # time [s] -> input values in the FMU's units
+#: times [s] (n,) -> the input values at each, rows (n, inputs) in the FMU's units
+InputHistory = Callable[[np.ndarray], np.ndarray]
 
 
-def unpacked(info: FmuInfo) -> Path:
-    """The archive extracted once per process and FMU content (a private folder)."""
-    folder = Path(tempfile.gettempdir()) / f"crosswind-fmu-{os.getpid()}" / info.sha256[:24]
-    if not (folder / "modelDescription.xml").is_file():
-        folder.mkdir(parents=True, exist_ok=True)
-        with zipfile.ZipFile(info.path) as z:
-            z.extractall(folder)
-    return folder
+def _marks_fault(method):
+    """An exception out of ``method`` (an FMI call failed, or the FMU asked to stop) marks the instance faulted:
+    its library is unloaded when it closes, so the next simulation loads it anew."""
+    @functools.wraps(method)
+    def wrapped(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except BaseException:
+            self.faulted = True
+            raise
+
+    return wrapped
 
 
 class FmuInstance:
@@ -39,29 +47,32 @@ class FmuInstance:
                  cs_substeps: int):
         self.info, self.kind = info, kind
         self.fmi3 = info.fmi_version.startswith("3")
-        fmpy = fmpy_module()
-        self.md = fmpy.read_model_description(str(unpacked(info) / "modelDescription.xml"), validate=False)
-        fmi_type = "ModelExchange" if kind == "model-exchange" else "CoSimulation"
-        self.fmu = fmpy.instantiate_fmu(str(unpacked(info)), self.md, fmi_type)
+        self.md = model_description(info)  # shared within the process: read it, do not change it
+        self._fmi_type = "ModelExchange" if kind == "model-exchange" else "CoSimulation"
+        self.fmu = instantiate(info, self._fmi_type)
         self._in = [info.variables[n].value_reference for n in inputs]
         self._out = [info.variables[n].value_reference for n in outputs]
         self._set = self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal
-        self._get = self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal
+        self._calls = StepCalls(self.fmu, self.fmi3, self._in, self._out, kind == "co-simulation")
         self.rtol, self.cs_substeps = relative_tolerance, cs_substeps
         self.inputs: Inputs | None = None
         self.time_s = 0.0
         self.solver = None
+        self.faulted = False  # see _marks_fault
 
+    @_marks_fault
     def set_values(self, values: dict[str, float]) -> None:
         if values:
             self._set([self.info.variables[n].value_reference for n in values], [float(v) for v in values.values()])
 
+    @_marks_fault
     def outputs(self) -> np.ndarray:
-        return np.array(self._get(self._out), dtype=float)
+        return self._calls.get_outputs()
 
     def _apply(self, t_s: float) -> None:
-        self._set(self._in, [float(v) for v in self.inputs(t_s)])
+        self._calls.set_inputs(self.inputs(t_s))
 
+    @_marks_fault
     def start(self, parameters: dict[str, float], inputs: Inputs) -> None:
         """Parameters set, initialised at t = 0 with ``inputs``, ready to advance."""
         self.inputs = inputs
@@ -99,6 +110,7 @@ class FmuInstance:
                                   input=_NoInput(), startTime=0.0, maxStep=0.01, relativeTolerance=self.rtol,
                                   maxNumSteps=100_000)
 
+    @_marks_fault
     def advance(self, t_end_s: float) -> None:
         """From the current time to ``t_end_s``; the outputs are then those at ``t_end_s``."""
         if self.kind == "model-exchange":
@@ -108,10 +120,34 @@ class FmuInstance:
         for k in range(self.cs_substeps):
             t = self.time_s + k * h
             self._apply(t + 0.5 * h)
-            result = self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            if self.fmi3 and result[1]:
-                raise RuntimeError(f"the FMU asked to terminate at t = {t:.3f} s")
+            self._calls.do_step(t, h)  # raises on an error status or the FMU's asking to terminate
         self.time_s = t_end_s
+
+    @_marks_fault
+    def march(self, t_end_s: np.ndarray, history: InputHistory | None = None) -> np.ndarray:
+        """``advance`` to each of ``t_end_s`` in turn: the outputs after each, rows (len(t_end_s), outputs).
+
+        Co-Simulation with ``history`` (the inputs at many times at once): the communication steps are
+        those ``advance`` takes, their midpoint inputs asked for in one call, so the steps run without a
+        Python function per step.  Model Exchange (inputs inside CVode's steps), or no ``history``: one
+        ``advance`` at a time with ``inputs``."""
+        t_end_s = np.asarray(t_end_s, dtype=float)
+        if self.kind == "model-exchange" or history is None:
+            rows = []
+            for t in t_end_s:
+                self.advance(float(t))
+                rows.append(self.outputs())
+            return np.array(rows).reshape(len(t_end_s), len(self._out))
+        n = self.cs_substeps
+        before = np.concatenate([[self.time_s], t_end_s[:-1]])
+        h = np.repeat((t_end_s - before) / n, n)  # as advance computes them, step by step
+        t = np.repeat(before, n) + np.tile(np.arange(n), len(t_end_s)) * h
+        inputs = np.ascontiguousarray(history(t + 0.5 * h), dtype=float).reshape(len(t), len(self._in))
+        out = np.empty((len(t_end_s), len(self._out)))
+        self._calls.march(t.tolist(), h.tolist(), inputs, out, n)
+        if len(t_end_s):
+            self.time_s = float(t_end_s[-1])
+        return out
 
     def _integrate(self, t_end_s: float) -> None:
         """CVode to ``t_end_s``, through the FMU's state and step events (event mode, then on)."""
@@ -140,11 +176,8 @@ class FmuInstance:
         self.solver.reset(t_s)
 
     def close(self) -> None:
-        for call in (self.fmu.terminate, self.fmu.freeInstance):
-            try:
-                call()
-            except Exception:  # noqa: BLE001 - an FMU that failed may refuse to terminate; free it anyway
-                pass
+        """The instance terminated and freed; its library kept loaded for the next unless an FMI call failed."""
+        release(self.fmu, self.info, self._fmi_type, self.fmi3, healthy=not self.faulted)
         self.solver = None
 
 
@@ -155,4 +188,4 @@ class _NoInput:
         return None
 
 
-__all__ = ["FmuInstance", "Inputs", "unpacked"]
+__all__ = ["FmuInstance", "InputHistory", "Inputs", "unpacked"]

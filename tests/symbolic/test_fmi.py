@@ -236,3 +236,56 @@ def test_the_driver_runs_a_third_party_fmi3_fmu_through_its_events(toys, kind):
         assert 0.0 < h < 0.6 and v > 0.0, (h, v)
     finally:
         run.close()
+
+
+def _toy_instance(info, substeps=1) -> FmuInstance:
+    run = FmuInstance(info, "co-simulation", ["wind_speed_ms"], list(OUTPUTS), 1e-6, substeps)
+    run.start({}, lambda t: np.array([20.0 + 5.0 * math.sin(3.0 * t)]))
+    return run
+
+
+@pytest.mark.parametrize("substeps", [1, 3])
+def test_march_takes_the_steps_advance_takes(toys, substeps):
+    """The whole input history at once (straight to the FMU's C functions) or one advance at a time (a Python
+    call per step): the same communication steps, midpoint inputs and outputs, to the bit."""
+    info = read_fmu(toy_fmu(toys))
+    ends = 0.01 * np.arange(1, 201)
+    one = _toy_instance(info, substeps)
+    try:
+        stepwise = []
+        for t in ends:
+            one.advance(float(t))
+            stepwise.append(one.outputs())
+    finally:
+        one.close()
+    other = _toy_instance(info, substeps)
+    try:
+        marched = other.march(ends, lambda t: (20.0 + 5.0 * np.sin(3.0 * t))[:, None])
+    finally:
+        other.close()
+    assert marched.shape == (200, 8) and np.array_equal(marched, np.array(stepwise))
+
+
+def test_the_library_is_kept_for_the_next_instance_unless_one_failed(toys):
+    """Loaded once per process: the next instance instantiates on the same library; an instance open at the same
+    time gets its own; after an error status the library is unloaded and the next one loads it anew."""
+    good, bad = read_fmu(toy_fmu(toys)), read_fmu(toy_fmu(toys, "error"))
+    first = _toy_instance(good)
+    second = _toy_instance(good)
+    assert second.fmu is not first.fmu
+    kept = first.fmu
+    first.close()
+    second.close()
+    again = _toy_instance(good)
+    assert again.fmu in (kept, second.fmu)
+    again.close()
+    failing = _toy_instance(bad)
+    loaded = failing.fmu
+    with pytest.raises(Exception, match="fmi2DoStep failed with status 3"):
+        failing.march(0.01 * np.arange(1, 601), lambda t: np.full((len(t), 1), 20.0))
+    assert failing.faulted
+    failing.close()
+    fresh = _toy_instance(bad)
+    assert fresh.fmu is not loaded
+    fresh.close()
+

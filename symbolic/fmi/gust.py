@@ -163,6 +163,11 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
     state = {"t_gust": math.inf}
 
     def wind_ms(tau):  # the ramp and hold, then the gust from the settled time on
+        if isinstance(tau, float):  # one time (every settling step): the same arithmetic on Python floats
+            into = tau - state["t_gust"] + t[0]
+            if into >= t[0]:
+                return float(np.interp(into, t, gust, left=mean))
+            return mean * min(max(tau / ramp, 0.0), 1.0) if ramp > 0 else mean
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         held = mean * np.clip(tau / ramp, 0.0, 1.0) if ramp > 0 else np.full(tau.shape, mean)
         into = tau - state["t_gust"] + t[0]
@@ -174,13 +179,12 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
         run.fmu.start(parameters_si(vehicle, op, env.gravity_ms2), feed)
         state["t_gust"] = run.settle(h_s, q0)
         n_wheels = np.array([len(r) * WHEELS_PER_OUTPUT[vehicle.binding.per] for r in run.windward])
-        loads = [run.loads_n()]
-        for k in range(1, len(t)):
-            run.fmu.advance(state["t_gust"] + (t[k] - t[0]))
-            loads.append(run.loads_n())
+        first = run.loads_n()
+        # the gust's whole input history at once (Co-Simulation: no Python call per step)
+        rest = run.fmu.march(state["t_gust"] + (t[1:] - t[0]), feed.history) * run.scale
     finally:
         run.close()
-    q = np.array(loads).T
+    q = np.vstack([first, rest]).T
     raw = 1.0 - np.vstack([q[r].sum(axis=0) for r in run.windward]) / (n_wheels[:, None] * q0)
     if not np.all(np.isfinite(raw)):
         at = t[np.flatnonzero(~np.all(np.isfinite(raw), axis=0))[0]]

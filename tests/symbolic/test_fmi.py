@@ -21,7 +21,7 @@ from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point
 from crosswind.symbolic.fmi import FmuRefused, LoadInputs, load_fmu_vehicle, read_fmu
 from crosswind.symbolic.fmi.driver import FmuInstance
 from crosswind.symbolic.fmi.gust import simulate_gust
-from crosswind.symbolic.fmi.loads import aero_loads
+from crosswind.symbolic.fmi.loads import InputFeed, aero_loads
 from crosswind.symbolic.grid import GridPoint
 from crosswind.symbolic.simulate import Unrepresentable, sample_times_s
 from crosswind.symbolic.status import CwcStatus
@@ -289,3 +289,14 @@ def test_the_library_is_kept_for_the_next_instance_unless_one_failed(toys):
     assert fresh.fmu is not loaded
     fresh.close()
 
+
+def test_the_feed_gives_the_same_inputs_one_time_or_many(scenario):
+    """A Co-Simulation run asks for the gust's inputs at once, a settling step for one: the same numbers."""
+    speeds = np.linspace(0.0, 42.0, 4001)
+    table = aero_loads(LoadInputs("a", "b", "c", "d", "e", scenario.vehicle.final_coefficients()), scenario.env,
+                       OP, speeds)
+    wind = lambda t: 20.0 + 7.0 * np.sin(np.asarray(t))  # noqa: E731
+    t = np.linspace(0.0, 3.0, 301)
+    for feed in (InputFeed(wind, np.array([1.0, 0.5]), angle_rad=1.2),
+                 InputFeed(wind, np.ones(5), speeds_ms=speeds, table=table)):
+        assert np.array_equal(feed.history(t), np.array([feed(float(x)) for x in t]))

@@ -2,11 +2,14 @@
 own Model Exchange FMU (FMI 3.0, wind inputs; of the linearised-contact vehicle, which settles once disturbed)
 and its Co-Simulation FMUs (FMI 3.0, the baseline) with wind inputs and with load inputs (bound by
 data/bindings/crosswind-loads.yaml), each against the native model of its own vehicle, with the time per
-simulation and, for Model Exchange, FMPy's per-step overhead apart from the model's own time.
+simulation and the driver's overhead apart from the model's own time: for Model Exchange FMPy's and CVode's
+per-step overhead beside the derivative calls, for Co-Simulation one gust by phase (instance, start, settling,
+gust) beside the doStep calls.
 
 Both run serially in this process (the FMU without its sandbox, so the IPC is not timed; the sandbox adds
 one pipe round trip per simulation).  The model's own time is the derivative calls the CVode integration
-made, timed directly on the FMU's C function; the rest of an FMU simulation is FMPy, CVode and Python.
+made, timed directly on the FMU's C function, or the doStep calls, each timed around the C function (with
+ctypes' passing of its arguments); the rest of an FMU simulation is FMPy, CVode, the driver and Python.
 Prints a table, then one JSON line (the last line).
 """
 
@@ -20,6 +23,7 @@ import os
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # the tests' cached build of the FMU
@@ -28,7 +32,11 @@ from crosswind.scenarios.inputs import DATA, load_binding, load_grid, load_run, 
 from crosswind.symbolic import OperatingPoint  # noqa: E402
 from crosswind.symbolic.cwc_table import CwcJob, PointTask, solve_point  # noqa: E402
 from crosswind.symbolic.fmi import driver as fmu_driver  # noqa: E402
+from crosswind.symbolic.fmi import gust as fmu_gust  # noqa: E402
 from crosswind.symbolic.fmi import load_fmu_vehicle  # noqa: E402
+from crosswind.symbolic.fmi import loaded as fmu_loaded  # noqa: E402
+from crosswind.symbolic.fmi import step_calls as fmu_step_calls  # noqa: E402
+from crosswind.symbolic.fmi.description import fmpy_module  # noqa: E402
 from crosswind.symbolic.fmi.gust import simulate_gust  # noqa: E402
 
 from tests.fmi.toys import BASELINE, ME_VEHICLE, crosswind_fmu  # noqa: E402
@@ -93,6 +101,85 @@ def _overhead(vehicle, scenario):
             "overhead_s": wall - calls["n"] * per_call, "model_us_per_call": per_call * 1e6}
 
 
+@contextmanager
+def _timed(spent: dict, *methods):
+    """Each (class, method, phase) timed into ``spent[phase]`` (seconds) while inside; put back after."""
+    originals = [(cls, name, getattr(cls, name)) for cls, name, _ in methods]
+
+    def timing(f, phase):
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                spent[phase] = spent.get(phase, 0.0) + time.perf_counter() - t0
+        return timed
+
+    for (cls, name, f), (_, _, phase) in zip(originals, methods):
+        setattr(cls, name, timing(f, phase))
+    try:
+        yield spent
+    finally:
+        for cls, name, f in originals:
+            setattr(cls, name, f)
+
+
+def _cs_phases(vehicle, scenario, repeats: int = 5):
+    """One Co-Simulation gust at 300 km/h, 90°, 30 m/s by phase (the run of median wall time of ``repeats``), and
+    its doStep calls' own time; what the process pays once (FMPy's model description and library load, which
+    each simulation paid before they were kept)."""
+    op, args = OperatingPoint.from_kmh(300, 90), (scenario.env, scenario.wind)
+    simulate_gust(vehicle, *args, op, 30.0)  # the once-per-process costs paid (as in a CWC run's every point)
+    init = fmu_step_calls.StepCalls.__init__
+    step_s: list[float] = []
+
+    def timing_steps(self, *a, **kw):  # each doStep timed around the C function itself
+        init(self, *a, **kw)
+        step = self._do_step
+        if step is None:
+            return
+
+        def timed(*args):
+            t0 = time.perf_counter()
+            status = step(*args)
+            step_s.append(time.perf_counter() - t0)
+            return status
+
+        self._do_step = timed
+
+    runs = []
+    for _ in range(repeats):
+        phases, step_s[:] = {}, []
+        with _timed(phases, (fmu_driver.FmuInstance, "__init__", "instance"),
+                    (fmu_driver.FmuInstance, "start", "start"), (fmu_gust.Run, "settle", "settle"),
+                    (fmu_driver.FmuInstance, "march", "gust"), (fmu_driver.FmuInstance, "close", "close")):
+            fmu_step_calls.StepCalls.__init__ = timing_steps
+            try:
+                t0 = time.perf_counter()
+                r = simulate_gust(vehicle, *args, op, 30.0)
+                wall = time.perf_counter() - t0
+            finally:
+                fmu_step_calls.StepCalls.__init__ = init
+        gust_steps = (len(r.t_s) - 1) * vehicle.settle.cs_substeps
+        settle_steps = len(step_s) - gust_steps
+        settle_do, gust_do = sum(step_s[:settle_steps]), sum(step_s[settle_steps:])
+        runs.append({"wall_s": wall, **phases, "rest_s": wall - sum(phases.values()), "settle_steps": settle_steps,
+                     "gust_steps": gust_steps, "do_step_s": settle_do + gust_do,
+                     "us_per_do_step": (settle_do + gust_do) / len(step_s) * 1e6,
+                     "us_around_settle_step": (phases["settle"] - settle_do) / settle_steps * 1e6,
+                     "us_around_gust_step": (phases["gust"] - gust_do) / gust_steps * 1e6})
+    out = sorted(runs, key=lambda run: run["wall_s"])[len(runs) // 2]
+    folder = str(fmu_loaded.unpacked(vehicle.info))
+    fmpy = fmpy_module()
+    t0 = time.perf_counter()
+    md = fmpy.read_model_description(folder + "/modelDescription.xml", validate=False)
+    t1 = time.perf_counter()
+    fmu = fmpy.instantiate_fmu(folder, md, "CoSimulation")
+    t2 = time.perf_counter()
+    fmu.freeInstance()
+    return {**out, "once_model_description_s": t1 - t0, "once_library_s": t2 - t1}
+
+
 #: (label, kind, inputs, vehicle, binding file or None); --quick runs the first only
 FMUS = (("ME wind", "model-exchange", "wind", ME_VEHICLE, None),
         ("CS wind", "co-simulation", "wind", BASELINE, None),
@@ -114,6 +201,8 @@ def _one(label, kind, inputs, vehicle_file, binding_file, points, targets, cache
            "fmu_s_per_sim": per_sim["fmu"], "ratio": per_sim["fmu"] / per_sim["native"], "rows": rows}
     if kind == "model-exchange":
         out["gust"] = _overhead(vehicle, scenario)
+    else:
+        out["phases"] = _cs_phases(vehicle, scenario)
     return out
 
 
@@ -130,6 +219,15 @@ def _print(r) -> None:
         g = r["gust"]
         print(f"  one FMU gust: {g['wall_s']:.3f} s, {g['rhs_calls']} derivative calls, model's own time "
               f"{g['model_s']:.3f} s ({g['model_us_per_call']:.1f} µs a call), FMPy/CVode/Python {g['overhead_s']:.3f} s")
+    if "phases" in r:
+        p, ms = r["phases"], lambda key: f"{r['phases'].get(key, 0.0) * 1e3:.2f} ms"
+        print(f"  one FMU gust by phase: {ms('wall_s')} = instance {ms('instance')}, start (the FMU's own "
+              f"equilibrium) {ms('start')}, settling {ms('settle')} ({p['settle_steps']} steps), gust "
+              f"{ms('gust')} ({p['gust_steps']} steps), close {ms('close')}, assessment and the rest {ms('rest_s')}")
+        print(f"    the model's own doSteps {ms('do_step_s')} ({p['us_per_do_step']:.1f} µs a step); the driver, "
+              f"FMPy and Python around each step {p['us_around_settle_step']:.1f} µs settling (its steadiness check "
+              f"included), {p['us_around_gust_step']:.1f} µs in the gust; once per process (each simulation's "
+              f"before): model description {ms('once_model_description_s')}, library load {ms('once_library_s')}")
 
 
 def _f(v) -> str:
@@ -153,7 +251,8 @@ def main() -> None:
                       "max_abs_diff_ms": None if None in worst else max(worst),
                       "within_target": all(r["complete"] for r in results) and None not in worst
                       and max(worst) <= TARGET, "fmu_s_per_sim": {r["fmu"]: r["fmu_s_per_sim"] for r in results},
-                      "gust": results[0].get("gust")}))
+                      "gust": results[0].get("gust"),
+                      "cs_phases": {r["fmu"]: r["phases"] for r in results if "phases" in r}}))
 
 
 if __name__ == "__main__":

@@ -238,19 +238,22 @@ def test_the_driver_runs_a_third_party_fmi3_fmu_through_its_events(toys, kind):
         run.close()
 
 
-def _toy_instance(info, substeps=1) -> FmuInstance:
-    run = FmuInstance(info, "co-simulation", ["wind_speed_ms"], list(OUTPUTS), 1e-6, substeps)
-    run.start({}, lambda t: np.array([20.0 + 5.0 * math.sin(3.0 * t)]))
+def _instance(path, substeps: int) -> FmuInstance:
+    """The toy (FMI 2.0, a wind input) or BouncingBall (FMI 3.0, no inputs) as a Co-Simulation instance."""
+    toy = path.name.startswith("toy")
+    run = FmuInstance(read_fmu(path), "co-simulation", ["wind_speed_ms"] if toy else [],
+                      list(OUTPUTS) if toy else ["h", "v"], 1e-6, substeps)
+    run.start({}, lambda t: np.array([20.0 + 5.0 * math.sin(3.0 * t)]) if toy else np.zeros(0))
     return run
 
 
-@pytest.mark.parametrize("substeps", [1, 3])
-def test_march_takes_the_steps_advance_takes(toys, substeps):
+@pytest.mark.parametrize("fmu, substeps", [("toy", 1), ("toy", 3), ("ball", 10)])
+def test_march_takes_the_steps_advance_takes(toys, fmu, substeps):
     """The whole input history at once (straight to the FMU's C functions) or one advance at a time (a Python
-    call per step): the same communication steps, midpoint inputs and outputs, to the bit."""
-    info = read_fmu(toy_fmu(toys))
+    call per step): the same communication steps, midpoint inputs and outputs, to the bit (FMI 2.0 and 3.0)."""
+    path = toy_fmu(toys) if fmu == "toy" else bouncing_ball(toys)
     ends = 0.01 * np.arange(1, 201)
-    one = _toy_instance(info, substeps)
+    one = _instance(path, substeps)
     try:
         stepwise = []
         for t in ends:
@@ -258,34 +261,37 @@ def test_march_takes_the_steps_advance_takes(toys, substeps):
             stepwise.append(one.outputs())
     finally:
         one.close()
-    other = _toy_instance(info, substeps)
+    other = _instance(path, substeps)
     try:
-        marched = other.march(ends, lambda t: (20.0 + 5.0 * np.sin(3.0 * t))[:, None])
+        marched = other.march(ends, lambda t: (20.0 + 5.0 * np.sin(3.0 * t))[:, None] if fmu == "toy" else
+                              np.zeros((len(t), 0)))
     finally:
         other.close()
-    assert marched.shape == (200, 8) and np.array_equal(marched, np.array(stepwise))
+    assert marched.shape == (200, len(stepwise[0])) and np.array_equal(marched, np.array(stepwise))
+    if fmu == "ball":  # it bounced (at 0.45 s) within the 2 s
+        assert np.any(np.diff(np.sign(marched[:, 1])) > 0)
 
 
 def test_the_library_is_kept_for_the_next_instance_unless_one_failed(toys):
     """Loaded once per process: the next instance instantiates on the same library; an instance open at the same
     time gets its own; after an error status the library is unloaded and the next one loads it anew."""
-    good, bad = read_fmu(toy_fmu(toys)), read_fmu(toy_fmu(toys, "error"))
-    first = _toy_instance(good)
-    second = _toy_instance(good)
+    good, bad = toy_fmu(toys), toy_fmu(toys, "error")
+    first = _instance(good, 1)
+    second = _instance(good, 1)
     assert second.fmu is not first.fmu
     kept = first.fmu
     first.close()
     second.close()
-    again = _toy_instance(good)
+    again = _instance(good, 1)
     assert again.fmu in (kept, second.fmu)
     again.close()
-    failing = _toy_instance(bad)
+    failing = _instance(bad, 1)
     loaded = failing.fmu
     with pytest.raises(Exception, match="fmi2DoStep failed with status 3"):
         failing.march(0.01 * np.arange(1, 601), lambda t: np.full((len(t), 1), 20.0))
     assert failing.faulted
     failing.close()
-    fresh = _toy_instance(bad)
+    fresh = _instance(bad, 1)
     assert fresh.fmu is not loaded
     fresh.close()
 

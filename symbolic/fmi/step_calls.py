@@ -78,6 +78,8 @@ class StepCalls:
 
     def set_inputs(self, values: np.ndarray) -> None:
         values = np.ascontiguousarray(values, dtype=float)
+        if values.shape != (self.n_in,):  # the FMU reads n_in doubles from the pointer, whatever was given
+            raise ValueError(f"{self.n_in} input values expected, got an array of shape {values.shape}")
         self.set_inputs_at(values.ctypes.data)
 
     def get_outputs(self) -> np.ndarray:
@@ -88,6 +90,7 @@ class StepCalls:
     def do_step(self, t_s: float, h_s: float) -> None:
         """One communication step from ``t_s`` over ``h_s``; an FMU asking to terminate raises."""
         if self.fmi3:
+            self._flags[1] = False  # as FMPy's fresh flag: an FMU that leaves it unwritten does not terminate
             status = self._do_step(self.component, t_s, h_s, True, *self._out_args)
         else:
             status = self._do_step(self.component, t_s, h_s, 1)

@@ -9,11 +9,24 @@ from pathlib import Path
 from ..parameters import Vehicle
 from .binding import CROSSWIND_BINDING, Binding
 from .description import FmuInfo, FmuRefused, check_binding, read_fmu
+from .steady import NewtonSettings
 
 
 @dataclass(frozen=True)
 class SettleSettings:
     """The FMU's own start: it runs under the mean wind until its wheel loads are steady.
+
+    A Model Exchange FMU is first placed at its rest under the start inputs by Newton on its continuous states
+    (``newton``; ``steady.newton_rest``): where a stable rest lives beside a limit cycle (the profile-pair
+    baseline hunts at high speed once kicked), settling by simulation depends on where the FMU starts, and an
+    FMU built at another point is kicked onto the cycle.  The settling check below then runs from Newton's
+    states, so the rest is the FMU's own (its dynamics keep it there for the window).  Where Newton fails (no
+    isolated rest, no convergence) the settling runs by simulation from the FMU's own start; the result's
+    backend says which.  On by default: on crosswind's ME FMU of the real baseline it is what makes it settle
+    at all (B12: at none of the 16 calibration points without it; with it, CWCs within 0.005 m/s of native),
+    and on the linearised twin, which settles either way, its CWCs are within 0.0011 m/s of plain settling's,
+    in a fifth of the time (0.19 s per simulation against 0.92: no seconds of settling from the export's rest);
+    ``newton=None`` turns it off.
 
     Steady: over the last ``window_s`` no bogie's windward ΔQ/Q0 moved by more than ``tolerance`` (0.002 of
     ΔQ/Q0 is about 0.05 m/s of CWC; the default is twenty times finer).  The mean wind is there from the
@@ -35,6 +48,8 @@ class SettleSettings:
     #: own FMU 1e-6 and 1e-8 give the same max ΔQ/Q0 within 1.5e-5 (both within 6e-5 of the native model's), 1e-6
     #: in 0.44 of the time
     relative_tolerance: float = 1e-6
+    #: Model Exchange: Newton's settings for the rest the settling starts from; None: settle by simulation only
+    newton: NewtonSettings | None = NewtonSettings()
 
 
 @dataclass(frozen=True)
@@ -62,8 +77,20 @@ class FmuVehicle:
                              "parameter car_body.length_m", "neither")
         return float(v.start)
 
+    @property
+    def contact_half_distance_m(self) -> float:
+        """Half the distance between the wheels' contact points, which turns a line's cant into its angle and a_nc
+        into a curve radius: an FMU states no gauge, so the guess vehicle's (standard gauge, 1.5 m between the
+        contact points) is taken."""
+        return self.guess_vehicle.wheelset.contact_half_distance_m
+
+    def content(self) -> tuple:
+        """What decides this vehicle's results (a cache key's part): the FMU's bytes, binding, interface and
+        settling, not its file name or path, nor the guess vehicle (first guesses only)."""
+        return ("fmu", self.info.sha256, self.binding, self.kind, self.settle)
+
     def __hash__(self) -> int:
-        return hash((self.name, self.info.sha256, self.binding, self.kind, self.settle))
+        return hash((self.name, *self.content()))
 
 
 def load_fmu_vehicle(path: Path, binding: Binding | None, guess_vehicle: Vehicle, binding_file: str = "",
@@ -76,7 +103,8 @@ def load_fmu_vehicle(path: Path, binding: Binding | None, guess_vehicle: Vehicle
         missing = [n for b in binding.bogies for n in (*b.windward, *b.leeward) if n not in info.variables]
         if missing:
             raise FmuRefused(info.path, "wheel-load outputs under crosswind's names (wheel_load_1_n ... "
-                             "wheel_load_8_n) or a binding file (--binding) naming its own",
+                             "wheel_load_8_n) or a binding naming its own (--binding FILE, or "
+                             f"{info.path.stem}.binding.yaml beside it)",
                              f"no {', '.join(missing[:2])}{' ...' if len(missing) > 2 else ''}")
     factors = check_binding(info, binding, binding_file)
     chosen = kind or ("co-simulation" if "co-simulation" in info.kinds else info.kinds[0])

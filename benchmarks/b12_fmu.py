@@ -100,16 +100,22 @@ def _overhead(vehicle, scenario):
 
 @contextmanager
 def _timed(spent: dict, *methods):
-    """Each (class, method, phase) timed into ``spent[phase]`` (seconds) while inside; put back after."""
+    """Each (class, method, phase) timed into ``spent[phase]`` (seconds) while inside; put back after.  A timed
+    method called inside another (the settling's own march) counts in the outer phase only, so the phases add up."""
     originals = [(cls, name, getattr(cls, name)) for cls, name, _ in methods]
+    inside = []
 
     def timing(f, phase):
         def timed(*args, **kwargs):
+            if inside:
+                return f(*args, **kwargs)
+            inside.append(phase)
             t0 = time.perf_counter()
             try:
                 return f(*args, **kwargs)
             finally:
                 spent[phase] = spent.get(phase, 0.0) + time.perf_counter() - t0
+                inside.pop()
         return timed
 
     for (cls, name, f), (_, _, phase) in zip(originals, methods):

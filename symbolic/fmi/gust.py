@@ -97,23 +97,41 @@ class Run:
     def windward_sums(self, q: np.ndarray) -> np.ndarray:
         return np.array([q[r].sum() for r in self.windward])
 
-    def settle(self, h_s: float, reference_n: float) -> float:
-        """Advance until every bogie's windward load holds within the tolerance over the window; the time."""
+    def settle(self, h_s: float, reference_n: float, history=None) -> float:
+        """Advance until every bogie's windward load holds within the tolerance over the window; the time.
+
+        The first steps up to the earliest time the test can pass (a full window, the ramp done) are one
+        ``march`` (with ``history``, the inputs at many times: no Python call per Co-Simulation step), since
+        no test before then can stop it; from there the test runs after every step, so the settling stops at
+        the same step as a step-by-step loop would."""
         s = self.vehicle.settle
         window = max(int(round(s.window_s / h_s)), 2)
-        history = [self.windward_sums(self.loads_n())]
-        t = self.fmu.time_s
-        while t < s.time_limit_s:
+        t0 = self.fmu.time_s
+        first = max(window - 1, int(math.ceil((s.ramp_s - t0) / h_s - 1e-9)))
+        times, t = [], t0
+        while len(times) < first and t < s.time_limit_s:  # the times a step-by-step `t += h` loop reaches
+            t += h_s
+            times.append(t)
+        start_n = self.windward_sums(self.loads_n())
+        rows = self.fmu.march(np.array(times), history) * self.scale if times else np.zeros((0, len(self.names)))
+        bad = np.flatnonzero(~np.all(np.isfinite(rows), axis=1))
+        if bad.size:
+            raise FloatingPointError(f"the FMU returned non-finite wheel loads at t = {times[bad[0]]:.2f} s while "
+                                     "settling")
+        history_n = [start_n] + [self.windward_sums(r) for r in rows]
+        while True:
+            recent = np.array(history_n[-window:])
+            if t >= s.ramp_s and len(recent) == window and \
+                    np.max(np.ptp(recent, axis=0)) <= s.tolerance * reference_n:
+                return t
+            if t >= s.time_limit_s:
+                break
             t += h_s
             self.fmu.advance(t)
             q = self.loads_n()
             if not np.all(np.isfinite(q)):
                 raise FloatingPointError(f"the FMU returned non-finite wheel loads at t = {t:.2f} s while settling")
-            history.append(self.windward_sums(q))
-            recent = np.array(history[-window:])
-            if t >= s.ramp_s and len(recent) == window and \
-                    np.max(np.ptp(recent, axis=0)) <= s.tolerance * reference_n:
-                return t
+            history_n.append(self.windward_sums(q))
         start = "" if self.fmu.steady_start is None else f"; {self.fmu.steady_start.describe()}"
         raise NotSteady(f"the wheel loads were not steady within {s.time_limit_s:g} s of settling "
                         f"(tolerance {s.tolerance:g} of the static windward load over {s.window_s:g} s{start})")
@@ -138,7 +156,7 @@ def static_wheel_load_n(vehicle: FmuVehicle, env: Environment, h_s: float) -> fl
             run.start(params, still)
             q = run.loads_n()
             guess = float(q.sum()) / (len(q) * WHEELS_PER_OUTPUT[b.per])
-            run.settle(h_s, guess)
+            run.settle(h_s, guess, still.history)
             q = run.loads_n()
             _STATIC[key] = float(q.sum()) / (len(q) * WHEELS_PER_OUTPUT[b.per])
         finally:
@@ -188,7 +206,7 @@ def _run(vehicle, env, op, t, gust, mean, q0, h_s, gust_peak_ms, backend) -> Gus
     try:
         feed = load_inputs(vehicle, env, op, wind_ms, float(max(np.max(gust), mean)))
         run.start(parameters_si(vehicle, op, env.gravity_ms2), feed)
-        state["t_gust"] = run.settle(h_s, q0)
+        state["t_gust"] = run.settle(h_s, q0, feed.history)
         n_wheels = np.array([len(r) * WHEELS_PER_OUTPUT[vehicle.binding.per] for r in run.windward])
         first = run.loads_n()
         # the gust's whole input history at once (Co-Simulation: no Python call per step)

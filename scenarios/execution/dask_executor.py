@@ -147,7 +147,9 @@ class DaskExecutor(Executor):
             else:
                 out.set_exception(dask_future.exception())
         except Exception as exc:  # noqa: BLE001 - whatever the scheduler connection says, it is a lost cluster
-            out.set_exception(ClusterLost(f"the Dask cluster went away ({type(exc).__name__})"))
+            # which of the scheduler's words arrives first is a race (a cancelled future, a closed comm): one message
+            out.set_exception(ClusterLost(self._lost or f"the Dask scheduler or its workers went away "
+                                                        f"({type(exc).__name__})"))
 
     def _cancelled_why(self) -> str:
         if getattr(self.client, "status", "running") != "running":

@@ -118,9 +118,9 @@ class Run:
         if bad.size:
             raise FloatingPointError(f"the FMU returned non-finite wheel loads at t = {times[bad[0]]:.2f} s while "
                                      "settling")
-        history_n = [start_n] + [self.windward_sums(r) for r in rows]
+        windward_n = [start_n] + [self.windward_sums(r) for r in rows]
         while True:
-            recent = np.array(history_n[-window:])
+            recent = np.array(windward_n[-window:])
             if t >= s.ramp_s and len(recent) == window and \
                     np.max(np.ptp(recent, axis=0)) <= s.tolerance * reference_n:
                 return t
@@ -131,7 +131,7 @@ class Run:
             q = self.loads_n()
             if not np.all(np.isfinite(q)):
                 raise FloatingPointError(f"the FMU returned non-finite wheel loads at t = {t:.2f} s while settling")
-            history_n.append(self.windward_sums(q))
+            windward_n.append(self.windward_sums(q))
         start = "" if self.fmu.steady_start is None else f"; {self.fmu.steady_start.describe()}"
         raise NotSteady(f"the wheel loads were not steady within {s.time_limit_s:g} s of settling "
                         f"(tolerance {s.tolerance:g} of the static windward load over {s.window_s:g} s{start})")

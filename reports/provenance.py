@@ -127,8 +127,9 @@ def fmu_run_rows(vehicles, integration) -> dict[str, str]:
     out = {}
     for v in vehicles:
         if isinstance(v, FmuVehicle):
+            source = "the binding's" if v.binding.contact_half_distance_m is not None else "assumed: standard gauge"
             rows = fmu_rows(v, integration) + [["track", f"cant and curve radius set with "
                                                          f"{v.contact_half_distance_m:g} m half distance between the "
-                                                         "contact points (assumed: standard gauge)"]]
+                                                         f"contact points ({source})"]]
             out |= {f"FMU '{v.name}' {item}": value for item, value in rows}
     return out

@@ -77,6 +77,7 @@ class BindingFile(Strict):
     fixed: FixedFields = FixedFields()
     car_body_length_m: num(_LENGTH) | None = None
     static_wheel_load_n: num(_LOAD) | None = None
+    contact_half_distance_m: num("wheelset.contact_half_distance_m") | None = None
 
 
 def _inputs(f: WindFields | LoadFields) -> WindInputs | LoadInputs:
@@ -92,7 +93,7 @@ def _binding(f: BindingFile) -> Binding:
     bogies = tuple(BogieLoads(tuple(b.windward), tuple(b.leeward)) for b in f.outputs.bogies)
     fixed = {k: v for k, v in f.fixed.model_dump().items() if v is not None}
     return Binding(f.name.strip(), _inputs(f.inputs), bogies, f.outputs.per, dict(f.parameters),
-                   f.car_body_length_m, f.static_wheel_load_n, fixed)
+                   f.car_body_length_m, f.static_wheel_load_n, fixed, f.contact_half_distance_m)
 
 
 BINDING_FILE = Annotated[BindingFile, AfterValidator(_binding)]

@@ -78,6 +78,9 @@ class Binding:
     static_wheel_load_n: float | None = None  # None: from the FMU at rest without wind on straight track
     #: the operating point an FMU without the matching parameter was built for (speed_kmh, anc_ms2)
     fixed: dict[str, float] = field(default_factory=dict)
+    #: half the distance between the wheels' contact points, which turns cant into an angle and a_nc into a curve
+    #: radius [m]; None: standard gauge's (the guess vehicle's, 0.75 m)
+    contact_half_distance_m: float | None = None
 
     @property
     def kind(self) -> str:

@@ -80,8 +80,10 @@ class FmuVehicle:
     @property
     def contact_half_distance_m(self) -> float:
         """Half the distance between the wheels' contact points, which turns a line's cant into its angle and a_nc
-        into a curve radius: an FMU states no gauge, so the guess vehicle's (standard gauge, 1.5 m between the
-        contact points) is taken."""
+        into a curve radius: the binding's, else (an FMU states no gauge) the guess vehicle's (standard gauge, 1.5 m
+        between the contact points)."""
+        if self.binding.contact_half_distance_m is not None:
+            return self.binding.contact_half_distance_m
         return self.guess_vehicle.wheelset.contact_half_distance_m
 
     def content(self) -> tuple:

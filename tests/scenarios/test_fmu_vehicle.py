@@ -9,6 +9,7 @@ import json
 
 import crosswind as cw
 import pytest
+from crosswind.reports.provenance import fmu_run_rows
 from crosswind.scenarios.cli import main
 from crosswind.scenarios.execution.executors import SerialExecutor
 from crosswind.scenarios.inputs import DATA, load_grid, load_run, load_targets
@@ -155,16 +156,22 @@ def test_the_line_risk_of_a_vehicle_fmu(toys, two_points, tmp_path):
 
 def test_an_fmu_with_its_own_names_finds_its_binding_beside_it(toys, tmp_path):
     """FILE.binding.yaml beside FILE.fmu binds it wherever no --binding is given (the commands with several
-    vehicles have none): without it the renamed toy is refused, with it the toy simulates as the original."""
+    vehicles have none): without it the renamed toy is refused, with it the toy simulates as the original; the
+    binding's contact half distance (a metre-gauge vehicle's) replaces standard gauge's in cant and curve radius."""
     fmu = edited(toy_fmu(toys), tmp_path / "renamed.fmu", lambda x: renamed_xml(x, "veh_", OUTPUTS))
     with pytest.raises(FmuRefused, match="renamed.binding.yaml beside it"):
         cw.load_scenario(fmu)
     text = (DATA / "bindings" / "crosswind.yaml").read_text()
     for n in OUTPUTS:
         text = text.replace(f" {n}", f" veh_{n}").replace(f"[{n}", f"[veh_{n}")
-    (tmp_path / "renamed.binding.yaml").write_text(text.replace("name: crosswind", "name: renamed"))
+    metre_gauge = "contact_half_distance_m: 0.53\n"  # 1000 mm gauge: about 1.06 m between the contact points
+    (tmp_path / "renamed.binding.yaml").write_text(text.replace("name: crosswind", "name: renamed") + metre_gauge)
     scenario = cw.load_scenario(fmu)
     assert scenario.vehicle.binding.name == "renamed" and scenario.binding_file.endswith("renamed.binding.yaml")
+    assert scenario.vehicle.contact_half_distance_m == 0.53
+    rows = fmu_run_rows([scenario.vehicle], scenario.settings.integration)
+    assert "0.53 m half distance between the contact points (the binding's)" in rows["FMU 'renamed' track"]
+    assert cw.load_scenario(toy_fmu(toys)).vehicle.contact_half_distance_m == 0.75  # standard gauge, assumed
     op = cw.OperatingPoint.from_kmh(300, 90)
     a = scenario.simulator().simulate(op, 25.0)
     b = cw.load_scenario(toy_fmu(toys)).simulator().simulate(op, 25.0)
